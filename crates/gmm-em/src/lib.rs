@@ -1,0 +1,10 @@
+//! Gaussian mixture models with full covariances, fitted by expectation-maximisation.
+//!
+//! (The crate-level documentation, the equations of PAPER.md section 2.1 and a
+//! doc-test example are written with the EM implementation.)
+
+mod error;
+mod model;
+
+pub use error::GmmError;
+pub use model::{GaussianMixture, SYMMETRY_RTOL, WEIGHT_SUM_TOL, cholesky_lower};

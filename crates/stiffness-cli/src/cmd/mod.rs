@@ -1,0 +1,8 @@
+//! One module per command of CONTRACT.md.
+
+pub mod gmm;
+pub mod gmr;
+pub mod joints;
+pub mod learn;
+pub mod riccati;
+pub mod surface;

@@ -1,0 +1,2 @@
+//! Project tasks (written by the xtask helper).
+fn main() {}
