@@ -4,7 +4,9 @@
 //! doc-test example are written with the EM implementation.)
 
 mod error;
+mod io;
 mod model;
 
 pub use error::GmmError;
+pub use io::{FORMAT_NAME, FORMAT_VERSION, ModelFile, from_cbor, from_json, to_cbor, to_json};
 pub use model::{GaussianMixture, SYMMETRY_RTOL, WEIGHT_SUM_TOL, cholesky_lower};

@@ -4,5 +4,6 @@ pub mod gmm;
 pub mod gmr;
 pub mod joints;
 pub mod learn;
+pub mod model_io;
 pub mod riccati;
 pub mod surface;
