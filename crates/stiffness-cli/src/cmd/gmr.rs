@@ -1,9 +1,16 @@
-//! `stiffness gmr` (CONTRACT.md).
+//! `stiffness gmr` (CONTRACT.md): Gaussian mixture regression of a model's
+//! output dimensions on its input dimensions, one moment-matched Gaussian per
+//! query row.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use clap::Args;
+use gmr::{Conditioner, GmrError};
+use serde_json::json;
 
+use crate::output::{print_summary, write_csv};
+use crate::table::read_table;
 use crate::{CliError, Context};
 
 /// Arguments of `stiffness gmr`.
@@ -23,7 +30,196 @@ pub struct GmrArgs {
     pub out: PathBuf,
 }
 
-/// Runs `gmr`.
-pub fn run(_args: &GmrArgs, _ctx: &Context) -> Result<(), CliError> {
-    Err(CliError::other("gmr is not implemented yet"))
+/// Runs `gmr`: validates every input (model, `--inputs`, query table) before
+/// any work, predicts all queries, writes P.csv atomically and prints
+/// `{"queries": n, "predict_seconds": x}`.
+pub fn run(args: &GmrArgs, ctx: &Context) -> Result<(), CliError> {
+    let (gmm, _columns) = model_reader::read_gmm(&args.model)?;
+    let inputs = parse_inputs(&args.inputs, gmm.dim())?;
+    let cond = Conditioner::new(&gmm, &inputs).map_err(|e| match e {
+        GmrError::InputBlockNotPositiveDefinite { .. } => {
+            CliError::input_at(args.model.display(), e)
+        }
+        other => CliError::input_at("--inputs", other),
+    })?;
+    let table = read_table(&args.query)?;
+    table.require_columns(cond.n_inputs(), "one per input dimension of --inputs")?;
+
+    let start = Instant::now();
+    let pred = cond
+        .predict_batch(&table.data, ctx.threads)
+        .map_err(|e| query_error(&table.source, &table.lines, e))?;
+    let seconds = start.elapsed().as_secs_f64();
+
+    let header = output_header(cond.n_outputs());
+    let row_len = header.len();
+    let no = cond.n_outputs();
+    let mut rows = Vec::with_capacity(pred.n * row_len);
+    for (m, c) in pred
+        .means
+        .chunks_exact(no)
+        .zip(pred.covs.chunks_exact(no * no))
+    {
+        rows.extend_from_slice(m);
+        rows.extend_from_slice(c);
+    }
+    write_csv(&args.out, &header, rows.chunks_exact(row_len))?;
+    print_summary(&json!({"queries": pred.n, "predict_seconds": seconds}))
+}
+
+/// Parses `--inputs` ("0,3"): comma-separated non-negative integers, each
+/// below `dim`, none repeated. Spaces around items are allowed.
+fn parse_inputs(text: &str, dim: usize) -> Result<Vec<usize>, CliError> {
+    if text.trim().is_empty() {
+        return Err(CliError::input(
+            "--inputs is empty: give zero-based model dimensions, e.g. --inputs 0,1",
+        ));
+    }
+    let mut out: Vec<usize> = Vec::new();
+    for (pos, item) in text.split(',').enumerate() {
+        let item = item.trim();
+        let v: usize = item.parse().map_err(|_| {
+            CliError::input(format!(
+                "--inputs item {} ('{item}') is not a non-negative integer (the model has {dim} dimensions, 0..={})",
+                pos + 1,
+                dim.saturating_sub(1)
+            ))
+        })?;
+        if v >= dim {
+            return Err(CliError::input(format!(
+                "--inputs: dimension {v} is out of range: the model has {dim} dimensions (0..={})",
+                dim.saturating_sub(1)
+            )));
+        }
+        if out.contains(&v) {
+            return Err(CliError::input(format!(
+                "--inputs: dimension {v} is listed twice"
+            )));
+        }
+        out.push(v);
+    }
+    if out.len() == dim {
+        return Err(CliError::input(format!(
+            "--inputs lists all {dim} dimensions of the model: no output dimension is left"
+        )));
+    }
+    Ok(out)
+}
+
+/// `mean_0..mean_{O-1}, cov_0_0, cov_0_1, ..., cov_{O-1}_{O-1}`.
+fn output_header(no: usize) -> Vec<String> {
+    let mut h: Vec<String> = (0..no).map(|b| format!("mean_{b}")).collect();
+    for b in 0..no {
+        for e in 0..no {
+            h.push(format!("cov_{b}_{e}"));
+        }
+    }
+    h
+}
+
+fn query_error(source: &str, lines: &[usize], e: GmrError) -> CliError {
+    match e {
+        GmrError::NotRepresentable { query } | GmrError::NonFiniteQuery { query, .. } => {
+            let line = lines.get(query).copied().unwrap_or(query + 2);
+            CliError::input(format!("{source}: line {line}: {e}"))
+        }
+        other => CliError::other(other),
+    }
+}
+
+/// Temporary model reader, until `crate::cmd::model_io::read_gmm` (written
+/// with the `gmm` command) is merged; then this module is removed.
+mod model_reader {
+    use super::{CliError, Path};
+    use faer::Mat;
+    use gmm_em::GaussianMixture;
+    use serde::Deserialize;
+
+    #[derive(Deserialize)]
+    struct ModelFile {
+        format: String,
+        version: u64,
+        #[serde(default)]
+        columns: Option<Vec<String>>,
+        weights: Vec<f64>,
+        means: Vec<Vec<f64>>,
+        covariances: Vec<Vec<Vec<f64>>>,
+    }
+
+    pub(super) fn read_gmm(
+        path: &Path,
+    ) -> Result<(GaussianMixture, Option<Vec<String>>), CliError> {
+        let place = path.display();
+        let bytes = std::fs::read(path).map_err(|e| CliError::input_at(&place, e))?;
+        let is_cbor = path.extension().is_some_and(|x| x == "cbor");
+        let m: ModelFile = if is_cbor {
+            ciborium::from_reader(bytes.as_slice())
+                .map_err(|e| CliError::input_at(&place, format!("not a valid CBOR model: {e}")))?
+        } else {
+            serde_json::from_slice(&bytes)
+                .map_err(|e| CliError::input_at(&place, format!("not a valid JSON model: {e}")))?
+        };
+        if m.format != "gmm" {
+            return Err(CliError::input_at(
+                &place,
+                format!("format is '{}', expected 'gmm'", m.format),
+            ));
+        }
+        if m.version != 1 {
+            return Err(CliError::input_at(
+                &place,
+                format!("version {} is not supported (expected 1)", m.version),
+            ));
+        }
+        let d = m.means.first().map_or(0, Vec::len);
+        let mut covs = Vec::with_capacity(m.covariances.len());
+        for (k, c) in m.covariances.iter().enumerate() {
+            if c.len() != d || c.iter().any(|r| r.len() != d) {
+                return Err(CliError::input_at(
+                    &place,
+                    format!("covariances[{k}] is not a {d}x{d} matrix"),
+                ));
+            }
+            covs.push(Mat::from_fn(d, d, |i, j| c[i][j]));
+        }
+        let gmm = GaussianMixture::new(m.weights, m.means, covs)
+            .map_err(|e| CliError::input_at(&place, e))?;
+        Ok((gmm, m.columns))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inputs_parse_in_order() {
+        assert_eq!(parse_inputs("3, 0", 5).unwrap(), vec![3, 0]);
+    }
+
+    #[test]
+    fn inputs_errors_name_the_problem() {
+        let msg = |t: &str| match parse_inputs(t, 3) {
+            Err(CliError::Input(m)) => m,
+            other => panic!("expected an input error, got {other:?}"),
+        };
+        assert!(msg("").contains("empty"));
+        assert!(msg("0,x").contains("'x'"));
+        assert!(msg("0,-1").contains("'-1'"));
+        assert!(msg("0,,1").contains("item 2"));
+        assert!(msg("1,1").contains("twice"));
+        let m = msg("0,3");
+        assert!(m.contains('3') && m.contains("3 dimensions"), "{m}");
+        assert!(msg("0,1,2").contains("no output"));
+    }
+
+    #[test]
+    fn header_lists_means_then_row_major_covariance() {
+        assert_eq!(
+            output_header(2),
+            vec![
+                "mean_0", "mean_1", "cov_0_0", "cov_0_1", "cov_1_0", "cov_1_1"
+            ]
+        );
+    }
 }

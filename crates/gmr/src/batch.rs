@@ -1,0 +1,127 @@
+//! Many queries at once, in parallel with rayon (results do not depend on the
+//! number of threads: every query is computed independently, the same way).
+
+use rayon::prelude::*;
+
+use crate::{Conditioner, GmrError, Workspace};
+
+/// Queries per parallel task: large enough to amortise the task, small
+/// enough to balance the load.
+const CHUNK: usize = 4096;
+
+/// The moment-matched Gaussians of a batch of queries.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BatchPrediction {
+    /// Number of queries n.
+    pub n: usize,
+    /// Number of output dimensions O.
+    pub n_outputs: usize,
+    /// n x O row-major means.
+    pub means: Vec<f64>,
+    /// n x O x O row-major covariances (query after query, each row-major).
+    pub covs: Vec<f64>,
+}
+
+impl BatchPrediction {
+    /// Mean of query `q` (length O), or `None` when `q >= n`.
+    pub fn mean(&self, q: usize) -> Option<&[f64]> {
+        self.means.get(q * self.n_outputs..(q + 1) * self.n_outputs)
+    }
+
+    /// Covariance of query `q` (O x O row-major), or `None` when `q >= n`.
+    pub fn cov(&self, q: usize) -> Option<&[f64]> {
+        let oo = self.n_outputs * self.n_outputs;
+        self.covs.get(q * oo..(q + 1) * oo)
+    }
+}
+
+impl Conditioner {
+    /// Predicts every query of `queries` (row-major n x I, values in the
+    /// order of [`Conditioner::inputs`]).
+    ///
+    /// `threads`: `1` runs on the calling thread only; `0` uses rayon's
+    /// current pool; `n > 1` uses the current pool when it has `n` threads
+    /// and otherwise a pool of `n` threads started for this call. The result
+    /// is the same, bit for bit, whatever `threads`.
+    ///
+    /// An empty `queries` gives an empty prediction. Errors: a length that
+    /// is not a multiple of I, and the errors of
+    /// [`Conditioner::predict_into`] for the first failing query (its index
+    /// is in the error).
+    pub fn predict_batch(
+        &self,
+        queries: &[f64],
+        threads: usize,
+    ) -> Result<BatchPrediction, GmrError> {
+        let (ni, no) = (self.n_inputs(), self.n_outputs());
+        if !queries.len().is_multiple_of(ni) {
+            return Err(GmrError::LengthMismatch {
+                what: "queries (a multiple of the number of inputs)",
+                expected: queries.len() / ni * ni,
+                got: queries.len(),
+            });
+        }
+        let n = queries.len() / ni;
+        let mut out = BatchPrediction {
+            n,
+            n_outputs: no,
+            means: vec![0.0; n * no],
+            covs: vec![0.0; n * no * no],
+        };
+        let run_chunk = |c: usize, means: &mut [f64], covs: &mut [f64]| -> Result<(), GmrError> {
+            let mut ws = Workspace::new(self);
+            let first = c * CHUNK;
+            let rows = means.len() / no;
+            for r in 0..rows {
+                let q = first + r;
+                self.predict_unchecked(
+                    &queries[q * ni..(q + 1) * ni],
+                    q,
+                    &mut ws,
+                    &mut means[r * no..(r + 1) * no],
+                    &mut covs[r * no * no..(r + 1) * no * no],
+                )?;
+            }
+            Ok(())
+        };
+        if n == 0 {
+            return Ok(out);
+        }
+        let (means, covs) = (&mut out.means, &mut out.covs);
+        if threads == 1 {
+            for (c, (m, s)) in means
+                .chunks_mut(CHUNK * no)
+                .zip(covs.chunks_mut(CHUNK * no * no))
+                .enumerate()
+            {
+                run_chunk(c, m, s)?;
+            }
+            return Ok(out);
+        }
+        let mut par = move || -> Result<(), GmrError> {
+            // Collected in chunk order, so the error reported is always the
+            // first failing query's, whatever the scheduling.
+            means
+                .par_chunks_mut(CHUNK * no)
+                .zip(covs.par_chunks_mut(CHUNK * no * no))
+                .enumerate()
+                .map(|(c, (m, s))| run_chunk(c, m, s))
+                .collect::<Vec<_>>()
+                .into_iter()
+                .collect::<Result<(), GmrError>>()
+        };
+        if threads == 0 || rayon::current_num_threads() == threads {
+            par()?;
+        } else {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| GmrError::ThreadPool {
+                    threads,
+                    reason: e.to_string(),
+                })?;
+            pool.install(par)?;
+        }
+        Ok(out)
+    }
+}
