@@ -57,6 +57,17 @@ pub enum GmmError {
     /// A configuration value is out of range.
     #[error("invalid configuration: {0}")]
     InvalidConfig(String),
+    /// An M-step produced a covariance that is not positive definite (only
+    /// possible with `reg = 0`, or a regulariser too small for the data's scale).
+    #[error(
+        "component {component} collapsed in EM {stage}: its covariance is not positive definite; use a larger --reg (regulariser) or fewer components"
+    )]
+    SingularCovariance {
+        /// Component index.
+        component: usize,
+        /// Where it happened ("initialisation" or "iteration N").
+        stage: String,
+    },
     /// A serialised model could not be read.
     #[error("invalid model file: {0}")]
     Format(String),

@@ -1,0 +1,270 @@
+//! Expectation-maximisation (PAPER.md section 2.1) with scikit-learn's
+//! iteration semantics (CONTRACT.md, `gmm fit`).
+
+use faer::{Mat, MatRef};
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+
+use crate::init::{kmeans_init, time_init};
+use crate::kernel::{Blocked, Prepared, Stats, e_step_stats, packed_len, total_log_likelihood};
+use crate::{GaussianMixture, GmmError};
+
+/// How EM is started.
+#[derive(Debug, Clone)]
+pub enum Init {
+    /// k-means++ seeding, Lloyd's k-means, then the hard labels' mixture.
+    KMeans,
+    /// Rows sorted by `column`, K equal-count bins (the first `N mod K` one row
+    /// longer), each bin's share, mean and biased covariance plus `reg`.
+    Time {
+        /// Zero-based column to sort by.
+        column: usize,
+    },
+    /// Start from these parameters, untouched (K and D must match).
+    Given(GaussianMixture),
+}
+
+/// Settings of [`fit`].
+#[derive(Debug, Clone)]
+pub struct EmConfig {
+    /// Number of components K (1 <= K <= N).
+    pub components: usize,
+    /// Most EM iterations (>= 1).
+    pub max_iter: usize,
+    /// Stop when the average log-likelihood of two successive E-steps differs
+    /// by less than this (>= 0; 0 runs exactly `max_iter` iterations).
+    pub tol: f64,
+    /// Added to every covariance diagonal in each M-step (>= 0).
+    pub reg: f64,
+    /// How to start.
+    pub init: Init,
+    /// Number of seeded starts (>= 1); the best final likelihood is kept.
+    /// Only [`Init::KMeans`] uses more than one: the others are deterministic.
+    pub n_init: usize,
+    /// Random seed of the k-means++ seeding.
+    pub seed: u64,
+    /// Worker threads (>= 1); 1 runs on the calling thread only.
+    pub threads: usize,
+}
+
+impl Default for EmConfig {
+    /// K = 1, 100 iterations, tol 1e-3, reg 1e-6, k-means start, one start,
+    /// seed 0, one thread (the CLI's defaults).
+    fn default() -> Self {
+        Self {
+            components: 1,
+            max_iter: 100,
+            tol: 1e-3,
+            reg: 1e-6,
+            init: Init::KMeans,
+            n_init: 1,
+            seed: 0,
+            threads: 1,
+        }
+    }
+}
+
+/// What [`fit`] returns.
+#[derive(Debug, Clone)]
+pub struct FitResult {
+    /// The model after the last M-step.
+    pub model: GaussianMixture,
+    /// EM iterations run (E-step + M-step each).
+    pub iterations: usize,
+    /// Whether the tolerance test was met before `max_iter`.
+    pub converged: bool,
+    /// Average log-likelihood of `model` on the data, computed afresh.
+    pub avg_log_likelihood: f64,
+    /// Average log-likelihood measured in each iteration's E-step (that is,
+    /// of the parameters at the start of the iteration); one per iteration.
+    pub history: Vec<f64>,
+}
+
+fn check_config(n: usize, d: usize, cfg: &EmConfig) -> Result<(), GmmError> {
+    let bad = |m: String| Err(GmmError::InvalidConfig(m));
+    if n == 0 {
+        return Err(GmmError::InvalidData("the data has no rows".into()));
+    }
+    if cfg.components == 0 {
+        return Err(GmmError::NoComponents);
+    }
+    if cfg.components > n {
+        return bad(format!(
+            "{} components for {n} rows: K must not exceed the number of rows",
+            cfg.components
+        ));
+    }
+    if cfg.max_iter == 0 {
+        return bad("max_iter must be at least 1".into());
+    }
+    if !(cfg.tol >= 0.0 && cfg.tol.is_finite()) {
+        return bad(format!("tol must be finite and >= 0 (got {})", cfg.tol));
+    }
+    if !(cfg.reg >= 0.0 && cfg.reg.is_finite()) {
+        return bad(format!("reg must be finite and >= 0 (got {})", cfg.reg));
+    }
+    if cfg.n_init == 0 {
+        return bad("n_init must be at least 1".into());
+    }
+    if cfg.threads == 0 {
+        return bad("threads must be at least 1".into());
+    }
+    match &cfg.init {
+        Init::KMeans => {}
+        Init::Time { column } if *column >= d => {
+            return bad(format!(
+                "time init column {column} out of range for {d} columns"
+            ));
+        }
+        Init::Time { .. } => {}
+        Init::Given(m) => {
+            if m.dim() != d {
+                return Err(GmmError::DimensionMismatch {
+                    what: "dimension of the initial model vs data columns".into(),
+                    expected: d,
+                    got: m.dim(),
+                });
+            }
+            if m.n_components() != cfg.components {
+                return Err(GmmError::DimensionMismatch {
+                    what: "components of the initial model".into(),
+                    expected: cfg.components,
+                    got: m.n_components(),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// M-step from the statistics gathered around `shift` (K x D): the
+/// scikit-learn formulas n_k = Σr + 10ε, π = n_k / Σ n_k, μ = Σ r x / n_k,
+/// Σ = Σ r (x-μ)(x-μ)ᵀ / n_k + reg·I, rewritten around the shift point so
+/// that no large mean cancels. A component with no responsibility keeps its
+/// mean, gets covariance reg·I and weight ≈ 10ε / N.
+pub(crate) fn m_step(
+    st: &Stats,
+    shift: &[f64],
+    reg: f64,
+    iteration: usize,
+) -> Result<GaussianMixture, GmmError> {
+    let d = st.d;
+    let k = st.r.len();
+    let np = packed_len(d);
+    let nk: Vec<f64> = st.r.iter().map(|r| r + 10.0 * f64::EPSILON).collect();
+    let total: f64 = nk.iter().sum();
+    let mut means = Vec::with_capacity(k);
+    let mut covs = Vec::with_capacity(k);
+    for c in 0..k {
+        let s1 = &st.s1[c * d..(c + 1) * d];
+        let s2 = &st.s2[c * np..(c + 1) * np];
+        let n = nk[c];
+        means.push((0..d).map(|i| shift[c * d + i] + s1[i] / n).collect());
+        let f = (2.0 - st.r[c] / n) / (n * n);
+        let mut cov = Mat::<f64>::zeros(d, d);
+        let mut p = 0;
+        for i in 0..d {
+            for j in 0..=i {
+                let v = s2[p] / n - s1[i] * s1[j] * f;
+                cov[(i, j)] = v;
+                cov[(j, i)] = v;
+                p += 1;
+            }
+            cov[(i, i)] += reg;
+        }
+        covs.push(cov);
+    }
+    let weights = nk.iter().map(|v| v / total).collect();
+    GaussianMixture::new(weights, means, covs).map_err(|e| match e {
+        GmmError::NotPositiveDefinite { component } => GmmError::SingularCovariance {
+            component,
+            stage: format!("iteration {iteration}"),
+        },
+        other => other,
+    })
+}
+
+/// EM from `start` until `max_iter` or the tolerance test.
+pub(crate) fn run_em(
+    data: &Blocked,
+    start: GaussianMixture,
+    cfg: &EmConfig,
+    seq: bool,
+) -> Result<FitResult, GmmError> {
+    let n = data.n as f64;
+    let mut model = start;
+    let mut history = Vec::with_capacity(cfg.max_iter.min(10_000));
+    let mut converged = false;
+    let mut iterations = 0;
+    for it in 1..=cfg.max_iter {
+        let p = Prepared::new(&model);
+        let st = e_step_stats(&p, data, &p.means, seq);
+        let ll = st.log_lik / n;
+        model = m_step(&st, &p.means, cfg.reg, it)?;
+        iterations = it;
+        let prev = history.last().copied();
+        history.push(ll);
+        if let Some(prev) = prev
+            && (ll - prev).abs() < cfg.tol
+        {
+            converged = true;
+            break;
+        }
+    }
+    let avg_log_likelihood = total_log_likelihood(&Prepared::new(&model), data, seq) / n;
+    Ok(FitResult {
+        model,
+        iterations,
+        converged,
+        avg_log_likelihood,
+        history,
+    })
+}
+
+fn fit_blocked(data: &Blocked, cfg: &EmConfig) -> Result<FitResult, GmmError> {
+    let seq = cfg.threads == 1;
+    match &cfg.init {
+        Init::Given(m) => run_em(data, m.clone(), cfg, seq),
+        Init::Time { column } => {
+            let start = time_init(data, cfg.components, *column, cfg.reg)?;
+            run_em(data, start, cfg, seq)
+        }
+        Init::KMeans => {
+            let mut master = StdRng::seed_from_u64(cfg.seed);
+            let mut best: Option<FitResult> = None;
+            for _ in 0..cfg.n_init {
+                let mut rng = StdRng::seed_from_u64(master.random());
+                let start = kmeans_init(data, cfg.components, cfg.reg, &mut rng, seq)?;
+                let res = run_em(data, start, cfg, seq)?;
+                let better = best
+                    .as_ref()
+                    .is_none_or(|b| res.avg_log_likelihood > b.avg_log_likelihood);
+                if better {
+                    best = Some(res);
+                }
+            }
+            best.ok_or_else(|| GmmError::InvalidConfig("n_init must be at least 1".into()))
+        }
+    }
+}
+
+/// Fits a K-component full-covariance mixture to the rows of `data` (N x D).
+///
+/// Every configuration value and every data value is checked before any
+/// work. With the same seed and thread count the result is bit-identical
+/// (the reductions run in a fixed chunk order; in fact it does not depend
+/// on the thread count at all).
+pub fn fit(data: MatRef<'_, f64>, cfg: &EmConfig) -> Result<FitResult, GmmError> {
+    check_config(data.nrows(), data.ncols(), cfg)?;
+    let blocked = Blocked::new(data)?;
+    if cfg.threads == 1 {
+        return fit_blocked(&blocked, cfg);
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(cfg.threads)
+        .build()
+        .map_err(|e| {
+            GmmError::InvalidConfig(format!("cannot start {} threads: {e}", cfg.threads))
+        })?;
+    pool.install(|| fit_blocked(&blocked, cfg))
+}
