@@ -1,2 +1,71 @@
-//! Project tasks (written by the xtask helper).
-fn main() {}
+//! `cargo xtask regress [--filter S] [--bin PATH] [--cases DIR] [--timeout S] [--keep]`,
+//! `cargo xtask bench [--quick] [-p CRATE]...`, `cargo xtask ci`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use xtask::tasks::{Regress, bench, ci, regress};
+
+const USAGE: &str =
+    "usage: cargo xtask regress [--filter S] [--bin PATH] [--cases DIR] [--timeout S] [--keep]
+       cargo xtask bench [--quick] [-p CRATE]...
+       cargo xtask ci";
+
+fn value(args: &mut impl Iterator<Item = String>, flag: &str) -> Result<String, String> {
+    args.next().ok_or_else(|| format!("{flag} needs a value"))
+}
+
+fn run() -> Result<bool, String> {
+    let mut args = std::env::args().skip(1);
+    let task = args.next().ok_or_else(|| USAGE.to_string())?;
+    match task.as_str() {
+        "regress" => {
+            let mut r = Regress::default();
+            while let Some(a) = args.next() {
+                match a.as_str() {
+                    "--filter" => r.filter = value(&mut args, &a)?,
+                    "--bin" => r.bin = Some(PathBuf::from(value(&mut args, &a)?)),
+                    "--cases" => r.cases = Some(PathBuf::from(value(&mut args, &a)?)),
+                    "--timeout" => {
+                        let v = value(&mut args, &a)?;
+                        r.timeout = Some(
+                            v.parse()
+                                .map_err(|_| format!("--timeout {v}: not a number"))?,
+                        );
+                    }
+                    "--keep" => r.keep = true,
+                    other => return Err(format!("unknown argument {other}\n{USAGE}")),
+                }
+            }
+            regress(&r)
+        }
+        "bench" => {
+            let (mut quick, mut packages) = (false, Vec::new());
+            while let Some(a) = args.next() {
+                match a.as_str() {
+                    "--quick" => quick = true,
+                    "-p" | "--package" => packages.push(value(&mut args, &a)?),
+                    other => return Err(format!("unknown argument {other}\n{USAGE}")),
+                }
+            }
+            bench(quick, &packages).map(|()| true)
+        }
+        "ci" => ci(),
+        "-h" | "--help" | "help" => {
+            eprintln!("{USAGE}");
+            Ok(true)
+        }
+        other => Err(format!("unknown task {other}\n{USAGE}")),
+    }
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,25 @@
+//! Project tasks behind `cargo xtask`: the regression suite over the oracle
+//! cases of `fixtures/oracle/` ([`cases`], a Rust port of
+//! `check_contract.py`), benchmarks and the CI sequence ([`tasks`]).
+//!
+//! ```no_run
+//! use std::path::Path;
+//! let results = xtask::cases::run_all(
+//!     Path::new("target/release/stiffness"),
+//!     Path::new("fixtures/oracle"),
+//!     "gmr",
+//! );
+//! for r in &results {
+//!     println!("{}", r.line());
+//! }
+//! ```
+
+pub mod cases;
+pub mod cbor;
+pub mod check;
+pub mod model;
+pub mod outputs;
+pub mod tasks;
+
+#[cfg(test)]
+mod tests;
