@@ -1,0 +1,387 @@
+//! Finite horizon: the discrete backward recursion and the continuous Riccati
+//! ODE, both with time-varying state weights.
+//!
+//! Discrete (CONTRACT.md): `P_T = terminal`, and for t = T−1, …, 0
+//! `K_t = (R + BᵀP_{t+1}B)⁻¹BᵀP_{t+1}A`, `P_t = Q_t + AᵀP_{t+1}(A − BK_t)`
+//! (symmetrised after each step). K_t uses P_{t+1}.
+//!
+//! Continuous: `−Ṗ = AᵀP + PA − PBR⁻¹BᵀP + Q(t)` integrated backwards from
+//! `P((T−1)dt) = terminal`, Q linear between the samples, with the adaptive
+//! Dormand–Prince 5(4) pair (relative tolerance [`ODE_RTOL`] on each step's
+//! largest entry); `K_i = R⁻¹BᵀP(i dt)` at the sample times.
+
+use faer::{Mat, MatMut, MatRef};
+
+use crate::kernels::{Chol, max_abs, mm, mm_add, symmetrize};
+use crate::{RiccatiError, validate};
+
+/// Local relative tolerance of the adaptive ODE integrator.
+pub const ODE_RTOL: f64 = 1e-11;
+
+/// Whole sequences of a finite-horizon solution.
+#[derive(Debug, Clone)]
+pub struct FiniteSolution {
+    /// Cost-to-go matrices: T+1 (P_0 … P_T) for the discrete recursion, T (at the
+    /// sample times) for the continuous ODE.
+    pub p_seq: Vec<Mat<f64>>,
+    /// Gains, T of them: `u_t = −K_t x_t`.
+    pub k_seq: Vec<Mat<f64>>,
+}
+
+/// Validates `(A, B, R, Q_seq, terminal)`; returns `(n, m)`.
+fn validate_all(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    q_seq: &[Mat<f64>],
+    terminal: Option<MatRef<'_, f64>>,
+    chol_r: &mut Chol,
+) -> Result<(usize, usize), RiccatiError> {
+    let (n, m) = validate::system(a, b, r, chol_r)?;
+    if q_seq.is_empty() {
+        return Err(RiccatiError::Empty {
+            name: "Q_seq".into(),
+        });
+    }
+    let mut chol = Chol::new(n);
+    for (t, q) in q_seq.iter().enumerate() {
+        let name = format!("Q_seq[{t}]");
+        validate::shape(&name, q.as_ref(), n, n, "as A")?;
+        validate::psd(&name, q.as_ref(), &mut chol)?;
+    }
+    if let Some(p) = terminal {
+        validate::shape("terminal", p, n, n, "as A")?;
+        validate::psd("terminal", p, &mut chol)?;
+    }
+    Ok((n, m))
+}
+
+/// Workspace of one step of the discrete recursion (no allocation per step).
+pub(crate) struct DiscreteStep {
+    btp: Mat<f64>,
+    s: Mat<f64>,
+    acl: Mat<f64>,
+    pacl: Mat<f64>,
+    chol: Chol,
+}
+
+impl DiscreteStep {
+    pub(crate) fn new(n: usize, m: usize) -> Self {
+        Self {
+            btp: Mat::zeros(m, n),
+            s: Mat::zeros(m, m),
+            acl: Mat::zeros(n, n),
+            pacl: Mat::zeros(n, n),
+            chol: Chol::new(m),
+        }
+    }
+
+    /// From `p_next` = P_{t+1} and `q` = Q_t writes P_t into `p` and K_t into `k`.
+    pub(crate) fn step(
+        &mut self,
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        r: MatRef<'_, f64>,
+        q: MatRef<'_, f64>,
+        p_next: MatRef<'_, f64>,
+        mut p: MatMut<'_, f64>,
+        mut k: MatMut<'_, f64>,
+    ) -> Result<(), RiccatiError> {
+        mm(self.btp.as_mut(), b.transpose(), p_next);
+        self.s.copy_from(r);
+        mm_add(self.s.as_mut(), self.btp.as_ref(), b, 1.0);
+        mm(k.as_mut(), self.btp.as_ref(), a);
+        if !self.chol.factor(self.s.as_ref()) {
+            return Err(RiccatiError::no_solution(
+                "R + BᵀPB lost positive definiteness in the recursion",
+            ));
+        }
+        self.chol.solve_in_place(k.as_mut());
+        self.acl.copy_from(a);
+        mm_add(self.acl.as_mut(), b, k.as_ref(), -1.0);
+        mm(self.pacl.as_mut(), p_next, self.acl.as_ref());
+        p.copy_from(q);
+        mm_add(p.as_mut(), a.transpose(), self.pacl.as_ref(), 1.0);
+        symmetrize(p);
+        Ok(())
+    }
+}
+
+/// Discrete finite-horizon LQR: the backward recursion of CONTRACT.md over
+/// `T = q_seq.len()` steps from `P_T = terminal` (zero when `None`).
+///
+/// Returns `P_0 … P_T` (T+1) and `K_0 … K_{T−1}` (T), K_t computed from P_{t+1}.
+///
+/// # Errors
+/// Shapes, non-finite entries, Q_t or terminal not symmetric PSD (named
+/// `Q_seq[t]`, `terminal`), R not PD, an empty `q_seq`.
+pub fn finite_discrete(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    q_seq: &[Mat<f64>],
+    terminal: Option<MatRef<'_, f64>>,
+) -> Result<FiniteSolution, RiccatiError> {
+    let mut chol_r = Chol::new(r.nrows());
+    let (n, m) = validate_all(a, b, r, q_seq, terminal, &mut chol_r)?;
+    let t_len = q_seq.len();
+    let mut p_seq: Vec<Mat<f64>> = (0..=t_len).map(|_| Mat::zeros(n, n)).collect();
+    let mut k_seq: Vec<Mat<f64>> = (0..t_len).map(|_| Mat::zeros(m, n)).collect();
+    if let (Some(term), Some(last)) = (terminal, p_seq.last_mut()) {
+        last.copy_from(term);
+        symmetrize(last.as_mut());
+    }
+    let mut ws = DiscreteStep::new(n, m);
+    for t in (0..t_len).rev() {
+        let (head, tail) = p_seq.split_at_mut(t + 1);
+        let (Some(p), Some(p_next), Some(q), Some(k)) = (
+            head.last_mut(),
+            tail.first(),
+            q_seq.get(t),
+            k_seq.get_mut(t),
+        ) else {
+            continue;
+        };
+        ws.step(a, b, r, q.as_ref(), p_next.as_ref(), p.as_mut(), k.as_mut())?;
+    }
+    Ok(FiniteSolution { p_seq, k_seq })
+}
+
+/// Dormand–Prince 5(4) integrator of the Riccati ODE in time-to-go.
+pub(crate) struct RiccatiOde {
+    at: Mat<f64>,
+    g: Mat<f64>,
+    k: [Mat<f64>; 7],
+    y: Mat<f64>,
+    y5: Mat<f64>,
+    err: Mat<f64>,
+    atp: Mat<f64>,
+    pg: Mat<f64>,
+    qs: Mat<f64>,
+    h: f64,
+}
+
+const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
+const A_: [[f64; 6]; 7] = [
+    [0.0; 6],
+    [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
+];
+const E: [f64; 7] = [
+    71.0 / 57600.0,
+    0.0,
+    -71.0 / 16695.0,
+    71.0 / 1920.0,
+    -17253.0 / 339200.0,
+    22.0 / 525.0,
+    -1.0 / 40.0,
+];
+
+impl RiccatiOde {
+    /// `g` = B R⁻¹ Bᵀ.
+    pub(crate) fn new(a: MatRef<'_, f64>, g: Mat<f64>) -> Self {
+        let n = a.nrows();
+        let z = || Mat::<f64>::zeros(n, n);
+        Self {
+            at: a.transpose().to_owned(),
+            g,
+            k: [z(), z(), z(), z(), z(), z(), z()],
+            y: z(),
+            y5: z(),
+            err: z(),
+            atp: z(),
+            pg: z(),
+            qs: z(),
+            h: 0.0,
+        }
+    }
+
+    /// dP/ds at `p` with weight `q0 + w (q1 − q0)` into `self.k[slot]`.
+    fn rhs(&mut self, slot: usize, w: f64, q0: MatRef<'_, f64>, q1: MatRef<'_, f64>) {
+        let n = self.y.nrows();
+        mm(self.atp.as_mut(), self.at.as_ref(), self.y.as_ref());
+        mm(self.pg.as_mut(), self.y.as_ref(), self.g.as_ref());
+        for j in 0..n {
+            for i in 0..n {
+                self.qs[(i, j)] = q0[(i, j)]
+                    + w * (q1[(i, j)] - q0[(i, j)])
+                    + self.atp[(i, j)]
+                    + self.atp[(j, i)];
+            }
+        }
+        mm_add(self.qs.as_mut(), self.pg.as_ref(), self.y.as_ref(), -1.0);
+        if let Some(k) = self.k.get_mut(slot) {
+            k.copy_from(self.qs.as_ref());
+        }
+    }
+
+    /// Integrates `dP/ds = AᵀP + PA − PGP + Q(s)` over `s ∈ [0, dt]` with
+    /// `Q(0) = q0`, `Q(dt) = q1`, updating `p` in place.
+    pub(crate) fn interval(
+        &mut self,
+        mut p: MatMut<'_, f64>,
+        q0: MatRef<'_, f64>,
+        q1: MatRef<'_, f64>,
+        dt: f64,
+    ) -> Result<(), RiccatiError> {
+        let n = p.nrows();
+        let scale0 = max_abs(q0).max(max_abs(q1)) * dt;
+        let mut s = 0.0;
+        if !(self.h > 0.0) {
+            self.h = dt;
+        }
+        let mut h = self.h.min(dt);
+        let mut steps = 0usize;
+        // k[0] = f(p, 0)
+        self.y.copy_from(p.as_ref());
+        self.rhs(0, 0.0, q0, q1);
+        while s < dt {
+            steps += 1;
+            if steps > 1_000_000 || !(h > dt * 1e-14) {
+                return Err(RiccatiError::no_solution(
+                    "the Riccati ODE integrator could not reach its tolerance",
+                ));
+            }
+            let last = s + h >= dt * (1.0 - 1e-12);
+            if last {
+                h = dt - s;
+            }
+            for st in 1..7 {
+                self.y.copy_from(p.as_ref());
+                for (j, coef) in A_[st].iter().enumerate().take(st) {
+                    if *coef != 0.0 {
+                        let kj = &self.k[j];
+                        for c in 0..n {
+                            for i in 0..n {
+                                self.y[(i, c)] += h * coef * kj[(i, c)];
+                            }
+                        }
+                    }
+                }
+                if st == 6 {
+                    self.y5.copy_from(self.y.as_ref());
+                }
+                self.rhs(st, (s + C[st] * h) / dt, q0, q1);
+            }
+            // error estimate
+            self.err.fill(0.0);
+            for (j, ej) in E.iter().enumerate() {
+                let kj = &self.k[j];
+                for c in 0..n {
+                    for i in 0..n {
+                        self.err[(i, c)] += h * ej * kj[(i, c)];
+                    }
+                }
+            }
+            let scale = max_abs(p.as_ref())
+                .max(max_abs(self.y5.as_ref()))
+                .max(scale0 * 1e-3);
+            let tol = ODE_RTOL * scale + f64::MIN_POSITIVE;
+            let ratio = max_abs(self.err.as_ref()) / tol;
+            if !ratio.is_finite() {
+                return Err(RiccatiError::no_solution("the Riccati ODE diverged"));
+            }
+            let factor = if ratio == 0.0 {
+                5.0
+            } else {
+                (0.9 * ratio.powf(-0.2)).clamp(0.2, 5.0)
+            };
+            if ratio <= 1.0 {
+                s = if last { dt } else { s + h };
+                p.copy_from(self.y5.as_ref());
+                symmetrize(p.as_mut());
+                // FSAL: k[6] was evaluated at the new point.
+                let (first, rest) = self.k.split_at_mut(1);
+                if let (Some(k0), Some(k6)) = (first.first_mut(), rest.last()) {
+                    k0.copy_from(k6.as_ref());
+                }
+                if !last {
+                    self.h = h * factor;
+                }
+                h *= factor;
+            } else {
+                h *= factor.min(1.0);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `G = B R⁻¹ Bᵀ` with R already factored in `chol_r`.
+pub(crate) fn gain_matrix(b: MatRef<'_, f64>, chol_r: &mut Chol) -> Mat<f64> {
+    let mut rib = b.transpose().to_owned();
+    chol_r.solve_in_place(rib.as_mut());
+    let mut g = b * &rib;
+    symmetrize(g.as_mut());
+    g
+}
+
+/// Continuous finite-horizon LQR: the Riccati ODE of CONTRACT.md integrated
+/// backwards from `P((T−1)dt) = terminal` (zero when `None`), Q linear between
+/// the `T = q_seq.len()` samples spaced `dt` apart.
+///
+/// Returns P and `K = R⁻¹BᵀP` at the T sample times 0, dt, …, (T−1)dt.
+///
+/// # Errors
+/// As [`finite_discrete`], and `dt` not finite and > 0.
+pub fn finite_continuous(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    q_seq: &[Mat<f64>],
+    dt: f64,
+    terminal: Option<MatRef<'_, f64>>,
+) -> Result<FiniteSolution, RiccatiError> {
+    let mut chol_r = Chol::new(r.nrows());
+    let (n, m) = validate_all(a, b, r, q_seq, terminal, &mut chol_r)?;
+    validate::positive("dt", dt)?;
+    let g = gain_matrix(b, &mut chol_r);
+    let t_len = q_seq.len();
+    let mut p_seq: Vec<Mat<f64>> = (0..t_len).map(|_| Mat::zeros(n, n)).collect();
+    let mut k_seq: Vec<Mat<f64>> = (0..t_len).map(|_| Mat::zeros(m, n)).collect();
+    let mut p = Mat::<f64>::zeros(n, n);
+    if let Some(term) = terminal {
+        p.copy_from(term);
+        symmetrize(p.as_mut());
+    }
+    let mut ode = RiccatiOde::new(a, g);
+    for i in (0..t_len).rev() {
+        if i + 1 < t_len {
+            let (Some(q_late), Some(q_early)) = (q_seq.get(i + 1), q_seq.get(i)) else {
+                continue;
+            };
+            ode.interval(p.as_mut(), q_late.as_ref(), q_early.as_ref(), dt)?;
+        }
+        if let (Some(ps), Some(ks)) = (p_seq.get_mut(i), k_seq.get_mut(i)) {
+            ps.copy_from(p.as_ref());
+            mm(ks.as_mut(), b.transpose(), p.as_ref());
+            chol_r.solve_in_place(ks.as_mut());
+        }
+    }
+    Ok(FiniteSolution { p_seq, k_seq })
+}
