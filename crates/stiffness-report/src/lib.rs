@@ -1,7 +1,124 @@
 //! A self-contained HTML report of a learned stiffness model.
 //!
-//! (Crate documentation and example are written with the implementation.)
+//! The pipeline (`stiffness-learn`) fills a [`ReportInput`] with plain numbers: the
+//! recorded demonstrations, the GMR mean and standard deviation of each joint
+//! variable over the (t, s) grid, the GMM components, the two stiffness maps, mean
+//! arm shapes and the controller's reproduction. [`render`] validates it and returns
+//! one HTML page with every figure inline (readable offline, no scripts, no external
+//! files) plus each figure again as `figures/<name>.svg`.
+//!
+//! The figures (numbers refer to PAPER.md), all drawn with plotters' SVG backend:
+//!
+//! 1. `demos_cartesian`: the demonstrations in Cartesian space, x-y and x-z
+//!    projections, tip paths and a few arm shapes per demo (paper Fig. 1a, 4a).
+//! 2. `joint_surfaces`: heat maps of the GMR mean of each joint variable over
+//!    (t, s), eq. (1)-(4), with the GMM components as 2-sigma ellipses (Fig. 2, 3).
+//! 3. `gmr_tubes`: GMR mean ± 2 sigma over t at s = 0.25, 0.5, 0.75, 1 with the
+//!    demonstrations' curves (Fig. 1b, 4b).
+//! 4. `stiffness_maps`: the spectral norms of the stiffness Kp of eq. (5) for the
+//!    time-directed (`kp_t_norm`) and arm-index-directed (`kp_s_norm`) systems over
+//!    (t, s), with colour bars, a seconds axis and the end of the exploration.
+//! 5. `arm_stiffness`: mean arm configurations at several times, each segment
+//!    coloured by its stiffness (Fig. 4c).
+//! 6. `proximal_distal`: mean `kp_t_norm` over the proximal (s < 0.5) and distal
+//!    (s ≥ 0.5) halves of the arm over time (Fig. 5).
+//! 7. `reproduction`: the tip under the learned controller against every
+//!    demonstration (Fig. 1c).
+//! 8. The numbers of `summary.json` and the settings, as HTML tables.
+//!
+//! Heat maps use a perceptual (viridis) colour map; stiffness maps that span more
+//! than a factor of 100 switch to a logarithmic colour scale.
+//!
+//! # Defined behaviour on bad input
+//! Mis-sized grids, empty demonstrations or joint lists, non-increasing axes and
+//! non-finite values in the required numbers (grid axes, duration, GMR means,
+//! stiffness maps) are a [`ReportError::Invalid`] naming the field. Non-finite values
+//! in optional data (demonstration samples, standard deviations, demonstration
+//! surfaces, components, arm snapshots, the reproduction, `explore_end`) are left
+//! out of the figures and listed in a note on the page.
+//!
+//! # Example
+//! ```
+//! use stiffness_report::{render, ReportInput};
+//!
+//! let input = ReportInput::example(20, 8, 3); // 20 x 8 grid, 3 demonstrations
+//! let report = render(&input)?;
+//! assert!(report.html.starts_with("<!DOCTYPE html>"));
+//! assert_eq!(report.files.len(), stiffness_report::FIGURE_NAMES.len());
+//! assert!(report.files.iter().all(|(path, svg)| path.starts_with("figures/") && !svg.is_empty()));
+//!
+//! let mut bad = input.clone();
+//! bad.kp_t_norm.values.pop();
+//! assert!(render(&bad).is_err());
+//! # Ok::<(), stiffness_report::ReportError>(())
+//! ```
 
+mod colormap;
+mod error;
+mod example;
+mod figures;
+mod html;
 mod input;
+mod plot;
+mod validate;
 
+pub use error::ReportError;
 pub use input::{ArmSnapshot, DemoMarkers, Ellipse2, Grid, JointVariable, ReportInput};
+pub use validate::{MAX_GRID_CELLS, MAX_JOINTS};
+
+/// The file stems of the figures, in page order: figure `name` is written to
+/// `figures/<name>.svg` and shown in the section with id `name`.
+pub const FIGURE_NAMES: [&str; 7] = [
+    "demos_cartesian",
+    "joint_surfaces",
+    "gmr_tubes",
+    "stiffness_maps",
+    "arm_stiffness",
+    "proximal_distal",
+    "reproduction",
+];
+
+/// A rendered report.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Report {
+    /// The page, to be written as `report.html`; self-contained (figures inline).
+    pub html: String,
+    /// Extra files to write beside the page: `(relative path, contents)`, one
+    /// `figures/<name>.svg` per figure, in [`FIGURE_NAMES`] order.
+    pub files: Vec<(String, Vec<u8>)>,
+}
+
+/// Validate `input` and render the report.
+///
+/// # Errors
+/// [`ReportError::Invalid`] when the input is inconsistent (see the crate docs for
+/// what is an error and what is skipped with a note); [`ReportError::Draw`] if the
+/// plotting library fails on a figure.
+pub fn render(input: &ReportInput) -> Result<Report, ReportError> {
+    let notes = validate::validate(input)?;
+    let mut drawn = Vec::with_capacity(figures::FIGURES.len());
+    for spec in &figures::FIGURES {
+        let svg = (spec.draw)(input).map_err(|e| ReportError::Draw {
+            figure: spec.name.to_string(),
+            message: e.0,
+        })?;
+        drawn.push((spec, svg));
+    }
+    let html = html::page(input, &notes, &drawn);
+    let files = drawn
+        .into_iter()
+        .map(|(spec, svg)| (format!("figures/{}.svg", spec.name), svg.into_bytes()))
+        .collect();
+    Ok(Report { html, files })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn figure_names_match_specs() {
+        let names: Vec<&str> = figures::FIGURES.iter().map(|f| f.name).collect();
+        assert_eq!(names, FIGURE_NAMES);
+    }
+}

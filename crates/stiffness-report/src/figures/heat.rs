@@ -1,0 +1,94 @@
+//! A heat map over the (t, s) grid with its colour bar, shared by the figures of
+//! joint-variable surfaces and stiffness maps.
+
+use plotters::prelude::*;
+
+use crate::colormap::ColorScale;
+use crate::input::ReportInput;
+use crate::plot::{
+    Area, CAPTION, Drawn, FONT, LABEL, TICK, Xy, cell_edges, draw_colorbar, draw_heatmap, fmt_num,
+};
+
+/// Width of the colour bar's column, pixels.
+const BAR_WIDTH: u32 = 118;
+const MARGIN: u32 = 10;
+const X_LABEL_AREA: u32 = 40;
+const TOP_LABEL_AREA: u32 = 40;
+const Y_LABEL_AREA: u32 = 56;
+/// Height the caption takes (text and padding, as plotters lays it out).
+const CAPTION_HEIGHT: u32 = CAPTION * 100 / 124 + 10;
+
+/// What one heat-map panel shows.
+pub(crate) struct HeatSpec<'s> {
+    /// Caption above the panel.
+    pub title: &'s str,
+    /// `nt * ns` values, row-major over (t, s).
+    pub values: &'s [f64],
+    /// The colour scale.
+    pub scale: ColorScale,
+    /// Description of the colour bar (quantity and unit).
+    pub bar_label: &'s str,
+    /// Also label the t axis in seconds (at the top), given the task duration.
+    pub seconds: Option<f64>,
+}
+
+/// Draw a heat map of `spec.values` over (t, s) with its colour bar in `area`, then
+/// let `extra` draw on top of it in (t, s) coordinates.
+pub(crate) fn heatmap_panel(
+    area: &Area<'_>,
+    input: &ReportInput,
+    spec: &HeatSpec<'_>,
+    extra: impl FnOnce(&mut ChartContext<'_, SVGBackend<'_>, Xy>) -> Drawn,
+) -> Drawn {
+    let (w, _) = area.dim_in_pixel();
+    let (map_area, bar_area) = area.split_horizontally(w.saturating_sub(BAR_WIDTH));
+    let te = cell_edges(&input.grid_t);
+    let se = cell_edges(&input.grid_s);
+    let (t0, t1) = (
+        te.first().copied().unwrap_or(0.0),
+        te.last().copied().unwrap_or(1.0),
+    );
+    let (s0, s1) = (
+        se.first().copied().unwrap_or(0.0),
+        se.last().copied().unwrap_or(1.0),
+    );
+    let top_area = if spec.seconds.is_some() {
+        TOP_LABEL_AREA
+    } else {
+        0
+    };
+    let mut chart = ChartBuilder::on(&map_area)
+        .caption(spec.title, (FONT, CAPTION))
+        .margin(MARGIN)
+        .x_label_area_size(X_LABEL_AREA)
+        .top_x_label_area_size(top_area)
+        .y_label_area_size(Y_LABEL_AREA)
+        .build_cartesian_2d(t0..t1, s0..s1)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("t (normalised task time)")
+        .y_desc("s (0 = base, 1 = tip)")
+        .label_style((FONT, TICK))
+        .axis_desc_style((FONT, LABEL))
+        .x_label_formatter(&|v| fmt_num(*v))
+        .y_label_formatter(&|v| fmt_num(*v))
+        .draw()?;
+    draw_heatmap(&mut chart, &te, &se, spec.values, &spec.scale)?;
+    extra(&mut chart)?;
+    if let Some(duration) = spec.seconds {
+        let mut dual = chart.set_secondary_coord(t0 * duration..t1 * duration, s0..s1);
+        dual.configure_secondary_axes()
+            .x_desc("time (s)")
+            .label_style((FONT, TICK))
+            .axis_desc_style((FONT, LABEL))
+            .x_label_formatter(&|v| fmt_num(*v))
+            .draw()?;
+    }
+    draw_colorbar(
+        &bar_area,
+        &spec.scale,
+        spec.bar_label,
+        (MARGIN + CAPTION_HEIGHT + top_area, MARGIN + X_LABEL_AREA),
+    )
+}
