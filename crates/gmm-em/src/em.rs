@@ -221,6 +221,67 @@ pub(crate) fn run_em(
     })
 }
 
+/// EM one iteration at a time, for callers that drive the loop themselves
+/// (benchmarks, progress reports). [`fit`] is this loop plus the stopping rule.
+#[derive(Debug, Clone)]
+pub struct Stepper {
+    data: Blocked,
+    model: GaussianMixture,
+    seq: bool,
+}
+
+impl Stepper {
+    /// Copies `data` (N x D, finite, N >= 1) and starts from `start`. With
+    /// `single_thread` every step runs on the calling thread, otherwise on
+    /// the current rayon pool.
+    pub fn new(
+        data: MatRef<'_, f64>,
+        start: GaussianMixture,
+        single_thread: bool,
+    ) -> Result<Self, GmmError> {
+        if data.nrows() == 0 {
+            return Err(GmmError::InvalidData("the data has no rows".into()));
+        }
+        if data.ncols() != start.dim() {
+            return Err(GmmError::DimensionMismatch {
+                what: "dimension of the initial model vs data columns".into(),
+                expected: data.ncols(),
+                got: start.dim(),
+            });
+        }
+        Ok(Self {
+            data: Blocked::new(data)?,
+            model: start,
+            seq: single_thread,
+        })
+    }
+
+    /// One EM iteration (E-step with the current parameters, M-step adding
+    /// `reg` to every covariance diagonal); returns the E-step's average
+    /// log-likelihood, that of the parameters before the step.
+    pub fn step(&mut self, reg: f64) -> Result<f64, GmmError> {
+        if !(reg >= 0.0 && reg.is_finite()) {
+            return Err(GmmError::InvalidConfig(format!(
+                "reg must be finite and >= 0 (got {reg})"
+            )));
+        }
+        let p = Prepared::new(&self.model);
+        let st = e_step_stats(&p, &self.data, &p.means, self.seq);
+        self.model = m_step(&st, &p.means, reg, 0)?;
+        Ok(st.log_lik / self.data.n as f64)
+    }
+
+    /// The current parameters.
+    pub fn model(&self) -> &GaussianMixture {
+        &self.model
+    }
+
+    /// Average log-likelihood of the current parameters.
+    pub fn avg_log_likelihood(&self) -> f64 {
+        total_log_likelihood(&Prepared::new(&self.model), &self.data, self.seq) / self.data.n as f64
+    }
+}
+
 fn fit_blocked(data: &Blocked, cfg: &EmConfig) -> Result<FitResult, GmmError> {
     let seq = cfg.threads == 1;
     match &cfg.init {

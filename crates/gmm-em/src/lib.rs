@@ -10,9 +10,10 @@ mod init;
 mod io;
 mod kernel;
 mod model;
+mod sample;
 
 pub use density::{bic, n_parameters};
-pub use em::{EmConfig, FitResult, Init, fit};
+pub use em::{EmConfig, FitResult, Init, Stepper, fit};
 pub use error::GmmError;
 pub use init::{KMEANS_MAX_ITER, KMEANS_TOL};
 pub use io::{FORMAT_NAME, FORMAT_VERSION, ModelFile, from_cbor, from_json, to_cbor, to_json};

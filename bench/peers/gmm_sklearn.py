@@ -1,0 +1,100 @@
+#!/usr/bin/env python3
+"""scikit-learn peer of crates/gmm-em/benches/em.rs.
+
+Same data recipe (crates/gmm-em/benches/common.rs) and start (weights 1/K,
+means c_k + 0.5, covariances 2 I), GaussianMixture(covariance_type="full"),
+tol=0 and a fixed max_iter, single-threaded (env vars and threadpoolctl).
+Per-iteration time = total fit time / iterations.
+
+    python3 bench/peers/gmm_sklearn.py            # N = 1e6, D = 6, K = 10
+    python3 bench/peers/gmm_sklearn.py --scaling  # N 1e4..1e6 and K 2..20
+"""
+import os
+
+for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[v] = "1"
+
+import argparse  # noqa: E402
+import time  # noqa: E402
+import warnings  # noqa: E402
+
+import numpy as np  # noqa: E402
+from sklearn.mixture import GaussianMixture  # noqa: E402
+
+try:
+    from threadpoolctl import threadpool_limits
+except ImportError:  # pragma: no cover
+    threadpool_limits = None
+
+M64 = np.uint64(0xFFFFFFFFFFFFFFFF)
+
+
+def splitmix64(x):
+    with np.errstate(over="ignore"):
+        z = x + np.uint64(0x9E3779B97F4A7C15)
+        z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+        z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+        return z ^ (z >> np.uint64(31))
+
+
+def uniform(x):
+    return (splitmix64(x) >> np.uint64(11)).astype(np.float64) * (1.0 / float(1 << 53))
+
+
+def center(k, j, kk):
+    return 4.0 * np.sin(1.0 + k + 2.0 * j) * (k + 1.0) / kk * 3.0
+
+
+def data(n, d, kk):
+    r = np.arange(n, dtype=np.uint64)
+    e = np.empty((n, d))
+    for j in range(d):
+        base = r * np.uint64(d * 4) + np.uint64(j * 4)
+        s = sum(uniform(base + np.uint64(m)) for m in range(4))
+        e[:, j] = (s - 2.0) * np.sqrt(3.0)
+    k = (np.arange(n) % kk).astype(np.float64)
+    x = np.empty((n, d))
+    for i in range(d):
+        v = center(k, i, kk)
+        for j in range(i + 1):
+            v = v + e[:, j] / (1.0 + i + j + k)
+        x[:, i] = v
+    return x
+
+
+def time_fit(x, kk, iters):
+    d = x.shape[1]
+    means = np.array([[center(k, j, kk) + 0.5 for j in range(d)] for k in range(kk)])
+    prec = np.array([np.eye(d) / 2.0 for _ in range(kk)])
+    g = GaussianMixture(
+        kk, covariance_type="full", tol=0.0, max_iter=iters, reg_covar=1e-6,
+        weights_init=np.full(kk, 1.0 / kk), means_init=means, precisions_init=prec,
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        t = time.perf_counter()
+        g.fit(x)
+        dt = time.perf_counter() - t
+    return dt / g.n_iter_
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--scaling", action="store_true")
+    ap.add_argument("--iters", type=int, default=5)
+    a = ap.parse_args()
+    ctx = threadpool_limits(1) if threadpool_limits else None
+    if a.scaling:
+        for n in (10_000, 100_000, 1_000_000):
+            print(f"sklearn em_scaling/n_k10/{n}: {time_fit(data(n, 6, 10), 10, a.iters) * 1e3:.2f} ms/iter")
+        x = data(100_000, 6, 20)
+        for k in (2, 5, 10, 20):
+            print(f"sklearn em_scaling/k_n1e5/{k}: {time_fit(x, k, a.iters) * 1e3:.2f} ms/iter")
+    else:
+        x = data(1_000_000, 6, 10)
+        print(f"sklearn em_iteration/n1e6_d6_k10_1thread: {time_fit(x, 10, a.iters) * 1e3:.1f} ms/iter")
+    del ctx
+
+
+if __name__ == "__main__":
+    main()
