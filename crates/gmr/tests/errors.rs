@@ -1,5 +1,7 @@
 //! Every error of the crate, and the defined behaviour on degenerate input.
 
+#![allow(clippy::unwrap_used, clippy::needless_range_loop)]
+
 use faer::mat;
 use gmm_em::GaussianMixture;
 use gmr::{Conditioner, GmrError, Workspace};

@@ -1,5 +1,7 @@
 //! Property tests of GMR against independent computations.
 
+#![allow(clippy::unwrap_used, clippy::needless_range_loop)]
+
 mod common;
 
 use common::{assert_close, exact_component, mixture};
