@@ -1,5 +1,6 @@
 //! One module per command of CONTRACT.md.
 
+pub mod demos_csv;
 pub mod gmm;
 pub mod gmr;
 pub mod joints;

@@ -1,0 +1,330 @@
+//! Reading DEMOS.csv (CONTRACT.md, `stiffness learn`): columns `demo`
+//! (integer id), `time` (seconds), `marker` (integer, 0 at the base up to
+//! M-1 at the tip), `x`, `y`, `z` (metres), rows in any order.
+//!
+//! Defined behaviour:
+//! - M is the largest marker id plus one; every id 0..M-1 must occur; M >= 3.
+//! - A (demo, time) sample that misses markers is skipped, with one warning
+//!   per demo on standard error that counts them; more than half of a demo's
+//!   samples incomplete is an error.
+//! - Errors (exit status 2, naming file, line, column, demo or time): a
+//!   missing column, a value that is not a finite number, a demo or marker
+//!   id that is not an integer (or a negative marker id), the same
+//!   (demo, time, marker) twice, fewer than 3 markers, a demo with fewer than
+//!   2 complete samples, two consecutive markers of a sample that coincide.
+//! - Warnings are printed only once the whole file has been validated, so for
+//!   bad input the `error:` line is the first line on standard error.
+
+use std::path::Path;
+
+use continuum_kinematics::{Demo, Recordings, check_markers};
+use nalgebra::Point3;
+
+use crate::CliError;
+use crate::table::{Table, read_table};
+
+/// Largest magnitude at which every integer is exactly an `f64`.
+const MAX_EXACT_INT: f64 = 9_007_199_254_740_992.0;
+
+/// One row of DEMOS.csv, ready for sorting.
+struct Row {
+    demo: i64,
+    time: f64,
+    marker: usize,
+    line: usize,
+    point: Point3<f64>,
+}
+
+/// Reads and validates DEMOS.csv into recordings (demos sorted by id, samples
+/// by time). Prints a `warning:` line per demo that had incomplete samples.
+pub fn read_demos(path: &Path) -> Result<Recordings, CliError> {
+    let table = read_table(path)?;
+    let (rec, warnings) = parse_demos(&table)?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(rec)
+}
+
+/// The work of [`read_demos`] on a parsed table: the recordings and the
+/// warnings to print (without the `warning: ` prefix).
+pub fn parse_demos(table: &Table) -> Result<(Recordings, Vec<String>), CliError> {
+    let src = &table.source;
+    let col = |name: &str| table.column_index(name);
+    let (cd, ct, cm) = (col("demo")?, col("time")?, col("marker")?);
+    let (cx, cy, cz) = (col("x")?, col("y")?, col("z")?);
+
+    let mut rows = Vec::with_capacity(table.rows);
+    for (r, &line) in table.iter_rows().zip(&table.lines) {
+        let get = |c: usize| r.get(c).copied().unwrap_or(f64::NAN);
+        let demo = integer(get(cd)).ok_or_else(|| {
+            CliError::input(format!(
+                "{src}: line {line}, column 'demo': {} is not an integer id",
+                get(cd)
+            ))
+        })?;
+        let marker = integer(get(cm))
+            .and_then(|m| usize::try_from(m).ok())
+            .ok_or_else(|| {
+                CliError::input(format!(
+                    "{src}: line {line}, column 'marker': {} is not a non-negative integer id",
+                    get(cm)
+                ))
+            })?;
+        rows.push(Row {
+            demo,
+            // -0.0 and 0.0 are the same time.
+            time: get(ct) + 0.0,
+            marker,
+            line,
+            point: Point3::new(get(cx), get(cy), get(cz)),
+        });
+    }
+    rows.sort_by(|a, b| {
+        a.demo
+            .cmp(&b.demo)
+            .then(a.time.total_cmp(&b.time))
+            .then(a.marker.cmp(&b.marker))
+    });
+    for w in rows.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        if a.demo == b.demo && a.time == b.time && a.marker == b.marker {
+            let (l1, l2) = (a.line.min(b.line), a.line.max(b.line));
+            return Err(CliError::input(format!(
+                "{src}: lines {l1} and {l2}: demo {}, time {}, marker {} appears twice",
+                a.demo, a.time, a.marker
+            )));
+        }
+    }
+
+    // Marker ids: 0..M-1, every one present somewhere, M >= 3.
+    let n_markers = rows.iter().map(|r| r.marker).max().map_or(0, |m| m + 1);
+    let mut seen = vec![false; n_markers.min(rows.len() + 1)];
+    for r in &rows {
+        if let Some(s) = seen.get_mut(r.marker) {
+            *s = true;
+        }
+    }
+    if let Some(missing) = (0..n_markers).find(|&m| !seen.get(m).copied().unwrap_or(false)) {
+        return Err(CliError::input(format!(
+            "{src}: marker ids must run from 0 (base) to {} (tip) without gaps: marker {missing} never appears",
+            n_markers.saturating_sub(1)
+        )));
+    }
+    if n_markers < 3 {
+        return Err(CliError::input(format!(
+            "{src}: {n_markers} marker(s) per sample; at least 3 are needed"
+        )));
+    }
+
+    // Group by demo, then by time.
+    let mut demos = Vec::new();
+    let mut warnings = Vec::new();
+    let mut i = 0;
+    while i < rows.len() {
+        let id = rows[i].demo;
+        let end = i + rows[i..].partition_point(|r| r.demo == id);
+        let (demo, warning) = build_demo(src, id, &rows[i..end], n_markers)?;
+        demos.push(demo);
+        warnings.extend(warning);
+        i = end;
+    }
+    Ok((Recordings { demos, n_markers }, warnings))
+}
+
+/// One demo from its rows (sorted by time, then marker).
+fn build_demo(
+    src: &str,
+    id: i64,
+    rows: &[Row],
+    n_markers: usize,
+) -> Result<(Demo, Option<String>), CliError> {
+    let mut times = Vec::new();
+    let mut markers = Vec::new();
+    let (mut total, mut incomplete) = (0usize, 0usize);
+    let mut example: Option<(f64, usize)> = None;
+    let mut i = 0;
+    while i < rows.len() {
+        let t = rows[i].time;
+        let end = i + rows[i..].partition_point(|r| r.time == t);
+        let sample = &rows[i..end];
+        total += 1;
+        if sample.len() == n_markers {
+            // Sorted by marker without duplicates: ids are exactly 0..M-1.
+            let pts: Vec<Point3<f64>> = sample.iter().map(|r| r.point).collect();
+            check_markers(&pts).map_err(|e| {
+                CliError::input(format!(
+                    "{src}: demo {id}, time {t} (line {}): {e}",
+                    sample[0].line
+                ))
+            })?;
+            times.push(t);
+            markers.push(pts);
+        } else {
+            incomplete += 1;
+            if example.is_none() {
+                let miss = (0..n_markers)
+                    .find(|m| sample.get(*m).is_none_or(|r| r.marker != *m))
+                    .unwrap_or(0);
+                example = Some((t, miss));
+            }
+        }
+        i = end;
+    }
+    if 2 * incomplete > total {
+        return Err(CliError::input(format!(
+            "{src}: demo {id}: {incomplete} of {total} samples miss markers (more than half)"
+        )));
+    }
+    if markers.len() < 2 {
+        return Err(CliError::input(format!(
+            "{src}: demo {id} has {} complete sample(s); at least 2 are needed",
+            markers.len()
+        )));
+    }
+    let warning = example.map(|(t, m)| {
+        format!(
+            "{src}: demo {id}: skipped {incomplete} of {total} samples that miss markers (first at time {t}, marker {m})"
+        )
+    });
+    Ok((Demo { id, times, markers }, warning))
+}
+
+/// `v` as an integer id, if it is one (exactly representable).
+fn integer(v: f64) -> Option<i64> {
+    if v.is_finite() && v.fract() == 0.0 && v.abs() <= MAX_EXACT_INT {
+        Some(v as i64)
+    } else {
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::table::parse_table;
+
+    fn parse(text: &str) -> Result<(Recordings, Vec<String>), CliError> {
+        parse_demos(&parse_table(text.as_bytes(), "DEMOS.csv")?)
+    }
+
+    fn err(text: &str) -> String {
+        match parse(text) {
+            Err(CliError::Input(m)) => m,
+            other => panic!("expected an input error, got {other:?}"),
+        }
+    }
+
+    /// A straight arm along x, markers 0.1 apart, with an optional bend `b`.
+    fn rows(demo: i64, time: f64, m: usize, b: f64) -> String {
+        (0..m)
+            .map(|j| {
+                format!(
+                    "{demo},{time},{j},{},{},0\n",
+                    0.1 * j as f64,
+                    b * (j * j) as f64
+                )
+            })
+            .collect()
+    }
+
+    #[test]
+    fn reads_unordered_rows_into_sorted_demos() {
+        let mut text = String::from("x,marker,time,demo,y,z\n");
+        let mut lines: Vec<String> = Vec::new();
+        for (d, t) in [(2, 1.0), (1, 0.5), (2, 0.0), (1, 0.0)] {
+            for l in rows(d, t, 4, 0.01 * t).lines() {
+                let f: Vec<&str> = l.split(',').collect();
+                lines.push(format!(
+                    "{},{},{},{},{},{}",
+                    f[3], f[2], f[1], f[0], f[4], f[5]
+                ));
+            }
+        }
+        lines.reverse();
+        text.push_str(&lines.join("\n"));
+        let (rec, warnings) = parse(&text).unwrap();
+        assert!(warnings.is_empty());
+        assert_eq!(rec.n_markers, 4);
+        assert_eq!(
+            rec.demos.iter().map(|d| d.id).collect::<Vec<_>>(),
+            vec![1, 2]
+        );
+        assert_eq!(rec.demos[0].times, vec![0.0, 0.5]);
+        assert_eq!(
+            rec.demos[1].markers[1][3],
+            Point3::new(0.30000000000000004, 0.09, 0.0)
+        );
+    }
+
+    #[test]
+    fn incomplete_samples_are_skipped_with_a_warning() {
+        let mut text = String::from("demo,time,marker,x,y,z\n");
+        for t in 0..5 {
+            text.push_str(&rows(7, t as f64, 4, 0.0));
+        }
+        text.push_str("7,9,0,0,0,0\n7,9,1,0.1,0,0\n7,9,3,0.3,0,0\n");
+        let (rec, warnings) = parse(&text).unwrap();
+        assert_eq!(rec.demos[0].markers.len(), 5);
+        assert_eq!(warnings.len(), 1);
+        assert!(
+            warnings[0].contains("skipped 1 of 6") && warnings[0].contains("marker 2"),
+            "{}",
+            warnings[0]
+        );
+    }
+
+    #[test]
+    fn mostly_incomplete_demo_is_an_error() {
+        let mut text = String::from("demo,time,marker,x,y,z\n");
+        text.push_str(&rows(1, 0.0, 4, 0.0));
+        text.push_str(&rows(1, 1.0, 4, 0.0));
+        text.push_str(&rows(1, 2.0, 3, 0.0));
+        text.push_str(&rows(1, 3.0, 3, 0.0));
+        text.push_str(&rows(1, 4.0, 3, 0.0));
+        assert!(err(&text).contains("demo 1: 3 of 5 samples miss markers"));
+    }
+
+    #[test]
+    fn bad_input_gives_clear_errors() {
+        let h = "demo,time,marker,x,y,z\n";
+        let ok2 = format!("{}{}", rows(1, 0.0, 3, 0.0), rows(1, 1.0, 3, 0.0));
+        assert!(parse(&format!("{h}{ok2}")).is_ok());
+        assert!(err("demo,time,x,y,z\n1,0,0,0,0\n").contains("no column named 'marker'"));
+        assert!(err(&format!("{h}{ok2}1.5,0,0,0,0,0\n")).contains("line 8, column 'demo'"));
+        assert!(err(&format!("{h}{ok2}1,3,0.5,0,0,0\n")).contains("column 'marker'"));
+        assert!(err(&format!("{h}{ok2}1,3,-1,0,0,0\n")).contains("column 'marker'"));
+        let dup = err(&format!("{h}{ok2}1,1,2,0,0,0\n"));
+        assert!(
+            dup.contains("lines 7 and 8") && dup.contains("appears twice"),
+            "{dup}"
+        );
+        assert!(
+            err(&format!(
+                "{h}{}{}",
+                rows(1, 0.0, 2, 0.0),
+                rows(1, 1.0, 2, 0.0)
+            ))
+            .contains("at least 3")
+        );
+        assert!(
+            err(&format!("{h}{}", rows(1, 0.0, 3, 0.0))).contains("demo 1 has 1 complete sample")
+        );
+        let gap = format!("{h}1,0,0,0,0,0\n1,0,1,1,0,0\n1,0,3,2,0,0\n");
+        assert!(err(&gap).contains("marker 2 never appears"));
+        let same = format!("{ok2}1,2,0,0,0,0\n1,2,1,0.1,0,0\n1,2,2,0.1,0,0\n");
+        let msg = err(&format!("{h}{same}"));
+        assert!(
+            msg.contains("demo 1, time 2") && msg.contains("markers 1 and 2 coincide"),
+            "{msg}"
+        );
+        assert!(err(&format!("{h}1,0,0,nan,0,0\n")).contains("finite"));
+    }
+
+    #[test]
+    fn huge_marker_id_does_not_allocate() {
+        let h = "demo,time,marker,x,y,z\n";
+        let text = format!("{h}{}1,0,1e15,0,0,0\n", rows(1, 0.0, 3, 0.0));
+        assert!(err(&text).contains("never appears"));
+    }
+}
