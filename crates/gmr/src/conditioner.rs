@@ -23,25 +23,25 @@ const LN_2PI: f64 = 1.837_877_066_409_345_5;
 /// the input marginal, `ln π_i − ½ ln|Σ_i^I| − (I/2) ln 2π`.
 #[derive(Debug, Clone)]
 pub struct Conditioner {
-    k: usize,
-    ni: usize,
-    no: usize,
-    inputs: Vec<usize>,
-    outputs: Vec<usize>,
+    pub(crate) k: usize,
+    pub(crate) ni: usize,
+    pub(crate) no: usize,
+    pub(crate) inputs: Vec<usize>,
+    pub(crate) outputs: Vec<usize>,
     /// K x I input means.
-    mu_in: Vec<f64>,
+    pub(crate) mu_in: Vec<f64>,
     /// K x O output means.
-    mu_out: Vec<f64>,
+    pub(crate) mu_out: Vec<f64>,
     /// K x I x I lower Cholesky factors of Σ^I, row-major.
-    chol: Vec<f64>,
+    pub(crate) chol: Vec<f64>,
     /// K x I reciprocals of the Cholesky diagonals.
-    inv_diag: Vec<f64>,
+    pub(crate) inv_diag: Vec<f64>,
     /// K x O x I: `W_iᵀ` row-major, so `μ̂_i = μ_i^O + W_iᵀ z` with `z = L_i⁻¹ (x − μ_i^I)`.
-    wt: Vec<f64>,
+    pub(crate) wt: Vec<f64>,
     /// K x O x O conditional covariances Σ̂_i^O, row-major.
-    shat: Vec<f64>,
+    pub(crate) shat: Vec<f64>,
     /// K log normalisers of the input marginals (−∞ for a zero weight).
-    log_norm: Vec<f64>,
+    pub(crate) log_norm: Vec<f64>,
 }
 
 /// Scratch space for [`Conditioner::predict_into`]: reused across queries so
@@ -278,13 +278,7 @@ impl Conditioner {
     /// and `ws.muhat` with the conditional means μ̂_i(x) (eq. 2).
     /// Lengths are the caller's responsibility (checked by the public entry points).
     fn condition(&self, x: &[f64], query: usize, ws: &mut Workspace) -> Result<(), GmrError> {
-        if let Some((input, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(GmrError::NonFiniteQuery {
-                query,
-                input,
-                value,
-            });
-        }
+        check_finite(x, query)?;
         let (ni, no) = (self.ni, self.no);
         let mut max = f64::NEG_INFINITY;
         let z = &mut ws.z[..ni];
@@ -378,9 +372,16 @@ impl Conditioner {
         mean: &mut [f64],
         cov: &mut [f64],
     ) -> Result<(), GmrError> {
+        check_finite(x, query)?;
         ws.fit(self);
-        self.condition(x, query, ws)?;
-        moment_match(self.no, &ws.h, &ws.muhat, &self.shat, mean, cov);
+        match crate::kernel::dispatch(self, x, &mut ws.h, &mut ws.muhat, mean, cov) {
+            Some(true) => {}
+            Some(false) => return Err(GmrError::NotRepresentable { query }),
+            None => {
+                self.condition(x, query, ws)?;
+                moment_match(self.no, &ws.h, &ws.muhat, &self.shat, mean, cov);
+            }
+        }
         if mean.iter().chain(cov.iter()).all(|v| v.is_finite()) {
             Ok(())
         } else {
@@ -429,5 +430,16 @@ fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), GmrE
             expected,
             got,
         })
+    }
+}
+
+fn check_finite(x: &[f64], query: usize) -> Result<(), GmrError> {
+    match x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        Some((input, &value)) => Err(GmrError::NonFiniteQuery {
+            query,
+            input,
+            value,
+        }),
+        None => Ok(()),
     }
 }

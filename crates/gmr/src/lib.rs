@@ -45,6 +45,7 @@
 mod batch;
 mod conditioner;
 mod error;
+mod kernel;
 mod moments;
 
 pub use batch::BatchPrediction;

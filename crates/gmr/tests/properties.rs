@@ -16,7 +16,7 @@ fn split(d: usize) -> impl Strategy<Value = Vec<usize>> {
 }
 
 fn case(k: std::ops::Range<usize>) -> impl Strategy<Value = (gmm_em::GaussianMixture, Vec<usize>)> {
-    (k, 2usize..6).prop_flat_map(|(k, d)| (mixture(k, d), split(d)))
+    (k, 2usize..9).prop_flat_map(|(k, d)| (mixture(k, d), split(d)))
 }
 
 proptest! {
@@ -26,7 +26,7 @@ proptest! {
     #[test]
     fn single_component_is_exact_conditioning(
         (gmm, inputs) in case(1..2),
-        x in proptest::collection::vec(-8.0f64..8.0, 5),
+        x in proptest::collection::vec(-8.0f64..8.0, 8),
     ) {
         let cond = Conditioner::new(&gmm, &inputs).unwrap();
         let x = &x[..inputs.len()];
@@ -43,7 +43,7 @@ proptest! {
     #[test]
     fn mixture_moments_match_prediction(
         (gmm, inputs) in case(1..6),
-        x in proptest::collection::vec(-4.0f64..4.0, 5),
+        x in proptest::collection::vec(-4.0f64..4.0, 8),
     ) {
         let cond = Conditioner::new(&gmm, &inputs).unwrap();
         let x = &x[..inputs.len()];
@@ -84,7 +84,7 @@ proptest! {
     #[test]
     fn far_queries_give_the_nearest_component(
         (gmm, inputs) in case(2..6),
-        dir in proptest::collection::vec(-1.0f64..1.0, 5),
+        dir in proptest::collection::vec(-1.0f64..1.0, 8),
         dist in prop_oneof![30.0f64..80.0, 1e3f64..1e4],
     ) {
         let cond = Conditioner::new(&gmm, &inputs).unwrap();
