@@ -109,7 +109,7 @@ pub fn bench(quick: bool, packages: &[String]) -> Result<(), String> {
         return Ok(());
     }
     for p in &list {
-        let mut args = vec!["bench", "-p", p.as_str()];
+        let mut args = vec!["bench", "-p", p.as_str(), "--bench", "*"];
         if quick {
             args.extend([
                 "--",
