@@ -2,7 +2,7 @@
 //! output dimensions on its input dimensions, one moment-matched Gaussian per
 //! query row.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
@@ -34,7 +34,7 @@ pub struct GmrArgs {
 /// any work, predicts all queries, writes P.csv atomically and prints
 /// `{"queries": n, "predict_seconds": x}`.
 pub fn run(args: &GmrArgs, ctx: &Context) -> Result<(), CliError> {
-    let (gmm, _columns) = model_reader::read_gmm(&args.model)?;
+    let (gmm, _columns) = crate::cmd::model_io::read_gmm(&args.model)?;
     let inputs = parse_inputs(&args.inputs, gmm.dim())?;
     let cond = Conditioner::new(&gmm, &inputs).map_err(|e| match e {
         GmrError::InputBlockNotPositiveDefinite { .. } => {
@@ -124,67 +124,6 @@ fn query_error(source: &str, lines: &[usize], e: GmrError) -> CliError {
             CliError::input(format!("{source}: line {line}: {e}"))
         }
         other => CliError::other(other),
-    }
-}
-
-/// Temporary model reader, until `crate::cmd::model_io::read_gmm` (written
-/// with the `gmm` command) is merged; then this module is removed.
-mod model_reader {
-    use super::{CliError, Path};
-    use faer::Mat;
-    use gmm_em::GaussianMixture;
-    use serde::Deserialize;
-
-    #[derive(Deserialize)]
-    struct ModelFile {
-        format: String,
-        version: u64,
-        #[serde(default)]
-        columns: Option<Vec<String>>,
-        weights: Vec<f64>,
-        means: Vec<Vec<f64>>,
-        covariances: Vec<Vec<Vec<f64>>>,
-    }
-
-    pub(super) fn read_gmm(
-        path: &Path,
-    ) -> Result<(GaussianMixture, Option<Vec<String>>), CliError> {
-        let place = path.display();
-        let bytes = std::fs::read(path).map_err(|e| CliError::input_at(&place, e))?;
-        let is_cbor = path.extension().is_some_and(|x| x == "cbor");
-        let m: ModelFile = if is_cbor {
-            ciborium::from_reader(bytes.as_slice())
-                .map_err(|e| CliError::input_at(&place, format!("not a valid CBOR model: {e}")))?
-        } else {
-            serde_json::from_slice(&bytes)
-                .map_err(|e| CliError::input_at(&place, format!("not a valid JSON model: {e}")))?
-        };
-        if m.format != "gmm" {
-            return Err(CliError::input_at(
-                &place,
-                format!("format is '{}', expected 'gmm'", m.format),
-            ));
-        }
-        if m.version != 1 {
-            return Err(CliError::input_at(
-                &place,
-                format!("version {} is not supported (expected 1)", m.version),
-            ));
-        }
-        let d = m.means.first().map_or(0, Vec::len);
-        let mut covs = Vec::with_capacity(m.covariances.len());
-        for (k, c) in m.covariances.iter().enumerate() {
-            if c.len() != d || c.iter().any(|r| r.len() != d) {
-                return Err(CliError::input_at(
-                    &place,
-                    format!("covariances[{k}] is not a {d}x{d} matrix"),
-                ));
-            }
-            covs.push(Mat::from_fn(d, d, |i, j| c[i][j]));
-        }
-        let gmm = GaussianMixture::new(m.weights, m.means, covs)
-            .map_err(|e| CliError::input_at(&place, e))?;
-        Ok((gmm, m.columns))
     }
 }
 
