@@ -4,7 +4,7 @@
 Same data recipe (crates/gmm-em/benches/common.rs) and start (weights 1/K,
 means c_k + 0.5, covariances 2 I), GaussianMixture(covariance_type="full"),
 tol=0 and a fixed max_iter, single-threaded (env vars and threadpoolctl).
-Per-iteration time = total fit time / iterations.
+Per-iteration time = total fit time / iterations, CPU (process_time) and wall.
 
     python3 bench/peers/gmm_sklearn.py            # N = 1e6, D = 6, K = 10
     python3 bench/peers/gmm_sklearn.py --scaling  # N 1e4..1e6 and K 2..20
@@ -72,10 +72,10 @@ def time_fit(x, kk, iters):
     )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         g.fit(x)
-        dt = time.perf_counter() - t
-    return dt / g.n_iter_
+        dt, dc = time.perf_counter() - t, time.process_time() - c
+    return dt / g.n_iter_, dc / g.n_iter_
 
 
 def main():
@@ -86,13 +86,16 @@ def main():
     ctx = threadpool_limits(1) if threadpool_limits else None
     if a.scaling:
         for n in (10_000, 100_000, 1_000_000):
-            print(f"sklearn em_scaling/n_k10/{n}: {time_fit(data(n, 6, 10), 10, a.iters) * 1e3:.2f} ms/iter")
+            w, c = time_fit(data(n, 6, 10), 10, a.iters)
+            print(f"sklearn em_scaling/n_k10/{n}: {c * 1e3:.2f} ms/iter CPU, {w * 1e3:.2f} wall")
         x = data(100_000, 6, 20)
         for k in (2, 5, 10, 20):
-            print(f"sklearn em_scaling/k_n1e5/{k}: {time_fit(x, k, a.iters) * 1e3:.2f} ms/iter")
+            w, c = time_fit(x, k, a.iters)
+            print(f"sklearn em_scaling/k_n1e5/{k}: {c * 1e3:.2f} ms/iter CPU, {w * 1e3:.2f} wall")
     else:
         x = data(1_000_000, 6, 10)
-        print(f"sklearn em_iteration/n1e6_d6_k10_1thread: {time_fit(x, 10, a.iters) * 1e3:.1f} ms/iter")
+        w, c = time_fit(x, 10, a.iters)
+        print(f"sklearn em n=1000000 d=6 k=10: {c * 1e3:.1f} ms/iter CPU, {w * 1e3:.1f} ms/iter wall")
     del ctx
 
 

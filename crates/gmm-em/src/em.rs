@@ -311,6 +311,19 @@ fn fit_blocked(data: &Blocked, cfg: &EmConfig) -> Result<FitResult, GmmError> {
 
 /// Fits a K-component full-covariance mixture to the rows of `data` (N x D).
 ///
+/// One iteration is an E-step with the current parameters followed by an
+/// M-step that adds `reg` to every covariance diagonal. EM stops after
+/// `max_iter` iterations, or when the average log-likelihood of an E-step
+/// differs from the previous iteration's by less than `tol` (so `tol = 0`
+/// runs exactly `max_iter`); [`FitResult::converged`] says which. The
+/// returned likelihood is that of the final model, computed afresh.
+///
+/// Degenerate data: identical rows, a constant column or more components than
+/// distinct rows give covariances of `reg · I` in the empty directions; a
+/// component that loses all responsibility keeps its mean, gets `reg · I` and
+/// weight ≈ 10ε/N (it is never re-seeded). With `reg = 0` such a covariance
+/// is singular and the result is [`GmmError::SingularCovariance`].
+///
 /// Every configuration value and every data value is checked before any
 /// work. With the same seed and thread count the result is bit-identical
 /// (the reductions run in a fixed chunk order; in fact it does not depend

@@ -11,6 +11,7 @@
 use faer::MatRef;
 use rayon::prelude::*;
 
+use crate::fastexp::exp_nonpos;
 use crate::{GaussianMixture, GmmError};
 
 /// Rows per block (the vector loop length).
@@ -202,7 +203,7 @@ pub(crate) fn normalise(k: usize, s: &mut Scratch) {
     for c in 0..k {
         let lp: &mut [f64; BLOCK] = first_block_mut(&mut s.lp[c * BLOCK..]);
         for b in 0..BLOCK {
-            let e = (lp[b] - mx[b]).exp();
+            let e = exp_nonpos(lp[b] - mx[b]);
             lp[b] = e;
             sum[b] += e;
         }

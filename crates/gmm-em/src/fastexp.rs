@@ -1,0 +1,63 @@
+//! A branch-free `exp` for arguments <= 0 that the compiler can vectorise
+//! (the E-step's exp(ln p_k - max_k ln p_k)); relative error below 5e-16
+//! against `f64::exp`.
+//!
+//! x = n ln 2 + r with n = round(x / ln 2) (by the 1.5·2⁵² trick, no
+//! `floor` call), |r| <= ln2 / 2, exp(r) by its Taylor polynomial to degree
+//! 13 (remainder < 5e-18), scaled by 2ⁿ built in the exponent bits.
+//! Arguments below -708 (where 2ⁿ would be subnormal) give 0: a term below
+//! e⁻⁷⁰⁸ relative to the largest term changes no sum.
+
+const LOG2E: f64 = std::f64::consts::LOG2_E;
+const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
+const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+const SHIFTER: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
+const MIN_ARG: f64 = -708.0;
+
+/// exp(x) for x <= 0 (values above 0 are not supported; NaN is not expected).
+#[inline(always)]
+pub(crate) fn exp_nonpos(x: f64) -> f64 {
+    let xc = if x < MIN_ARG { MIN_ARG } else { x };
+    let t = xc * LOG2E + SHIFTER;
+    let n = t - SHIFTER;
+    let r = (xc - n * LN2_HI) - n * LN2_LO;
+    let mut p = 1.0 / 6_227_020_800.0; // 1/13!
+    p = p * r + 1.0 / 479_001_600.0;
+    p = p * r + 1.0 / 39_916_800.0;
+    p = p * r + 1.0 / 3_628_800.0;
+    p = p * r + 1.0 / 362_880.0;
+    p = p * r + 1.0 / 40_320.0;
+    p = p * r + 1.0 / 5_040.0;
+    p = p * r + 1.0 / 720.0;
+    p = p * r + 1.0 / 120.0;
+    p = p * r + 1.0 / 24.0;
+    p = p * r + 1.0 / 6.0;
+    p = p * r + 0.5;
+    p = p * r + 1.0;
+    p = p * r + 1.0;
+    // The low bits of t hold n (as a two's-complement integer offset).
+    let ni = (t.to_bits() as i64).wrapping_sub(SHIFTER.to_bits() as i64);
+    let scale = f64::from_bits((ni.wrapping_add(1023) as u64) << 52);
+    let v = p * scale;
+    if x < MIN_ARG { 0.0 } else { v }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matches_std_exp() {
+        let mut worst: f64 = 0.0;
+        let mut x = 0.0;
+        while x > -707.9 {
+            let (a, b) = (exp_nonpos(x), x.exp());
+            worst = worst.max(((a - b) / b).abs());
+            x -= 0.000_913_7;
+        }
+        assert!(worst < 5e-16, "worst relative error {worst}");
+        assert_eq!(exp_nonpos(0.0), 1.0);
+        assert_eq!(exp_nonpos(-800.0), 0.0);
+        assert_eq!(exp_nonpos(f64::NEG_INFINITY), 0.0);
+    }
+}
