@@ -9,8 +9,8 @@
 //! e⁻⁷⁰⁸ relative to the largest term changes no sum.
 
 const LOG2E: f64 = std::f64::consts::LOG2_E;
-const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
-const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000); // ln 2, upper 32 bits
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76); // ln 2 - LN2_HI
 const SHIFTER: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
 const MIN_ARG: f64 = -708.0;
 
