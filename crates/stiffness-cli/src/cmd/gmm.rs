@@ -38,10 +38,20 @@ pub struct FitArgs {
     #[arg(long, default_value_t = 100, value_name = "N")]
     pub max_iter: usize,
     /// Stop when the average log-likelihood changes by less than this.
-    #[arg(long, default_value_t = 1e-3, value_name = "T")]
+    #[arg(
+        long,
+        default_value_t = 1e-3,
+        value_name = "T",
+        allow_hyphen_values = true
+    )]
     pub tol: f64,
     /// Added to every covariance diagonal in each M-step.
-    #[arg(long, default_value_t = 1e-6, value_name = "R")]
+    #[arg(
+        long,
+        default_value_t = 1e-6,
+        value_name = "R",
+        allow_hyphen_values = true
+    )]
     pub reg: f64,
 }
 
