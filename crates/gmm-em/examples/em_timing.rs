@@ -2,7 +2,7 @@
 //! busy machine: reads this thread's time on CPU from /proc/thread-self/schedstat.
 //! Same data and start as benches/em.rs and bench/peers/gmm_sklearn.py.
 //!
-//! `cargo run --release -p gmm-em --example em_timing -- [N] [K] [iterations]`
+//! `cargo run --release -p gmm-em --example em_timing -- [N] [K] [iterations] [clusters in the data, default K]`
 
 #![allow(missing_docs, clippy::unwrap_used, clippy::print_stdout)]
 
@@ -28,7 +28,8 @@ fn main() {
     let n = args.first().copied().unwrap_or(1_000_000);
     let k = args.get(1).copied().unwrap_or(10);
     let iters = args.get(2).copied().unwrap_or(5);
-    let x = common::data(n, 6, k);
+    let clusters = args.get(3).copied().unwrap_or(k);
+    let x = common::data(n, 6, clusters);
     let mut st = Stepper::new(x.as_ref(), common::start(6, k), true).unwrap();
     let (c0, w0) = (cpu_ns(), Instant::now());
     for _ in 0..iters {
