@@ -175,6 +175,9 @@ impl Problem {
     }
 }
 
+/// `(E₀, G₀, H₀)` of the doubling.
+type Triple = (Mat<f64>, Mat<f64>, Mat<f64>);
+
 fn relative(num: f64, den: f64) -> f64 {
     if den > 0.0 { num / den } else { num }
 }
@@ -182,11 +185,7 @@ fn relative(num: f64, den: f64) -> f64 {
 /// Standard symplectic form of the Cayley-transformed Hamiltonian pencil:
 /// with `A_γ = A − γI`, `W = A_γ + G A_γ⁻ᵀ Q`:
 /// `E = I + 2γ W⁻¹`, `G₀ = 2γ W⁻¹ G A_γ⁻ᵀ`, `H₀ = 2γ A_γ⁻ᵀ Q W⁻¹`.
-fn cayley(
-    a: &Mat<f64>,
-    g: &Mat<f64>,
-    q: &Mat<f64>,
-) -> Result<(Mat<f64>, Mat<f64>, Mat<f64>), &'static str> {
+fn cayley(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>) -> Result<Triple, &'static str> {
     let n = a.nrows();
     // γ: geometric mean of the Hamiltonian's eigenvalue magnitudes.
     let mut ham = Mat::<f64>::zeros(2 * n, 2 * n);
@@ -275,7 +274,7 @@ fn solve(mut pb: Problem) -> Result<AreSolution, RiccatiError> {
             break;
         };
         let (k1, ac1, res1, r1) = pb.evaluate(&p1);
-        if !(r1 < residual) {
+        if r1.is_nan() || r1 >= residual {
             break;
         }
         (p, k, ac, res, residual) = (p1, k1, ac1, res1, r1);

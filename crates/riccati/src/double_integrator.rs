@@ -117,7 +117,7 @@ pub fn min_intervention_gains(
             let mut q = Mat::<f64>::zeros(n, n);
             let (mut p_next, mut p) = (Mat::<f64>::zeros(n, n), Mat::<f64>::zeros(n, n));
             let mut k = Mat::<f64>::zeros(d, n);
-            let mut ws = DiscreteStep::new(n, d);
+            let mut ws = DiscreteStep::new(a.as_ref(), b.as_ref(), rm.as_ref());
             for t in (0..t_len).rev() {
                 let (Some(s), Some(kp_t), Some(kv_t)) =
                     (sigmas.get(t), kp.get_mut(t), kv.get_mut(t))
@@ -126,15 +126,7 @@ pub fn min_intervention_gains(
                 };
                 check_sigma(t, s.as_ref(), d, &mut chol)?;
                 weight(&mut chol, q.as_mut(), d);
-                ws.step(
-                    a.as_ref(),
-                    b.as_ref(),
-                    rm.as_ref(),
-                    q.as_ref(),
-                    p_next.as_ref(),
-                    p.as_mut(),
-                    k.as_mut(),
-                )?;
+                ws.step(q.as_ref(), p_next.as_ref(), p.as_mut(), k.as_mut())?;
                 kp_t.copy_from(k.as_ref().subcols(0, d));
                 kv_t.copy_from(k.as_ref().subcols(d, d));
                 std::mem::swap(&mut p, &mut p_next);
@@ -300,7 +292,7 @@ impl Jacobi {
         kv.fill(0.0);
         for e in 0..d {
             let lam = self.m[(e, e)];
-            if !(lam > 0.0) {
+            if lam.is_nan() || lam <= 0.0 {
                 return Err(RiccatiError::NotPositiveDefinite {
                     name: format!("sigmas[{t}]"),
                 });

@@ -58,6 +58,9 @@ fn validate_all(
 
 /// Workspace of one step of the discrete recursion (no allocation per step).
 pub(crate) struct DiscreteStep {
+    a: Mat<f64>,
+    b: Mat<f64>,
+    r: Mat<f64>,
     btp: Mat<f64>,
     s: Mat<f64>,
     acl: Mat<f64>,
@@ -66,8 +69,12 @@ pub(crate) struct DiscreteStep {
 }
 
 impl DiscreteStep {
-    pub(crate) fn new(n: usize, m: usize) -> Self {
+    pub(crate) fn new(a: MatRef<'_, f64>, b: MatRef<'_, f64>, r: MatRef<'_, f64>) -> Self {
+        let (n, m) = (b.nrows(), b.ncols());
         Self {
+            a: a.to_owned(),
+            b: b.to_owned(),
+            r: r.to_owned(),
             btp: Mat::zeros(m, n),
             s: Mat::zeros(m, m),
             acl: Mat::zeros(n, n),
@@ -79,14 +86,12 @@ impl DiscreteStep {
     /// From `p_next` = P_{t+1} and `q` = Q_t writes P_t into `p` and K_t into `k`.
     pub(crate) fn step(
         &mut self,
-        a: MatRef<'_, f64>,
-        b: MatRef<'_, f64>,
-        r: MatRef<'_, f64>,
         q: MatRef<'_, f64>,
         p_next: MatRef<'_, f64>,
         mut p: MatMut<'_, f64>,
         mut k: MatMut<'_, f64>,
     ) -> Result<(), RiccatiError> {
+        let (a, b, r) = (self.a.as_ref(), self.b.as_ref(), self.r.as_ref());
         mm(self.btp.as_mut(), b.transpose(), p_next);
         self.s.copy_from(r);
         mm_add(self.s.as_mut(), self.btp.as_ref(), b, 1.0);
@@ -131,7 +136,7 @@ pub fn finite_discrete(
         last.copy_from(term);
         symmetrize(last.as_mut());
     }
-    let mut ws = DiscreteStep::new(n, m);
+    let mut ws = DiscreteStep::new(a, b, r);
     for t in (0..t_len).rev() {
         let (head, tail) = p_seq.split_at_mut(t + 1);
         let (Some(p), Some(p_next), Some(q), Some(k)) = (
@@ -142,7 +147,7 @@ pub fn finite_discrete(
         ) else {
             continue;
         };
-        ws.step(a, b, r, q.as_ref(), p_next.as_ref(), p.as_mut(), k.as_mut())?;
+        ws.step(q.as_ref(), p_next.as_ref(), p.as_mut(), k.as_mut())?;
     }
     Ok(FiniteSolution { p_seq, k_seq })
 }
@@ -252,7 +257,7 @@ impl RiccatiOde {
         let n = p.nrows();
         let scale0 = max_abs(q0).max(max_abs(q1)) * dt;
         let mut s = 0.0;
-        if !(self.h > 0.0) {
+        if self.h.is_nan() || self.h <= 0.0 {
             self.h = dt;
         }
         let mut h = self.h.min(dt);
@@ -262,7 +267,7 @@ impl RiccatiOde {
         self.rhs(0, 0.0, q0, q1);
         while s < dt {
             steps += 1;
-            if steps > 1_000_000 || !(h > dt * 1e-14) {
+            if steps > 1_000_000 || h.is_nan() || h <= dt * 1e-14 {
                 return Err(RiccatiError::no_solution(
                     "the Riccati ODE integrator could not reach its tolerance",
                 ));

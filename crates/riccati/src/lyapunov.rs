@@ -93,7 +93,7 @@ mod tests {
 
     #[test]
     fn stein_and_lyapunov_residuals() {
-        let a = mat![[-1.0, 2.0, 0.0], [0.0, -3.0, 1.0], [0.5, 0.0, -0.2]];
+        let a = mat![[-1.0, 2.0, 0.0], [0.0, -3.0, 1.0], [0.5, 0.0, -1.2]];
         let f = mat![[2.0, 0.3, 0.0], [0.3, 1.0, 0.1], [0.0, 0.1, 0.5]];
         let x = lyapunov(&a, &f).unwrap();
         let res = a.transpose() * &x + &x * &a + &f;

@@ -115,7 +115,7 @@ impl Problem {
         } else {
             0.0
         };
-        if required.contains(&"dt") && !(dt > 0.0) {
+        if required.contains(&"dt") && dt <= 0.0 {
             return Err(format!("field \"dt\" must be > 0, got {dt}"));
         }
         let terminal = match obj.get("terminal") {
