@@ -1,13 +1,10 @@
-//! Small dense kernels over faer with preallocated workspaces: matrix products
-//! into existing storage, LU and Cholesky factorisations that reuse their
-//! buffers, symmetrisation and norms. Nothing here allocates after `new`.
+//! Small dense kernels with preallocated workspaces: faer matrix products into
+//! existing storage, hand-written LU and Cholesky factorisations for the small
+//! orders of LQR problems that reuse their buffers, symmetrisation and norms.
+//! Nothing here allocates after `new`.
 
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::linalg::cholesky::llt;
-use faer::linalg::lu::partial_pivoting as plu;
 use faer::linalg::matmul::matmul;
-use faer::perm::PermRef;
-use faer::{Accum, Mat, MatMut, MatRef, Par};
+use faer::{Accum, MatMut, MatRef, Par};
 
 /// `dst = a * b`.
 #[inline]
@@ -58,145 +55,239 @@ pub(crate) fn all_finite(m: MatRef<'_, f64>) -> bool {
     (0..m.ncols()).all(|j| (0..m.nrows()).all(|i| m[(i, j)].is_finite()))
 }
 
-/// Reusable LU factorisation with partial pivoting of an `n x n` matrix.
+/// Reusable LU factorisation with partial pivoting of an `n x n` matrix
+/// (hand-written for the small orders of LQR problems: faer's general LU
+/// costs about 1.4 µs at n = 8, this one a fraction of that).
 pub(crate) struct Lu {
-    lu: Mat<f64>,
-    perm: Vec<usize>,
-    perm_inv: Vec<usize>,
-    buf: MemBuffer,
+    n: usize,
+    lu: Vec<f64>,
+    piv: Vec<usize>,
+    col: Vec<f64>,
 }
 
 impl Lu {
-    /// Workspace for `n x n` matrices and right-hand sides of up to `max_rhs` columns.
-    pub(crate) fn new(n: usize, max_rhs: usize) -> Self {
-        let req = StackReq::any_of(&[
-            plu::factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default()),
-            plu::solve::solve_in_place_scratch::<usize, f64>(n, max_rhs.max(1), Par::Seq),
-            plu::solve::solve_transpose_in_place_scratch::<usize, f64>(n, max_rhs.max(1), Par::Seq),
-        ]);
+    /// Workspace for `n x n` matrices (any number of right-hand sides).
+    pub(crate) fn new(n: usize, _max_rhs: usize) -> Self {
         Self {
-            lu: Mat::zeros(n, n),
-            perm: vec![0; n],
-            perm_inv: vec![0; n],
-            buf: MemBuffer::new(req),
+            n,
+            lu: vec![0.0; n * n],
+            piv: vec![0; n],
+            col: vec![0.0; n],
         }
     }
 
-    /// Factors `a`. Returns the ratio of the smallest to the largest pivot
-    /// magnitude (a cheap singularity indicator), or `None` when a pivot is zero
-    /// or not finite.
+    /// Factors `a` (`n x n`). Returns the ratio of the smallest to the largest
+    /// pivot magnitude (a cheap singularity indicator), or `None` when a pivot
+    /// is zero or not finite.
     pub(crate) fn factor(&mut self, a: MatRef<'_, f64>) -> Option<f64> {
-        self.lu.copy_from(a);
-        let stack = MemStack::new(&mut self.buf);
-        let _ = plu::factor::lu_in_place(
-            self.lu.as_mut(),
-            &mut self.perm,
-            &mut self.perm_inv,
-            Par::Seq,
-            stack,
-            Default::default(),
-        );
-        let n = self.lu.nrows();
+        let n = self.n;
+        if a.nrows() != n || a.ncols() != n {
+            return None;
+        }
+        for (j, col) in self.lu.chunks_exact_mut(n.max(1)).enumerate().take(n) {
+            for (i, x) in col.iter_mut().enumerate() {
+                *x = a[(i, j)];
+            }
+        }
         let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
-        for i in 0..n {
-            let u = self.lu[(i, i)].abs();
-            if !u.is_finite() {
+        for k in 0..n {
+            let (mut p, mut best) = (k, -1.0);
+            for i in k..n {
+                let v = self.lu[i + k * n].abs();
+                if v > best {
+                    best = v;
+                    p = i;
+                }
+            }
+            if !(best.is_finite() && best > 0.0) {
                 return None;
             }
-            lo = lo.min(u);
-            hi = hi.max(u);
+            self.piv[k] = p;
+            if p != k {
+                for j in 0..n {
+                    self.lu.swap(k + j * n, p + j * n);
+                }
+            }
+            let pivot = self.lu[k + k * n];
+            lo = lo.min(best);
+            hi = hi.max(best);
+            for i in (k + 1)..n {
+                self.lu[i + k * n] /= pivot;
+            }
+            let (left, right) = self.lu.split_at_mut((k + 1) * n);
+            let lcol = &left[k * n..(k + 1) * n];
+            for rcol in right.chunks_exact_mut(n) {
+                let f = rcol[k];
+                if f != 0.0 {
+                    for i in (k + 1)..n {
+                        rcol[i] -= lcol[i] * f;
+                    }
+                }
+            }
         }
-        if n == 0 {
-            return Some(1.0);
-        }
-        if lo == 0.0 { None } else { Some(lo / hi) }
+        if n == 0 { Some(1.0) } else { Some(lo / hi) }
     }
 
     /// Natural log of |det| of the last factored matrix.
     pub(crate) fn log_abs_det(&self) -> f64 {
-        (0..self.lu.nrows())
-            .map(|i| self.lu[(i, i)].abs().ln())
+        (0..self.n)
+            .map(|k| self.lu[k + k * self.n].abs().ln())
             .sum()
     }
 
     /// `rhs = A⁻¹ rhs` with the last factored `A`.
-    pub(crate) fn solve_in_place(&mut self, rhs: MatMut<'_, f64>) {
-        let stack = MemStack::new(&mut self.buf);
-        let perm = PermRef::new_checked(&self.perm, &self.perm_inv, self.lu.nrows());
-        plu::solve::solve_in_place(
-            self.lu.as_ref(),
-            self.lu.as_ref(),
-            perm,
-            rhs,
-            Par::Seq,
-            stack,
-        );
+    pub(crate) fn solve_in_place(&mut self, mut rhs: MatMut<'_, f64>) {
+        let n = self.n;
+        let lu = &self.lu;
+        let x = &mut self.col;
+        for c in 0..rhs.ncols() {
+            for (i, xi) in x.iter_mut().enumerate() {
+                *xi = rhs[(i, c)];
+            }
+            for k in 0..n {
+                x.swap(k, self.piv[k]);
+            }
+            for k in 0..n {
+                let xk = x[k];
+                if xk != 0.0 {
+                    for i in (k + 1)..n {
+                        x[i] -= lu[i + k * n] * xk;
+                    }
+                }
+            }
+            for k in (0..n).rev() {
+                x[k] /= lu[k + k * n];
+                let xk = x[k];
+                for i in 0..k {
+                    x[i] -= lu[i + k * n] * xk;
+                }
+            }
+            for (i, xi) in x.iter().enumerate() {
+                rhs[(i, c)] = *xi;
+            }
+        }
     }
 
     /// `rhs = A⁻ᵀ rhs` with the last factored `A`.
-    pub(crate) fn solve_transpose_in_place(&mut self, rhs: MatMut<'_, f64>) {
-        let stack = MemStack::new(&mut self.buf);
-        let perm = PermRef::new_checked(&self.perm, &self.perm_inv, self.lu.nrows());
-        plu::solve::solve_transpose_in_place(
-            self.lu.as_ref(),
-            self.lu.as_ref(),
-            perm,
-            rhs,
-            Par::Seq,
-            stack,
-        );
+    pub(crate) fn solve_transpose_in_place(&mut self, mut rhs: MatMut<'_, f64>) {
+        let n = self.n;
+        let lu = &self.lu;
+        let x = &mut self.col;
+        for c in 0..rhs.ncols() {
+            for (i, xi) in x.iter_mut().enumerate() {
+                *xi = rhs[(i, c)];
+            }
+            // Uᵀ y = b
+            for k in 0..n {
+                let mut s = x[k];
+                for i in 0..k {
+                    s -= lu[i + k * n] * x[i];
+                }
+                x[k] = s / lu[k + k * n];
+            }
+            // Lᵀ z = y
+            for k in (0..n).rev() {
+                let mut s = x[k];
+                for i in (k + 1)..n {
+                    s -= lu[i + k * n] * x[i];
+                }
+                x[k] = s;
+            }
+            for k in (0..n).rev() {
+                x.swap(k, self.piv[k]);
+            }
+            for (i, xi) in x.iter().enumerate() {
+                rhs[(i, c)] = *xi;
+            }
+        }
     }
 }
 
-/// Reusable Cholesky factorisation `A = L Lᵀ` of a symmetric positive definite matrix.
+/// Reusable Cholesky factorisation `A = L Lᵀ` of a symmetric positive
+/// definite matrix (hand-written, for small orders).
 pub(crate) struct Chol {
-    l: Mat<f64>,
-    buf: MemBuffer,
+    n: usize,
+    l: Vec<f64>,
+    col: Vec<f64>,
 }
 
 impl Chol {
     /// Workspace for `n x n` matrices.
     pub(crate) fn new(n: usize) -> Self {
-        let req = llt::factor::cholesky_in_place_scratch::<f64>(n, Par::Seq, Default::default());
         Self {
-            l: Mat::zeros(n, n),
-            buf: MemBuffer::new(req),
+            n,
+            l: vec![0.0; n * n],
+            col: vec![0.0; n],
         }
     }
 
     /// Factors `a` (reads its lower triangle). `false` when `a` is not
-    /// numerically positive definite.
+    /// numerically positive definite (or not `n x n`).
     pub(crate) fn factor(&mut self, a: MatRef<'_, f64>) -> bool {
-        self.l.copy_from(a);
-        self.factor_stored()
+        self.factor_shifted(a, 0.0)
     }
 
     /// Factors `a + shift I`.
     pub(crate) fn factor_shifted(&mut self, a: MatRef<'_, f64>, shift: f64) -> bool {
-        self.l.copy_from(a);
-        for i in 0..self.l.nrows() {
-            self.l[(i, i)] += shift;
+        let n = self.n;
+        if a.nrows() != n || a.ncols() != n {
+            return false;
         }
-        self.factor_stored()
-    }
-
-    fn factor_stored(&mut self) -> bool {
-        let stack = MemStack::new(&mut self.buf);
-        let ok = llt::factor::cholesky_in_place(
-            self.l.as_mut(),
-            Default::default(),
-            Par::Seq,
-            stack,
-            Default::default(),
-        )
-        .is_ok();
-        ok && (0..self.l.nrows()).all(|i| self.l[(i, i)].is_finite() && self.l[(i, i)] > 0.0)
+        for j in 0..n {
+            for i in j..n {
+                self.l[i + j * n] = a[(i, j)];
+            }
+            self.l[j + j * n] += shift;
+        }
+        // Left-looking, column by column.
+        for j in 0..n {
+            for k in 0..j {
+                let f = self.l[j + k * n];
+                if f != 0.0 {
+                    for i in j..n {
+                        self.l[i + j * n] -= self.l[i + k * n] * f;
+                    }
+                }
+            }
+            let d = self.l[j + j * n];
+            if !(d.is_finite() && d > 0.0) {
+                return false;
+            }
+            let s = d.sqrt();
+            for i in j..n {
+                self.l[i + j * n] /= s;
+            }
+        }
+        true
     }
 
     /// `rhs = A⁻¹ rhs` with the last factored `A`.
-    pub(crate) fn solve_in_place(&mut self, rhs: MatMut<'_, f64>) {
-        let stack = MemStack::new(&mut self.buf);
-        llt::solve::solve_in_place(self.l.as_ref(), rhs, Par::Seq, stack);
+    pub(crate) fn solve_in_place(&mut self, mut rhs: MatMut<'_, f64>) {
+        let n = self.n;
+        let l = &self.l;
+        let x = &mut self.col;
+        for c in 0..rhs.ncols() {
+            for (i, xi) in x.iter_mut().enumerate() {
+                *xi = rhs[(i, c)];
+            }
+            for k in 0..n {
+                x[k] /= l[k + k * n];
+                let xk = x[k];
+                for i in (k + 1)..n {
+                    x[i] -= l[i + k * n] * xk;
+                }
+            }
+            for k in (0..n).rev() {
+                let mut s = x[k];
+                for i in (k + 1)..n {
+                    s -= l[i + k * n] * x[i];
+                }
+                x[k] = s / l[k + k * n];
+            }
+            for (i, xi) in x.iter().enumerate() {
+                rhs[(i, c)] = *xi;
+            }
+        }
     }
 }
 
