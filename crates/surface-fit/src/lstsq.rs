@@ -21,16 +21,64 @@ pub(crate) enum LstsqFailure {
     RankDeficient(String),
 }
 
+/// Rows per block of the design: a block (here at most 2048 x 441) stays in
+/// cache while its Gram contribution is formed.
+pub(crate) const BLOCK_ROWS: usize = 2048;
+
+/// A tall design matrix produced block by block (rows `start..end`), so that
+/// it never has to be stored whole and blocks can be formed in parallel.
+pub(crate) trait BlockDesign: Sync {
+    /// Number of rows N.
+    fn nrows(&self) -> usize;
+    /// Number of columns T.
+    fn ncols(&self) -> usize;
+    /// Rows `start..end` of the design.
+    fn block(&self, start: usize, end: usize) -> Mat<f64>;
+}
+
+/// Applies `f` to every row block in parallel and sums the results in block
+/// order (deterministic whatever the thread count).
+pub(crate) fn sum_blocks<D, F>(design: &D, rows: usize, cols: usize, f: F) -> Mat<f64>
+where
+    D: BlockDesign + ?Sized,
+    F: Fn(usize, usize, MatRef<'_, f64>) -> Mat<f64> + Sync,
+{
+    use rayon::prelude::*;
+    let n = design.nrows();
+    let parts: Vec<Mat<f64>> = (0..n.div_ceil(BLOCK_ROWS))
+        .into_par_iter()
+        .map(|b| {
+            let (start, end) = (b * BLOCK_ROWS, ((b + 1) * BLOCK_ROWS).min(n));
+            let block = design.block(start, end);
+            f(start, end, block.as_ref())
+        })
+        .collect();
+    let mut total = Mat::<f64>::zeros(rows, cols);
+    for p in &parts {
+        total += p;
+    }
+    total
+}
+
 /// Solves min ||A X - Y||^2 + ridge ||X||^2 column by column; returns X (T x m).
-pub(crate) fn solve(
-    a: MatRef<'_, f64>,
+pub(crate) fn solve<D: BlockDesign + ?Sized>(
+    a: &D,
     y: MatRef<'_, f64>,
     ridge: f64,
 ) -> Result<Mat<f64>, LstsqFailure> {
-    let nt = a.ncols();
+    let (nt, m) = (a.ncols(), y.ncols());
     let par = Par::Seq;
-    let mut gram = Mat::<f64>::zeros(nt, nt);
-    matmul(gram.as_mut(), Accum::Replace, a.transpose(), a, 1.0, par);
+    // One pass: [A^T A | A^T Y] block by block.
+    let both = sum_blocks(a, nt, nt + m, |start, end, blk| {
+        let mut out = Mat::<f64>::zeros(nt, nt + m);
+        let (g, b) = out.as_mut().split_at_col_mut(nt);
+        matmul(g, Accum::Replace, blk.transpose(), blk, 1.0, par);
+        let yb = y.subrows(start, end - start);
+        matmul(b, Accum::Replace, blk.transpose(), yb, 1.0, par);
+        out
+    });
+    let mut gram = both.subcols(0, nt).to_owned();
+    let aty = both.subcols(nt, m).to_owned();
     for j in 0..nt {
         gram[(j, j)] += ridge;
     }
@@ -57,16 +105,18 @@ pub(crate) fn solve(
     if cond <= GRAM_COND_LIMIT
         && let Ok(llt) = gs.llt(Side::Lower)
     {
-        return Ok(semi_normal(a, y, ridge, &llt, &scale));
+        return Ok(semi_normal(a, y, aty, ridge, &llt, &scale));
     }
-    qr_path(a, y, ridge, &scale)
+    let whole = a.block(0, a.nrows());
+    qr_path(whole.as_ref(), y, ridge, &scale)
 }
 
 /// Corrected semi-normal equations: x0 = G^-1 A^T y, then one refinement
 /// x = x0 + G^-1 (A^T (y - A x0) - ridge x0).
-fn semi_normal(
-    a: MatRef<'_, f64>,
+fn semi_normal<D: BlockDesign + ?Sized>(
+    a: &D,
     y: MatRef<'_, f64>,
+    aty: Mat<f64>,
     ridge: f64,
     llt: &faer::linalg::solvers::Llt<f64>,
     scale: &[f64],
@@ -78,20 +128,21 @@ fn semi_normal(
         let z = llt.solve(&scaled);
         Mat::from_fn(nt, m, |i, k| z[(i, k)] * scale[i])
     };
-    let mut aty = Mat::<f64>::zeros(nt, m);
-    matmul(aty.as_mut(), Accum::Replace, a.transpose(), y, 1.0, par);
     let mut x = solve_scaled(&aty);
-    let mut r = y.to_owned();
-    matmul(r.as_mut(), Accum::Add, a, x.as_ref(), -1.0, par);
-    let mut g = Mat::<f64>::zeros(nt, m);
-    matmul(
-        g.as_mut(),
-        Accum::Replace,
-        a.transpose(),
-        r.as_ref(),
-        1.0,
-        par,
-    );
+    let mut g = sum_blocks(a, nt, m, |start, end, blk| {
+        let mut r = y.subrows(start, end - start).to_owned();
+        matmul(r.as_mut(), Accum::Add, blk, x.as_ref(), -1.0, par);
+        let mut out = Mat::<f64>::zeros(nt, m);
+        matmul(
+            out.as_mut(),
+            Accum::Replace,
+            blk.transpose(),
+            r.as_ref(),
+            1.0,
+            par,
+        );
+        out
+    });
     if ridge != 0.0 {
         for k in 0..m {
             for i in 0..nt {
@@ -145,17 +196,30 @@ fn qr_path(
 mod tests {
     use super::*;
 
-    fn vander(x: &[f64], deg: usize) -> Mat<f64> {
-        Mat::from_fn(x.len(), deg + 1, |i, j| x[i].powi(j as i32))
+    struct Dense(Mat<f64>);
+    impl BlockDesign for Dense {
+        fn nrows(&self) -> usize {
+            self.0.nrows()
+        }
+        fn ncols(&self) -> usize {
+            self.0.ncols()
+        }
+        fn block(&self, start: usize, end: usize) -> Mat<f64> {
+            self.0.subrows(start, end - start).to_owned()
+        }
+    }
+
+    fn vander(x: &[f64], deg: usize) -> Dense {
+        Dense(Mat::from_fn(x.len(), deg + 1, |i, j| x[i].powi(j as i32)))
     }
 
     #[test]
     fn recovers_exact_coefficients_on_both_paths() {
-        let x: Vec<f64> = (0..50).map(|i| i as f64 / 49.0).collect();
+        let x: Vec<f64> = (0..5000).map(|i| (i % 50) as f64 / 49.0).collect();
         // Monomials on [0, 1], degree 3: well conditioned enough for CSNE.
         let a = vander(&x, 3);
-        let y = Mat::from_fn(50, 1, |i, _| 1.0 - 2.0 * x[i] + 0.5 * x[i].powi(3));
-        let c = solve(a.as_ref(), y.as_ref(), 0.0).unwrap();
+        let y = Mat::from_fn(5000, 1, |i, _| 1.0 - 2.0 * x[i] + 0.5 * x[i].powi(3));
+        let c = solve(&a, y.as_ref(), 0.0).unwrap();
         for (got, want) in [c[(0, 0)], c[(1, 0)], c[(2, 0)], c[(3, 0)]]
             .iter()
             .zip([1.0, -2.0, 0.0, 0.5])
@@ -164,21 +228,21 @@ mod tests {
         }
         // Degree 12 monomials on [0, 1]: badly conditioned, takes the QR path.
         let a = vander(&x, 12);
-        let y = Mat::from_fn(50, 1, |i, _| x[i].powi(7));
-        let c = solve(a.as_ref(), y.as_ref(), 0.0).unwrap();
+        let y = Mat::from_fn(5000, 1, |i, _| x[i].powi(7));
+        let c = solve(&a, y.as_ref(), 0.0).unwrap();
         let fit: f64 = (0..13).map(|j| c[(j, 0)] * 0.3f64.powi(j as i32)).sum();
         assert!((fit - 0.3f64.powi(7)).abs() < 1e-8);
     }
 
     #[test]
     fn rank_deficiency_is_refused_and_ridge_cures_it() {
-        let a = Mat::from_fn(10, 2, |i, _| i as f64); // two equal columns
+        let a = Dense(Mat::from_fn(10, 2, |i, _| i as f64)); // two equal columns
         let y = Mat::from_fn(10, 1, |i, _| 2.0 * i as f64);
         assert!(matches!(
-            solve(a.as_ref(), y.as_ref(), 0.0),
+            solve(&a, y.as_ref(), 0.0),
             Err(LstsqFailure::RankDeficient(_))
         ));
-        let c = solve(a.as_ref(), y.as_ref(), 1e-6).unwrap();
+        let c = solve(&a, y.as_ref(), 1e-6).unwrap();
         assert!((c[(0, 0)] - 1.0).abs() < 1e-6 && (c[(1, 0)] - 1.0).abs() < 1e-6);
     }
 }

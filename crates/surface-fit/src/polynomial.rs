@@ -7,7 +7,7 @@ use faer::{Mat, MatRef};
 use serde::{Deserialize, Serialize};
 
 use crate::legendre::{self, MAX_DEGREE};
-use crate::lstsq::{self, LstsqFailure};
+use crate::lstsq::{self, BlockDesign, LstsqFailure};
 use crate::surface::{
     check_len, check_point, check_scattered, distinct_points_up_to, flatten_grid,
 };
@@ -123,24 +123,31 @@ impl PolynomialSmoother {
             return Err(SurfaceError::Underdetermined { distinct, terms });
         }
         let exponents = self.basis.exponents(self.degree);
-        let design = design_matrix(&domain, t, s, self.degree, &exponents);
+        let design = LegendreDesign {
+            domain,
+            t,
+            s,
+            degree: self.degree,
+            exponents: &exponents,
+        };
         let n = t.len();
-        let coef = lstsq::solve(design.as_ref(), values, self.ridge * n as f64).map_err(
+        let coef = lstsq::solve(&design, values, self.ridge * n as f64).map_err(
             |LstsqFailure::RankDeficient(detail)| SurfaceError::RankDeficient { terms, detail },
         )?;
-        let mut resid = values.to_owned();
-        faer::linalg::matmul::matmul(
-            resid.as_mut(),
-            faer::Accum::Add,
-            design.as_ref(),
-            coef.as_ref(),
-            -1.0,
-            faer::Par::Seq,
-        );
         let m = values.ncols();
-        let rmse = (0..m)
-            .map(|k| (resid.col(k).squared_norm_l2() / n as f64).sqrt())
-            .collect();
+        let ss = lstsq::sum_blocks(&design, 1, m, |start, end, blk| {
+            let mut r = values.subrows(start, end - start).to_owned();
+            faer::linalg::matmul::matmul(
+                r.as_mut(),
+                faer::Accum::Add,
+                blk,
+                coef.as_ref(),
+                -1.0,
+                faer::Par::Seq,
+            );
+            Mat::from_fn(1, m, |_, k| r.col(k).squared_norm_l2())
+        });
+        let rmse = (0..m).map(|k| (ss[(0, k)] / n as f64).sqrt()).collect();
         let coefficients = (0..terms)
             .flat_map(|q| (0..m).map(move |k| (q, k)))
             .map(|(q, k)| coef[(q, k)])
@@ -157,25 +164,39 @@ impl PolynomialSmoother {
     }
 }
 
-/// The N x T Legendre design: column q holds P_i(u) P_j(v) for term q = (i, j).
-fn design_matrix(
-    domain: &Domain,
-    t: &[f64],
-    s: &[f64],
+/// The N x T Legendre design, row block by row block: column q holds
+/// P_i(u) P_j(v) for term q = (i, j).
+struct LegendreDesign<'a> {
+    domain: Domain,
+    t: &'a [f64],
+    s: &'a [f64],
     degree: usize,
-    exponents: &[(usize, usize)],
-) -> Mat<f64> {
-    let u: Vec<f64> = t.iter().map(|&x| domain.map_t(x).0).collect();
-    let v: Vec<f64> = s.iter().map(|&x| domain.map_s(x).0).collect();
-    let pu = legendre::columns(&u, degree);
-    let pv = legendre::columns(&v, degree);
-    let mut a = Mat::<f64>::zeros(t.len(), exponents.len());
-    for (q, &(i, j)) in exponents.iter().enumerate() {
-        for ((dst, &x), &y) in a.col_mut(q).iter_mut().zip(&pu[i]).zip(&pv[j]) {
-            *dst = x * y;
-        }
+    exponents: &'a [(usize, usize)],
+}
+
+impl BlockDesign for LegendreDesign<'_> {
+    fn nrows(&self) -> usize {
+        self.t.len()
     }
-    a
+
+    fn ncols(&self) -> usize {
+        self.exponents.len()
+    }
+
+    fn block(&self, start: usize, end: usize) -> Mat<f64> {
+        let (t, s) = (&self.t[start..end], &self.s[start..end]);
+        let u: Vec<f64> = t.iter().map(|&x| self.domain.map_t(x).0).collect();
+        let v: Vec<f64> = s.iter().map(|&x| self.domain.map_s(x).0).collect();
+        let pu = legendre::columns(&u, self.degree);
+        let pv = legendre::columns(&v, self.degree);
+        let mut a = Mat::<f64>::zeros(t.len(), self.exponents.len());
+        for (q, &(i, j)) in self.exponents.iter().enumerate() {
+            for ((dst, &x), &y) in a.col_mut(q).iter_mut().zip(&pu[i]).zip(&pv[j]) {
+                *dst = x * y;
+            }
+        }
+        a
+    }
 }
 
 impl Smoother for PolynomialSmoother {
