@@ -43,6 +43,7 @@
 //! # Ok::<(), surface_fit::SurfaceError>(())
 //! ```
 
+mod accumulate;
 mod bspline;
 mod domain;
 mod error;
