@@ -19,6 +19,7 @@ use faer::linalg::solvers::Solve;
 use faer::{Accum, Mat, MatRef, Par, Side};
 use serde::{Deserialize, Serialize};
 
+use crate::accumulate::{CHUNK, accumulate};
 use crate::bspline::{Basis1d, MAX_SPLINE_DEGREE, difference_penalty};
 use crate::gcv::Criterion;
 use crate::psurface::{ColumnPenalty, PSplineSurface};
@@ -70,11 +71,11 @@ impl Default for PSplineSmoother {
 }
 
 /// The fixed parts of a fit: bases and penalty matrices.
-struct Setup {
-    bt: Basis1d,
-    bs: Basis1d,
-    pt: Mat<f64>,
-    ps: Mat<f64>,
+pub(crate) struct Setup {
+    pub(crate) bt: Basis1d,
+    pub(crate) bs: Basis1d,
+    pub(crate) pt: Mat<f64>,
+    pub(crate) ps: Mat<f64>,
 }
 
 impl PSplineSmoother {
@@ -434,79 +435,6 @@ impl Smoother for PSplineSmoother {
     }
 }
 
-/// Sums over the data: Gram matrix G = B^T B (column-major, k x k), B^T y
-/// (row-major k x m, centred y), marginal Grams (column-major), y^T y.
-struct Sums {
-    gram: Vec<f64>,
-    bty: Vec<f64>,
-    wt: Vec<f64>,
-    ws: Vec<f64>,
-    yy: Vec<f64>,
-}
-
-fn accumulate(
-    setup: &Setup,
-    domain: &Domain,
-    t: &[f64],
-    s: &[f64],
-    values: MatRef<'_, f64>,
-    mean: &[f64],
-) -> Sums {
-    const L: usize = MAX_SPLINE_DEGREE + 1;
-    let (kt, ks, m) = (setup.bt.len(), setup.bs.len(), values.ncols());
-    let k = kt * ks;
-    let (pt, ps) = (setup.bt.degree + 1, setup.bs.degree + 1);
-    let mut out = Sums {
-        gram: vec![0.0; k * k],
-        bty: vec![0.0; k * m],
-        wt: vec![0.0; kt * kt],
-        ws: vec![0.0; ks * ks],
-        yy: vec![0.0; m],
-    };
-    let mut prod = [0.0; L * L];
-    let mut idx = [0usize; L * L];
-    let mut yc = vec![0.0; m];
-    for (r, (&tr, &sr)) in t.iter().zip(s).enumerate() {
-        let lt = setup.bt.local(domain.map_t(tr).0);
-        let ls = setup.bs.local(domain.map_s(sr).0);
-        let q = pt * ps;
-        for a in 0..pt {
-            for b in 0..ps {
-                prod[a * ps + b] = lt.value[a] * ls.value[b];
-                idx[a * ps + b] = (lt.first + a) * ks + ls.first + b;
-            }
-        }
-        for j in 0..q {
-            let col = &mut out.gram[idx[j] * k..idx[j] * k + k];
-            let pj = prod[j];
-            for i in 0..q {
-                col[idx[i]] += prod[i] * pj;
-            }
-        }
-        for (c, y) in yc.iter_mut().enumerate() {
-            *y = values[(r, c)] - mean[c];
-            out.yy[c] += *y * *y;
-        }
-        for i in 0..q {
-            let row = &mut out.bty[idx[i] * m..idx[i] * m + m];
-            for (o, &y) in row.iter_mut().zip(&yc) {
-                *o += prod[i] * y;
-            }
-        }
-        for a in 0..pt {
-            for a2 in 0..pt {
-                out.wt[(lt.first + a) + (lt.first + a2) * kt] += lt.value[a] * lt.value[a2];
-            }
-        }
-        for b in 0..ps {
-            for b2 in 0..ps {
-                out.ws[(ls.first + b) + (ls.first + b2) * ks] += ls.value[b] * ls.value[b2];
-            }
-        }
-    }
-    out
-}
-
 /// Adds GUARD_RIDGE times the largest diagonal entry to the diagonal.
 fn guard(g: &mut Mat<f64>) {
     let top = (0..g.nrows()).map(|i| g[(i, i)]).fold(0.0f64, f64::max);
@@ -566,15 +494,28 @@ fn scattered_rmse(
     s: &[f64],
     values: MatRef<'_, f64>,
 ) -> Result<Vec<f64>, SurfaceError> {
-    let m = values.ncols();
-    let mut fit = vec![0.0; m];
-    let mut ss = vec![0.0; m];
-    for (r, (&tr, &sr)) in t.iter().zip(s).enumerate() {
-        surface.eval(tr, sr, &mut fit)?;
-        for (c, (acc, &f)) in ss.iter_mut().zip(&fit).enumerate() {
-            let d = values[(r, c)] - f;
-            *acc += d * d;
+    use rayon::prelude::*;
+    let (n, m) = (t.len(), values.ncols());
+    let parts: Vec<Result<Vec<f64>, SurfaceError>> = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let mut fit = vec![0.0; m];
+            let mut ss = vec![0.0; m];
+            for r in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                surface.eval(t[r], s[r], &mut fit)?;
+                for (k, (acc, &f)) in ss.iter_mut().zip(&fit).enumerate() {
+                    let d = values[(r, k)] - f;
+                    *acc += d * d;
+                }
+            }
+            Ok(ss)
+        })
+        .collect();
+    let mut total = vec![0.0; m];
+    for p in parts {
+        for (a, b) in total.iter_mut().zip(p?) {
+            *a += b;
         }
     }
-    Ok(ss.iter().map(|v| (v / t.len() as f64).sqrt()).collect())
+    Ok(total.iter().map(|v| (v / n as f64).sqrt()).collect())
 }
