@@ -89,7 +89,7 @@ impl Chain {
         let mut frames = Vec::with_capacity(joints.len() + 1);
         let mut arclengths = Vec::with_capacity(joints.len() + 1);
         let mut frame = self.base;
-        let mut rot = self.base.rotation.to_rotation_matrix();
+        let mut rot = self.base.rotation;
         let mut s = 0.0;
         frames.push(frame);
         arclengths.push(0.0);
@@ -108,13 +108,12 @@ impl Chain {
             if length <= 0.0 {
                 return Err(KinematicsError::NonPositiveLinkLength { link, length });
             }
-            rot *= j.rotation();
+            // Quaternions: no matrix-to-quaternion conversion per link, and
+            // renormalising keeps the product a rotation over many links.
+            rot = UnitQuaternion::new_normalize((rot * j.quaternion()).into_inner());
             let step = rot * Vector3::new(length, 0.0, 0.0);
             let p = frame.translation.vector + step;
-            frame = Isometry3::from_parts(
-                Translation3::from(p),
-                UnitQuaternion::from_rotation_matrix(&rot),
-            );
+            frame = Isometry3::from_parts(Translation3::from(p), rot);
             s += length;
             frames.push(frame);
             arclengths.push(s);

@@ -10,7 +10,9 @@
 //!   tridiagonal elimination with partial pivoting (LAPACK `dgtsv`);
 //! - the chord length of the markers underestimates the arc length of a bent
 //!   arm: arc length is integrated along the spline (5-point Gauss-Legendre
-//!   per segment) and inverted by safeguarded Newton steps.
+//!   on 4 sub-intervals per segment, 3-point Gauss-Legendre each) and
+//!   inverted on the cubic Hermite interpolant of that table (arc length and
+//!   speed at the sub-interval ends).
 
 use nalgebra::{Point3, Vector3};
 
@@ -20,7 +22,8 @@ use crate::KinematicsError;
 /// length count as coinciding.
 pub const COINCIDE_FRACTION: f64 = 1e-6;
 
-/// Gauss-Legendre nodes on [0, 1] and weights (5 points).
+/// Gauss-Legendre nodes on [0, 1] and weights (5 points), for tests.
+#[cfg(test)]
 const GL_X: [f64; 5] = [
     0.046_910_077_030_668_004,
     0.230_765_344_947_158_45,
@@ -28,6 +31,7 @@ const GL_X: [f64; 5] = [
     0.769_234_655_052_841_6,
     0.953_089_922_969_332,
 ];
+#[cfg(test)]
 const GL_W: [f64; 5] = [
     0.118_463_442_528_094_54,
     0.239_314_335_249_683_23,
@@ -66,7 +70,19 @@ pub fn check_markers(points: &[Point3<f64>]) -> Result<(), KinematicsError> {
     Ok(())
 }
 
-/// One cubic segment `p(tau) = a + b tau + c tau^2 + d tau^3`, `tau` in `[0, h]`.
+/// Sub-intervals per segment of the arc-length table.
+const SUB: usize = 4;
+
+/// Gauss-Legendre nodes on [0, 1] and weights (3 points), per sub-interval.
+const GL3_X: [f64; 3] = [0.112_701_665_379_258_31, 0.5, 0.887_298_334_620_741_7];
+const GL3_W: [f64; 3] = [
+    0.277_777_777_777_777_8,
+    0.444_444_444_444_444_4,
+    0.277_777_777_777_777_8,
+];
+
+/// One cubic segment `p(tau) = a + b tau + c tau^2 + d tau^3`, `tau` in `[0, h]`,
+/// with its arc length `s` and speed `v` at `SUB + 1` equally spaced parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Segment {
     a: Vector3<f64>,
@@ -74,9 +90,36 @@ struct Segment {
     c: Vector3<f64>,
     d: Vector3<f64>,
     h: f64,
+    s: [f64; SUB + 1],
+    v: [f64; SUB + 1],
 }
 
 impl Segment {
+    fn new(a: Vector3<f64>, b: Vector3<f64>, c: Vector3<f64>, d: Vector3<f64>, h: f64) -> Self {
+        let mut seg = Self {
+            a,
+            b,
+            c,
+            d,
+            h,
+            s: [0.0; SUB + 1],
+            v: [0.0; SUB + 1],
+        };
+        let dt = h / SUB as f64;
+        seg.v[0] = seg.derivative(0.0).norm();
+        for q in 0..SUB {
+            let t0 = dt * q as f64;
+            let part: f64 = GL3_X
+                .iter()
+                .zip(GL3_W)
+                .map(|(&x, w)| w * seg.derivative(t0 + x * dt).norm())
+                .sum();
+            seg.s[q + 1] = seg.s[q] + part * dt;
+            seg.v[q + 1] = seg.derivative(t0 + dt).norm();
+        }
+        seg
+    }
+
     fn point(&self, t: f64) -> Vector3<f64> {
         self.a + (self.b + (self.c + self.d * t) * t) * t
     }
@@ -85,7 +128,13 @@ impl Segment {
         self.b + (self.c * 2.0 + self.d * (3.0 * t)) * t
     }
 
-    /// Arc length from `0` to `t`.
+    /// Arc length of the whole segment.
+    fn length(&self) -> f64 {
+        self.s[SUB]
+    }
+
+    /// Arc length from `0` to `t` by 5-point Gauss-Legendre (a check of the table).
+    #[cfg(test)]
     fn arclength(&self, t: f64) -> f64 {
         GL_X.iter()
             .zip(GL_W)
@@ -94,38 +143,41 @@ impl Segment {
             * t
     }
 
-    /// The parameter at arc length `target` (in `[0, len]`) from the start.
-    fn invert(&self, target: f64, len: f64) -> f64 {
+    /// The parameter at arc length `target` from the segment's start: the
+    /// sub-interval from the table, then two Newton steps on the cubic
+    /// Hermite interpolant of arc length (values and speeds at both ends).
+    /// The interpolation error is a few 1e-6 of the segment's length for
+    /// bends of 0.5 rad per segment (markers 5 cm apart on a 10 cm radius),
+    /// and falls with the fourth power of the bend.
+    fn invert(&self, target: f64) -> f64 {
         if target <= 0.0 {
             return 0.0;
         }
-        if target >= len {
+        if target >= self.length() {
             return self.h;
         }
-        let (mut lo, mut hi) = (0.0, self.h);
-        let mut t = self.h * target / len;
-        for _ in 0..30 {
-            let g = self.arclength(t) - target;
-            if g.abs() <= 1e-15 * len {
-                break;
-            }
-            if g > 0.0 {
-                hi = t;
-            } else {
-                lo = t;
-            }
-            let speed = self.derivative(t).norm();
-            let mut next = t - g / speed;
-            if !(next >= lo && next <= hi) {
-                next = 0.5 * (lo + hi);
-            }
-            let done = (next - t).abs() <= 1e-14 * self.h;
-            t = next;
-            if done {
-                break;
-            }
+        let q = self.s[1..SUB].partition_point(|&x| x <= target);
+        let (s0, s1, v0, v1) = (self.s[q], self.s[q + 1], self.v[q], self.v[q + 1]);
+        let dt = self.h / SUB as f64;
+        let ds = s1 - s0;
+        if ds.is_nan() || ds <= 0.0 {
+            return dt * q as f64;
         }
-        t
+        // s(x) = s0 + v0 x + c2 x^2 + c3 x^3 on x in [0, dt].
+        let c2 = (3.0 * ds / dt - 2.0 * v0 - v1) / dt;
+        let c3 = (v0 + v1 - 2.0 * ds / dt) / (dt * dt);
+        let r = target - s0;
+        let mut x = dt * r / ds;
+        for _ in 0..2 {
+            let g = (v0 + (c2 + c3 * x) * x) * x - r;
+            let dg = v0 + (2.0 * c2 + 3.0 * c3 * x) * x;
+            if dg.is_nan() || dg <= 0.0 {
+                break;
+            }
+            x = (x - g / dg).clamp(0.0, dt);
+        }
+        let t0 = dt * q as f64;
+        t0 + x
     }
 }
 
@@ -186,14 +238,8 @@ impl MarkerCurve {
         for j in 0..m - 1 {
             let h = dx[j];
             let t = (s[j] + s[j + 1] - slope[j] * 2.0) / h;
-            let seg = Segment {
-                a: points[j].coords,
-                b: s[j],
-                c: (slope[j] - s[j]) / h - t,
-                d: t / h,
-                h,
-            };
-            acc += seg.arclength(h);
+            let seg = Segment::new(points[j].coords, s[j], (slope[j] - s[j]) / h - t, t / h, h);
+            acc += seg.length();
             knot_s.push(acc);
             segments.push(seg);
         }
@@ -239,10 +285,7 @@ impl MarkerCurve {
     pub fn point_at_arclength(&self, sigma: f64) -> Point3<f64> {
         let (j, sigma) = self.locate(sigma);
         match self.segments.get(j) {
-            Some(seg) => {
-                let (s0, s1) = (self.knot_s[j], self.knot_s[j + 1]);
-                Point3::from(seg.point(seg.invert(sigma - s0, s1 - s0)))
-            }
+            Some(seg) => Point3::from(seg.point(seg.invert(sigma - self.knot_s[j]))),
             None => Point3::origin(),
         }
     }
@@ -263,8 +306,7 @@ impl MarkerCurve {
                 j += 1;
             }
             let seg = &self.segments[j];
-            let (s0, s1) = (self.knot_s[j], self.knot_s[j + 1]);
-            out.push(Point3::from(seg.point(seg.invert(sigma - s0, s1 - s0))));
+            out.push(Point3::from(seg.point(seg.invert(sigma - self.knot_s[j]))));
         }
         if n > 0 {
             out.push(Point3::from(last.point(last.h)));
@@ -376,6 +418,45 @@ mod tests {
         let chords: Vec<f64> = out.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
         for w in chords.windows(2) {
             assert_relative_eq!(w[0], w[1], max_relative = 1e-3);
+        }
+    }
+
+    #[test]
+    fn arc_length_table_inverts_accurately() {
+        let pts: Vec<_> = (0..6)
+            .map(|i| {
+                let a = 0.5 * i as f64;
+                Point3::new(
+                    0.1 * a.sin() + 0.02 * a,
+                    0.1 * (1.0 - a.cos()),
+                    0.01 * a * a,
+                )
+            })
+            .collect();
+        let c = MarkerCurve::fit(&pts).unwrap();
+        for seg in &c.segments {
+            // Reference: composite 5-point Gauss-Legendre on 64 pieces.
+            let fine = |t: f64| -> f64 {
+                (0..64)
+                    .map(|k| {
+                        let (a, w) = (t * k as f64 / 64.0, t / 64.0);
+                        GL_X.iter()
+                            .zip(GL_W)
+                            .map(|(&x, gw)| gw * seg.derivative(a + x * w).norm())
+                            .sum::<f64>()
+                            * w
+                    })
+                    .sum()
+            };
+            let e = (seg.length() - fine(seg.h)).abs() / seg.length();
+            assert!(e < 1e-10, "table length error {e}");
+            assert!((seg.arclength(seg.h) - fine(seg.h)).abs() < 1e-9 * seg.length());
+            for k in 1..20 {
+                let r = seg.length() * k as f64 / 20.0;
+                let t = seg.invert(r);
+                let rel = (fine(t) - r).abs() / seg.length();
+                assert!(rel < 5e-6, "relative error {rel}");
+            }
         }
     }
 

@@ -4,7 +4,7 @@
 //! local x axis is the arm's tangent, so `theta_x` is torsion and `theta_y`,
 //! `theta_z` are bending about the local y and z axes.
 
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// The four joint variables of one link: three Euler angles (radians) of the
@@ -27,6 +27,20 @@ impl LinkJoint {
     /// The link's relative rotation `Rx(theta_x) Ry(theta_y) Rz(theta_z)`.
     pub fn rotation(&self) -> Rotation3<f64> {
         rotation_from_euler(self.theta_x, self.theta_y, self.theta_z)
+    }
+
+    /// The link's relative rotation as a unit quaternion,
+    /// `qx(theta_x) qy(theta_y) qz(theta_z)`.
+    pub fn quaternion(&self) -> UnitQuaternion<f64> {
+        let (sa, ca) = (0.5 * self.theta_x).sin_cos();
+        let (sb, cb) = (0.5 * self.theta_y).sin_cos();
+        let (sc, cc) = (0.5 * self.theta_z).sin_cos();
+        UnitQuaternion::new_unchecked(Quaternion::new(
+            ca * cb * cc - sa * sb * sc,
+            sa * cb * cc + ca * sb * sc,
+            ca * sb * cc - sa * cb * sc,
+            ca * cb * sc + sa * sb * cc,
+        ))
     }
 
     /// The four variables as an array `[theta_x, theta_y, theta_z, dl]`.
@@ -125,6 +139,42 @@ pub fn minimal_rotation_from_x(v: &Vector3<f64>) -> Rotation3<f64> {
     ))
 }
 
+/// [`minimal_rotation_from_x`] of `v` and its Euler angles
+/// ([`euler_from_rotation`]), the angles read directly from `v` (the hot
+/// loop of joint extraction: no matrix, three `atan2`).
+pub fn minimal_rotation_with_euler(v: &Vector3<f64>) -> (Rotation3<f64>, (f64, f64, f64)) {
+    let norm = v.norm();
+    let u = v / norm;
+    let cb = (u.x * u.x + u.y * u.y).sqrt();
+    if !(norm.is_finite() && norm > 0.0 && cb > 1e-12 && u.x > -1.0 + 1e-14) {
+        let r = minimal_rotation_from_x(v);
+        let angles = euler_from_rotation(&r);
+        return (r, angles);
+    }
+    let s2 = u.y * u.y + u.z * u.z;
+    let f = if u.x >= 0.0 {
+        1.0 / (1.0 + u.x)
+    } else {
+        (1.0 - u.x) / s2
+    };
+    let (ky, kz) = (-u.z, u.y);
+    let r = Rotation3::from_matrix_unchecked(Matrix3::new(
+        u.x,
+        -kz,
+        ky,
+        kz,
+        1.0 - kz * kz * f,
+        ky * kz * f,
+        -ky,
+        ky * kz * f,
+        1.0 - ky * ky * f,
+    ));
+    let a = (u.y * u.z * f).atan2(1.0 - u.z * u.z * f);
+    let b = (-u.z).atan2(cb);
+    let c = u.y.atan2(u.x);
+    (r, (a, b, c))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -142,6 +192,8 @@ mod tests {
             let r = rotation_from_euler(a, b, c);
             let expect = axis(0, a) * axis(1, b) * axis(2, c);
             prop_assert!((r.matrix() - expect.matrix()).norm() < 1e-12);
+            let q = LinkJoint { theta_x: a, theta_y: b, theta_z: c, dl: 0.0 }.quaternion();
+            prop_assert!((q.to_rotation_matrix().matrix() - expect.matrix()).norm() < 1e-12);
             let (a2, b2, c2) = euler_from_rotation(&r);
             prop_assert!((a - a2).abs() < 1e-9 && (b - b2).abs() < 1e-9 && (c - c2).abs() < 1e-9);
         }
@@ -159,6 +211,18 @@ mod tests {
             if let Some((ax, _)) = r.axis_angle() {
                 prop_assert!(ax.x.abs() < 1e-9);
             }
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn direct_angles_match_the_matrix_reading(x in -1.0..1.0f64, y in -1.0..1.0f64, z in -1.0..1.0f64) {
+            let v = Vector3::new(x, y, z);
+            prop_assume!(v.norm() > 1e-3);
+            let (r, (a, b, c)) = minimal_rotation_with_euler(&v);
+            let (a2, b2, c2) = euler_from_rotation(&minimal_rotation_from_x(&v));
+            prop_assert!((a - a2).abs() < 1e-9 && (b - b2).abs() < 1e-9 && (c - c2).abs() < 1e-9);
+            prop_assert!((rotation_from_euler(a, b, c).matrix() - r.matrix()).norm() < 1e-9);
         }
     }
 

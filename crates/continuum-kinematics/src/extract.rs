@@ -17,8 +17,8 @@
 
 use nalgebra::{Isometry3, Point3, Rotation3};
 
-use crate::curve::check_markers;
-use crate::euler::{euler_from_rotation, minimal_rotation_from_x};
+use crate::euler::minimal_rotation_with_euler;
+use crate::recordings::base_curve;
 use crate::{Chain, KinematicsError, LinkJoint, MarkerCurve};
 
 /// The joint variables of one sample.
@@ -73,14 +73,22 @@ impl JointExtractor {
         markers: &[Point3<f64>],
         scratch: &mut Vec<Point3<f64>>,
     ) -> Result<SampleJoints, KinematicsError> {
-        check_markers(markers)?;
+        let origin = Point3::from(self.chain.base.translation.vector);
+        let curve = base_curve(&origin, markers, scratch)?;
+        Ok(self.extract_from_curve(&curve, scratch))
+    }
+
+    /// Joint variables from a sample's curve that starts at the base origin
+    /// (as [`base_curve`] makes it; a curve starting elsewhere is taken as if
+    /// translated there). Never fails: the curve is already validated.
+    pub fn extract_from_curve(
+        &self,
+        curve: &MarkerCurve,
+        scratch: &mut Vec<Point3<f64>>,
+    ) -> SampleJoints {
         let n = self.chain.n_links;
         let l0 = self.chain.link_rest_length();
         let base = &self.chain.base;
-        scratch.clear();
-        scratch.push(Point3::from(base.translation.vector));
-        scratch.extend_from_slice(&markers[1..]);
-        let curve = MarkerCurve::fit(scratch)?;
         curve.resample_into(n, scratch);
 
         let mut joints = Vec::with_capacity(n);
@@ -91,12 +99,12 @@ impl JointExtractor {
         for w in scratch.windows(2) {
             let v = w[1] - w[0];
             let length = v.norm();
-            let rel = if length > 0.0 {
-                minimal_rotation_from_x(&(rot.inverse() * v))
+            // A zero-length chord (a curve doubling back exactly) keeps the frame.
+            let (rel, (theta_x, theta_y, theta_z)) = if length > 0.0 {
+                minimal_rotation_with_euler(&(rot.inverse() * v))
             } else {
-                Rotation3::identity()
+                (Rotation3::identity(), (0.0, 0.0, 0.0))
             };
-            let (theta_x, theta_y, theta_z) = euler_from_rotation(&rel);
             rot *= rel;
             s += length;
             cumulative.push(s);
@@ -121,10 +129,10 @@ impl JointExtractor {
                 cumulative[k] + frac * (cumulative[k + 1] - cumulative[k])
             })
             .collect();
-        Ok(SampleJoints {
+        SampleJoints {
             joints,
             marker_arclengths,
-        })
+        }
     }
 }
 

@@ -57,6 +57,12 @@ mod recordings;
 pub use chain::{ArmShape, Chain, link_s};
 pub use curve::{COINCIDE_FRACTION, MarkerCurve, check_markers};
 pub use error::KinematicsError;
-pub use euler::{LinkJoint, euler_from_rotation, minimal_rotation_from_x, rotation_from_euler};
+pub use euler::{
+    LinkJoint, euler_from_rotation, minimal_rotation_from_x, minimal_rotation_with_euler,
+    rotation_from_euler,
+};
 pub use extract::{JointExtractor, SampleJoints};
-pub use recordings::{Demo, Recordings, estimate_base, estimate_rest_length, median};
+pub use recordings::{
+    Demo, RecordingJoints, Recordings, base_curve, estimate_base, estimate_base_and_rest_length,
+    estimate_rest_length, extract_recordings, median,
+};

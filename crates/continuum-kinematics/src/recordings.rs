@@ -4,7 +4,9 @@
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use crate::euler::minimal_rotation_from_x;
-use crate::{KinematicsError, MarkerCurve};
+use rayon::prelude::*;
+
+use crate::{Chain, JointExtractor, KinematicsError, MarkerCurve, SampleJoints, check_markers};
 
 /// One demonstration: samples sorted by time, each with all markers.
 #[derive(Clone, Debug, PartialEq)]
@@ -42,9 +44,11 @@ impl Recordings {
         })
     }
 
-    /// Fits the marker curve of every sample (errors name the demo and sample).
-    fn curves(&self) -> Result<Vec<MarkerCurve>, KinematicsError> {
-        let mut out = Vec::with_capacity(self.n_samples());
+    /// Errors unless there is a sample and every sample has `n_markers` markers.
+    fn check_counts(&self) -> Result<(), KinematicsError> {
+        if self.n_samples() == 0 {
+            return Err(KinematicsError::NoSamples);
+        }
         for (demo, sample, m) in self.samples() {
             if m.len() != self.n_markers {
                 return Err(KinematicsError::MarkerCount {
@@ -54,18 +58,53 @@ impl Recordings {
                     expected: self.n_markers,
                 });
             }
-            let c = MarkerCurve::fit(m).map_err(|e| KinematicsError::InSample {
-                demo,
-                sample,
-                source: Box::new(e),
-            })?;
-            out.push(c);
         }
-        if out.is_empty() {
-            return Err(KinematicsError::NoSamples);
-        }
-        Ok(out)
+        Ok(())
     }
+
+    /// Mean position of marker 0 over all samples: the base origin.
+    pub fn mean_base_position(&self) -> Result<Point3<f64>, KinematicsError> {
+        self.check_counts()?;
+        let sum = self
+            .samples()
+            .filter_map(|(_, _, m)| m.first())
+            .fold(Vector3::zeros(), |acc, p| acc + p.coords);
+        Ok(Point3::from(sum / self.n_samples() as f64))
+    }
+
+    /// The curve of every sample through `origin` and markers 1.. M-1
+    /// ([`base_curve`]), fitted in parallel on rayon's global pool, in the
+    /// order of [`Recordings::samples`]. Errors name the demo and sample.
+    pub fn base_curves(&self, origin: &Point3<f64>) -> Result<Vec<MarkerCurve>, KinematicsError> {
+        self.check_counts()?;
+        let samples: Vec<_> = self.samples().collect();
+        samples
+            .par_iter()
+            .map_init(Vec::new, |scratch, &(demo, sample, m)| {
+                base_curve(origin, m, scratch).map_err(|e| KinematicsError::InSample {
+                    demo,
+                    sample,
+                    source: Box::new(e),
+                })
+            })
+            .collect()
+    }
+}
+
+/// The curve of one sample with marker 0 replaced by the base `origin`
+/// (marker 0 of a clamped arm is the base, seen through noise): checks the
+/// recorded markers ([`check_markers`]), then fits [`MarkerCurve`] through
+/// `origin, markers[1], ..., markers[M-1]`. `scratch` holds the points.
+pub fn base_curve(
+    origin: &Point3<f64>,
+    markers: &[Point3<f64>],
+    scratch: &mut Vec<Point3<f64>>,
+) -> Result<MarkerCurve, KinematicsError> {
+    check_markers(markers)?;
+    scratch.clear();
+    scratch.push(*origin);
+    scratch.extend_from_slice(markers.get(1..).unwrap_or_default());
+    MarkerCurve::fit(scratch)
 }
 
 /// The median of the values (mean of the two middle ones for an even count).
@@ -85,8 +124,8 @@ pub fn median(values: &[f64]) -> Option<f64> {
 }
 
 /// The rest length L0: the median, over every sample of every demo, of the
-/// arc length of the spline through that sample's markers
-/// ([`MarkerCurve::length`]).
+/// arc length of the sample's curve ([`base_curve`] from the mean base
+/// position, the curve joint extraction uses).
 ///
 /// The median is robust to the stretching and shortening under the hands
 /// (1-2 % on the sample recordings) and to a few bad samples; it is the
@@ -94,40 +133,108 @@ pub fn median(values: &[f64]) -> Option<f64> {
 /// recording shows. Errors: no sample, a sample whose markers fail
 /// [`crate::check_markers`].
 pub fn estimate_rest_length(rec: &Recordings) -> Result<f64, KinematicsError> {
-    let lengths: Vec<f64> = rec.curves()?.iter().map(MarkerCurve::length).collect();
-    median(&lengths).ok_or(KinematicsError::NoSamples)
+    Ok(estimate_base_and_rest_length(rec)?.1)
 }
 
 /// The base frame: origin at the mean position of marker 0 over all samples,
-/// x axis along the mean unit tangent of the sample splines at marker 0, and
-/// y, z axes turned from the world's by the rotation of least angle that
-/// maps the world x axis onto it (so a base pointing along +x gives the
-/// identity rotation).
+/// x axis along the mean unit start tangent of the samples' curves
+/// ([`base_curve`] from that origin), and y, z axes turned from the world's
+/// by the rotation of least angle that maps the world x axis onto it (so a
+/// base pointing along +x gives the identity rotation).
 ///
 /// This assumes a clamped base (marker 0 and the base direction fixed);
 /// for a moving base it gives the average. Errors: no sample, bad markers,
 /// start tangents that cancel out.
 pub fn estimate_base(rec: &Recordings) -> Result<Isometry3<f64>, KinematicsError> {
-    let curves = rec.curves()?;
-    let n = curves.len() as f64;
-    let origin = rec
-        .samples()
-        .filter_map(|(_, _, m)| m.first())
-        .fold(Vector3::zeros(), |acc, p: &Point3<f64>| acc + p.coords)
-        / n;
-    let dir: Vector3<f64> = curves
+    Ok(estimate_base_and_rest_length(rec)?.0)
+}
+
+/// [`estimate_base`] and [`estimate_rest_length`] in one pass over the samples.
+pub fn estimate_base_and_rest_length(
+    rec: &Recordings,
+) -> Result<(Isometry3<f64>, f64), KinematicsError> {
+    let origin = rec.mean_base_position()?;
+    let curves = rec.base_curves(&origin)?;
+    Ok((base_of(&origin, &curves)?, rest_length_of(&curves)?))
+}
+
+fn rest_length_of(curves: &[MarkerCurve]) -> Result<f64, KinematicsError> {
+    let lengths: Vec<f64> = curves.iter().map(MarkerCurve::length).collect();
+    median(&lengths).ok_or(KinematicsError::NoSamples)
+}
+
+fn base_of(
+    origin: &Point3<f64>,
+    curves: &[MarkerCurve],
+) -> Result<Isometry3<f64>, KinematicsError> {
+    if curves.is_empty() {
+        return Err(KinematicsError::NoSamples);
+    }
+    let dir = curves
         .iter()
         .fold(Vector3::zeros(), |acc, c| acc + c.start_tangent())
-        / n;
+        / curves.len() as f64;
     let norm = dir.norm();
     if norm.is_nan() || norm <= 1e-6 {
         return Err(KinematicsError::DegenerateBase);
     }
     let rot = minimal_rotation_from_x(&(dir / norm));
     Ok(Isometry3::from_parts(
-        Translation3::from(origin),
+        Translation3::from(origin.coords),
         UnitQuaternion::from_rotation_matrix(&rot),
     ))
+}
+
+/// The joint variables of all recordings ([`extract_recordings`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordingJoints {
+    /// The chain: links, rest length (given or estimated), estimated base.
+    pub chain: Chain,
+    /// `[demo][sample]`, in the order of [`Recordings::demos`].
+    pub samples: Vec<Vec<SampleJoints>>,
+}
+
+/// Everything `stiffness joints` computes, in one parallel pass: the base
+/// ([`estimate_base`]), the rest length (`rest_length`, or
+/// [`estimate_rest_length`] when `None`), and the joint variables of every
+/// sample ([`JointExtractor`]), each sample's curve fitted once.
+///
+/// Errors: `n_links == 0`, a bad given rest length, and those of the estimators.
+pub fn extract_recordings(
+    rec: &Recordings,
+    n_links: usize,
+    rest_length: Option<f64>,
+) -> Result<RecordingJoints, KinematicsError> {
+    if n_links == 0 {
+        return Err(KinematicsError::NoLinks);
+    }
+    if let Some(l) = rest_length {
+        Chain::new(n_links, l, Isometry3::identity())?;
+    }
+    let origin = rec.mean_base_position()?;
+    let curves = rec.base_curves(&origin)?;
+    let base = base_of(&origin, &curves)?;
+    let l0 = match rest_length {
+        Some(l) => l,
+        None => rest_length_of(&curves)?,
+    };
+    let extractor = JointExtractor::new(n_links, l0, base)?;
+    let flat: Vec<SampleJoints> = curves
+        .par_iter()
+        .map_init(Vec::new, |scratch, c| {
+            extractor.extract_from_curve(c, scratch)
+        })
+        .collect();
+    let mut it = flat.into_iter();
+    let samples = rec
+        .demos
+        .iter()
+        .map(|d| it.by_ref().take(d.markers.len()).collect())
+        .collect();
+    Ok(RecordingJoints {
+        chain: extractor.chain().clone(),
+        samples,
+    })
 }
 
 #[cfg(test)]
@@ -162,6 +269,10 @@ mod tests {
         };
         assert_relative_eq!(estimate_rest_length(&rec).unwrap(), 0.40, epsilon = 1e-12);
         let base = estimate_base(&rec).unwrap();
+        assert_eq!(
+            estimate_base_and_rest_length(&rec).unwrap(),
+            (base, estimate_rest_length(&rec).unwrap())
+        );
         assert_relative_eq!(base.rotation * Vector3::x(), dir, epsilon = 1e-12);
         assert_relative_eq!(base.translation.vector, Vector3::zeros(), epsilon = 1e-15);
     }

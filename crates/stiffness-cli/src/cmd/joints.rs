@@ -2,9 +2,10 @@
 //! recorded marker positions, sample by sample, with no smoothing across
 //! samples.
 //!
-//! The base frame comes from [`continuum_kinematics::estimate_base`] and the
-//! rest length from [`continuum_kinematics::estimate_rest_length`] unless
-//! `--rest-length` gives it. `roundtrip_rmse` is the root mean square, over
+//! [`continuum_kinematics::extract_recordings`] does the work: the base frame
+//! from [`continuum_kinematics::estimate_base`], the rest length from
+//! [`continuum_kinematics::estimate_rest_length`] unless `--rest-length`
+//! gives it, then every sample's joint variables. `roundtrip_rmse` is the root mean square, over
 //! every recorded marker of every sample, of the Euclidean distance between
 //! the marker and the point at the same arc length on the chain rebuilt by
 //! forward kinematics from the written joint variables.
@@ -13,9 +14,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
-use continuum_kinematics::{
-    JointExtractor, SampleJoints, estimate_base, estimate_rest_length, link_s,
-};
+use continuum_kinematics::{KinematicsError, extract_recordings, link_s};
 use rayon::prelude::*;
 use serde_json::json;
 
@@ -63,57 +62,54 @@ pub fn run(args: &JointsArgs, _ctx: &Context) -> Result<(), CliError> {
     let n = args.links;
 
     let start = Instant::now();
-    let base = estimate_base(&rec).map_err(|e| CliError::input_at(&src, e))?;
-    let rest_length = match args.rest_length {
-        Some(l) => l,
-        None => estimate_rest_length(&rec).map_err(|e| CliError::input_at(&src, e))?,
-    };
-    let extractor = JointExtractor::new(n, rest_length, base).map_err(CliError::input)?;
-    let samples: Vec<_> = rec
+    let ext = extract_recordings(&rec, n, args.rest_length).map_err(|e| match e {
+        KinematicsError::InSample {
+            demo,
+            sample,
+            source,
+        } => {
+            let time = rec
+                .demos
+                .iter()
+                .find(|d| d.id == demo)
+                .and_then(|d| d.times.get(sample))
+                .copied()
+                .unwrap_or(f64::NAN);
+            CliError::input(format!("{src}: demo {demo}, time {time}: {source}"))
+        }
+        other => CliError::input_at(&src, other),
+    })?;
+    let chain = &ext.chain;
+    let pairs: Vec<_> = rec
         .demos
         .iter()
-        .flat_map(|d| {
-            d.markers
-                .iter()
-                .zip(&d.times)
-                .map(move |(m, t)| (d.id, *t, m))
-        })
+        .zip(&ext.samples)
+        .flat_map(|(d, s)| d.markers.iter().zip(s))
         .collect();
-    let results: Vec<Result<(SampleJoints, f64), CliError>> = samples
+    let sse = pairs
         .par_iter()
-        .map_init(Vec::new, |scratch, (demo, time, markers)| {
-            let at = |e| CliError::input(format!("{src}: demo {demo}, time {time}: {e}"));
-            let sj = extractor.extract_with(markers, scratch).map_err(at)?;
-            let shape = extractor.chain().forward(&sj.joints).map_err(at)?;
-            let sse: f64 = markers
+        .map(|(markers, sj)| -> Result<f64, CliError> {
+            let shape = chain.forward(&sj.joints).map_err(CliError::other)?;
+            Ok(markers
                 .iter()
                 .zip(&sj.marker_arclengths)
                 .map(|(m, s)| (shape.point_at_arclength(*s) - m).norm_squared())
-                .sum();
-            Ok((sj, sse))
+                .sum())
         })
-        .collect();
-    let mut joints = Vec::with_capacity(results.len());
-    let mut sse = 0.0;
-    for r in results {
-        let (sj, e) = r?;
-        sse += e;
-        joints.push(sj);
-    }
-    let n_points = (samples.len() * rec.n_markers).max(1);
+        .try_reduce(|| 0.0, |a, b| Ok(a + b))?;
+    let n_samples = pairs.len();
+    let n_points = (n_samples * rec.n_markers).max(1);
     let roundtrip_rmse = (sse / n_points as f64).sqrt();
     let seconds = start.elapsed().as_secs_f64();
 
-    let mut rows: Vec<[f64; 9]> = Vec::with_capacity(samples.len() * n);
-    let mut it = joints.iter();
-    for d in &rec.demos {
+    let mut rows: Vec<[f64; 9]> = Vec::with_capacity(n_samples * n);
+    for (d, demo_joints) in rec.demos.iter().zip(&ext.samples) {
         let (t0, t1) = (
             d.times.first().copied().unwrap_or(0.0),
             d.times.last().copied().unwrap_or(1.0),
         );
         let span = if t1 > t0 { t1 - t0 } else { 1.0 };
-        for &time in &d.times {
-            let Some(sj) = it.next() else { break };
+        for (&time, sj) in d.times.iter().zip(demo_joints) {
             let t = (time - t0) / span;
             for (k, j) in sj.joints.iter().enumerate() {
                 rows.push([
@@ -134,10 +130,10 @@ pub fn run(args: &JointsArgs, _ctx: &Context) -> Result<(), CliError> {
     write_csv(&args.out, &header, rows.iter().map(|r| r.as_slice()))?;
     print_summary(&json!({
         "demos": rec.demos.len(),
-        "samples": samples.len(),
+        "samples": n_samples,
         "markers": rec.n_markers,
         "links": n,
-        "rest_length": rest_length,
+        "rest_length": chain.rest_length,
         "roundtrip_rmse": roundtrip_rmse,
         "joints_seconds": seconds,
     }))
