@@ -89,6 +89,8 @@ def peer(args):
     base = np.mean([m[0] for _, _, m in samples], axis=0)
     lengths, tangents, curves = [], [], []
     for _, _, m in samples:
+        m = m.copy()
+        m[0] = base
         u = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(m, axis=0), axis=1))])
         cs = CubicSpline(u, m, bc_type="not-a-knot")
         uu = np.linspace(0, u[-1], 2001)
