@@ -3,7 +3,7 @@
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use continuum_kinematics::{
-    Chain, JointExtractor, LinkJoint, euler_from_rotation, extract_recordings, Demo, Recordings,
+    Chain, Demo, JointExtractor, LinkJoint, Recordings, euler_from_rotation, extract_recordings,
 };
 use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
 use proptest::prelude::*;
@@ -151,17 +151,29 @@ fn recordings_give_base_rest_length_and_joints_back() {
     for k in 0..9 {
         let t = k as f64 / 8.0;
         let joints = smooth_joints(n, l0, [1.0 - t, 0.5, -t], [2.0 * t, -1.0, 0.3], 0.0);
-        let pts = Chain::new(n, l0, Isometry3::identity()).unwrap().forward(&joints).unwrap().points();
+        let pts = Chain::new(n, l0, Isometry3::identity())
+            .unwrap()
+            .forward(&joints)
+            .unwrap()
+            .points();
         markers.push(pts);
         truth.push(joints);
     }
     let rec = Recordings {
-        demos: vec![Demo { id: 4, times: (0..9).map(f64::from).collect(), markers }],
+        demos: vec![Demo {
+            id: 4,
+            times: (0..9).map(f64::from).collect(),
+            markers,
+        }],
         n_markers: n + 1,
     };
     let out = extract_recordings(&rec, n, None).unwrap();
     // Start tangents of the curves deviate from +x by half a link's bend.
-    assert!(out.chain.base.rotation.angle() < 0.05, "{}", out.chain.base.rotation.angle());
+    assert!(
+        out.chain.base.rotation.angle() < 0.05,
+        "{}",
+        out.chain.base.rotation.angle()
+    );
     assert!((out.chain.rest_length - l0).abs() < 1e-4);
     let given = extract_recordings(&rec, n, Some(l0)).unwrap();
     assert_eq!(given.chain.rest_length, l0);

@@ -36,7 +36,7 @@ pub struct JointsArgs {
     pub out: PathBuf,
     /// Rest length of the arm in metres (default: estimated from the data,
     /// the median arc length of the samples' marker curves).
-    #[arg(long, value_name = "METRES")]
+    #[arg(long, value_name = "METRES", allow_negative_numbers = true)]
     pub rest_length: Option<f64>,
 }
 
