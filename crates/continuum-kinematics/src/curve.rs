@@ -193,6 +193,29 @@ impl MarkerCurve {
     /// Fits the not-a-knot cubic spline (a parabola for 3 markers) through
     /// `points`, parameterised by chord length. Errors as [`check_markers`].
     pub fn fit(points: &[Point3<f64>]) -> Result<Self, KinematicsError> {
+        Self::fit_impl(points, None)
+    }
+
+    /// As [`MarkerCurve::fit`], but with the curve's direction at the first
+    /// marker given (a clamped base): the start condition is the derivative
+    /// `tangent / |tangent|` in the chord-length parameter instead of
+    /// not-a-knot. A zero or non-finite `tangent` falls back to [`MarkerCurve::fit`].
+    pub fn fit_clamped_start(
+        points: &[Point3<f64>],
+        tangent: &Vector3<f64>,
+    ) -> Result<Self, KinematicsError> {
+        let norm = tangent.norm();
+        if norm.is_finite() && norm > 0.0 {
+            Self::fit_impl(points, Some(tangent / norm))
+        } else {
+            Self::fit_impl(points, None)
+        }
+    }
+
+    fn fit_impl(
+        points: &[Point3<f64>],
+        start: Option<Vector3<f64>>,
+    ) -> Result<Self, KinematicsError> {
         check_markers(points)?;
         let m = points.len();
         let dx: Vec<f64> = points.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
@@ -211,7 +234,16 @@ impl MarkerCurve {
             sup[i] = dx[i - 1];
             rhs[i] = (slope[i - 1] * dx[i] + slope[i] * dx[i - 1]) * 3.0;
         }
-        if m == 3 {
+        if let Some(t) = start {
+            diag[0] = 1.0;
+            sup[0] = 0.0;
+            rhs[0] = t;
+            let (p, q) = (dx[m - 3], dx[m - 2]);
+            let d = p + q;
+            sub[m - 2] = d;
+            diag[m - 1] = p;
+            rhs[m - 1] = (slope[m - 3] * (q * q) + slope[m - 2] * ((2.0 * d + q) * p)) / d;
+        } else if m == 3 {
             diag[0] = 1.0;
             sup[0] = 1.0;
             rhs[0] = slope[0] * 2.0;
@@ -478,6 +510,29 @@ mod tests {
             f(0.2)
         };
         assert_relative_eq!(c.length(), exact, max_relative = 1e-4);
+    }
+
+    #[test]
+    fn clamped_start_follows_the_given_tangent() {
+        let pts = circle(0.2, &[0.0, 0.3, 0.6, 0.9]);
+        let free = MarkerCurve::fit(&pts).unwrap();
+        let clamped = MarkerCurve::fit_clamped_start(&pts, &Vector3::new(2.0, 0.0, 0.0)).unwrap();
+        assert_relative_eq!(clamped.start_tangent(), Vector3::x(), epsilon = 1e-15);
+        assert!((free.start_tangent() - Vector3::x()).norm() > 1e-5);
+        // Both interpolate; the clamped one is closer to the circle near the start.
+        let exact = circle(0.2, &[0.15])[0];
+        let s = 0.2 * 0.15;
+        let ef = (free.point_at_arclength(s) - exact).norm();
+        let ec = (clamped.point_at_arclength(s) - exact).norm();
+        assert!(ec < ef, "clamped {ec} vs free {ef}");
+        let three = MarkerCurve::fit_clamped_start(&pts[..3], &Vector3::x()).unwrap();
+        for (s, p) in three.marker_arclengths().iter().zip(&pts) {
+            assert_relative_eq!(
+                three.point_at_arclength(*s).coords,
+                p.coords,
+                epsilon = 1e-12
+            );
+        }
     }
 
     #[test]

@@ -1,8 +1,10 @@
 //! Joint variables from the markers of one sample.
 //!
-//! 1. A not-a-knot cubic spline in chord length through the base origin and
-//!    markers 1.. M-1 ([`MarkerCurve`]): marker 0 is taken to sit at the
-//!    (clamped) base, so the chain starts where forward kinematics starts it.
+//! 1. A cubic spline in chord length through the base origin and markers
+//!    1.. M-1 ([`MarkerCurve`]): marker 0 is taken to sit at the (clamped)
+//!    base, so the chain starts where forward kinematics starts it; the curve
+//!    leaves the base along the base frame's x axis (clamped start, the
+//!    default) and ends with the not-a-knot condition.
 //! 2. N + 1 points equally spaced in arc length along it.
 //! 3. Minimal-twist frames: each link's frame is the previous one turned by
 //!    the rotation of least angle that maps the previous tangent onto the
@@ -15,7 +17,7 @@
 //! give `theta_x` of second order in the bending angles (exactly zero for
 //! planar motion).
 
-use nalgebra::{Isometry3, Point3, Rotation3};
+use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
 
 use crate::euler::minimal_rotation_with_euler;
 use crate::recordings::base_curve;
@@ -36,6 +38,7 @@ pub struct SampleJoints {
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointExtractor {
     chain: Chain,
+    clamp_base_tangent: bool,
 }
 
 impl JointExtractor {
@@ -48,7 +51,21 @@ impl JointExtractor {
     ) -> Result<Self, KinematicsError> {
         Ok(Self {
             chain: Chain::new(n_links, rest_length, base)?,
+            clamp_base_tangent: true,
         })
+    }
+
+    /// Whether the marker curve leaves the base along the base frame's x
+    /// axis (a clamped base, the default) or with the direction the markers
+    /// alone give (not-a-knot start; for an arm whose base can turn).
+    pub fn with_clamped_base_tangent(mut self, clamp: bool) -> Self {
+        self.clamp_base_tangent = clamp;
+        self
+    }
+
+    /// See [`JointExtractor::with_clamped_base_tangent`].
+    pub fn clamps_base_tangent(&self) -> bool {
+        self.clamp_base_tangent
     }
 
     /// The chain the joint variables belong to (for forward kinematics).
@@ -74,7 +91,9 @@ impl JointExtractor {
         scratch: &mut Vec<Point3<f64>>,
     ) -> Result<SampleJoints, KinematicsError> {
         let origin = Point3::from(self.chain.base.translation.vector);
-        let curve = base_curve(&origin, markers, scratch)?;
+        let x = self.chain.base.rotation * Vector3::x();
+        let tangent = self.clamp_base_tangent.then_some(&x);
+        let curve = base_curve(&origin, tangent, markers, scratch)?;
         Ok(self.extract_from_curve(&curve, scratch))
     }
 
@@ -140,7 +159,6 @@ impl JointExtractor {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
-    use nalgebra::Vector3;
 
     #[test]
     fn straight_markers_give_zero_angles() {

@@ -81,7 +81,7 @@ impl Recordings {
         samples
             .par_iter()
             .map_init(Vec::new, |scratch, &(demo, sample, m)| {
-                base_curve(origin, m, scratch).map_err(|e| KinematicsError::InSample {
+                base_curve(origin, None, m, scratch).map_err(|e| KinematicsError::InSample {
                     demo,
                     sample,
                     source: Box::new(e),
@@ -94,9 +94,12 @@ impl Recordings {
 /// The curve of one sample with marker 0 replaced by the base `origin`
 /// (marker 0 of a clamped arm is the base, seen through noise): checks the
 /// recorded markers ([`check_markers`]), then fits [`MarkerCurve`] through
-/// `origin, markers[1], ..., markers[M-1]`. `scratch` holds the points.
+/// `origin, markers[1], ..., markers[M-1]`, leaving the origin along
+/// `start_tangent` when one is given ([`MarkerCurve::fit_clamped_start`]).
+/// `scratch` holds the points.
 pub fn base_curve(
     origin: &Point3<f64>,
+    start_tangent: Option<&Vector3<f64>>,
     markers: &[Point3<f64>],
     scratch: &mut Vec<Point3<f64>>,
 ) -> Result<MarkerCurve, KinematicsError> {
@@ -104,7 +107,10 @@ pub fn base_curve(
     scratch.clear();
     scratch.push(*origin);
     scratch.extend_from_slice(markers.get(1..).unwrap_or_default());
-    MarkerCurve::fit(scratch)
+    match start_tangent {
+        Some(t) => MarkerCurve::fit_clamped_start(scratch, t),
+        None => MarkerCurve::fit(scratch),
+    }
 }
 
 /// The median of the values (mean of the two middle ones for an even count).
@@ -197,7 +203,9 @@ pub struct RecordingJoints {
 /// Everything `stiffness joints` computes, in one parallel pass: the base
 /// ([`estimate_base`]), the rest length (`rest_length`, or
 /// [`estimate_rest_length`] when `None`), and the joint variables of every
-/// sample ([`JointExtractor`]), each sample's curve fitted once.
+/// sample ([`JointExtractor`], clamped base tangent). The free curves of
+/// the estimators are fitted once in parallel, then each sample's clamped
+/// curve for the extraction.
 ///
 /// Errors: `n_links == 0`, a bad given rest length, and those of the estimators.
 pub fn extract_recordings(
@@ -219,12 +227,24 @@ pub fn extract_recordings(
         None => rest_length_of(&curves)?,
     };
     let extractor = JointExtractor::new(n_links, l0, base)?;
-    let flat: Vec<SampleJoints> = curves
+    let samples: Vec<_> = rec.samples().collect();
+    let flat: Vec<SampleJoints> = samples
         .par_iter()
-        .map_init(Vec::new, |scratch, c| {
-            extractor.extract_from_curve(c, scratch)
+        .zip(&curves)
+        .map_init(Vec::new, |scratch, (&(demo, sample, m), free)| {
+            if extractor.clamps_base_tangent() {
+                extractor
+                    .extract_with(m, scratch)
+                    .map_err(|e| KinematicsError::InSample {
+                        demo,
+                        sample,
+                        source: Box::new(e),
+                    })
+            } else {
+                Ok(extractor.extract_from_curve(free, scratch))
+            }
         })
-        .collect();
+        .collect::<Result<_, _>>()?;
     let mut it = flat.into_iter();
     let samples = rec
         .demos

@@ -7,6 +7,9 @@ use std::collections::BTreeMap;
 use continuum_kinematics::{Demo, Recordings, extract_recordings};
 use nalgebra::Point3;
 
+/// Samples of one demo: time (as bits) to (marker, position).
+type Samples = BTreeMap<u64, Vec<(usize, Point3<f64>)>>;
+
 /// Reads a fixture DEMOS.csv (sorted, complete: no validation here; the CLI's
 /// reader is tested in stiffness-cli).
 fn read(name: &str) -> Recordings {
@@ -15,7 +18,7 @@ fn read(name: &str) -> Recordings {
         env!("CARGO_MANIFEST_DIR")
     );
     let text = std::fs::read_to_string(path).unwrap();
-    let mut demos: BTreeMap<i64, BTreeMap<u64, Vec<(usize, Point3<f64>)>>> = BTreeMap::new();
+    let mut demos: BTreeMap<i64, Samples> = BTreeMap::new();
     for line in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
         let v: Vec<f64> = line.split(',').map(|f| f.trim().parse().unwrap()).collect();
         demos

@@ -68,7 +68,9 @@ proptest! {
         let joints = smooth_joints(n, l0, ky, kz, stretch);
         let chain = Chain::new(n, l0, base).unwrap();
         let markers = chain.forward(&joints).unwrap().points();
-        let ex = JointExtractor::new(n, l0, base).unwrap();
+        // Link 0 of a generic chain already turns away from the base x axis:
+        // no clamped base tangent.
+        let ex = JointExtractor::new(n, l0, base).unwrap().with_clamped_base_tangent(false);
         let got = ex.extract(&markers).unwrap();
         let (ang, dl) = max_diff(&joints, &got.joints);
         prop_assert!(ang.iter().all(|&e| e < 1e-4), "angles off by {ang:?}");
@@ -85,7 +87,9 @@ proptest! {
         let chain = Chain::new(n, l0, Isometry3::identity()).unwrap();
         let pts = chain.forward(&joints).unwrap().points();
         let markers: Vec<Point3<f64>> = pts.iter().step_by(2).copied().collect();
-        let ex = JointExtractor::new(n, l0, Isometry3::identity()).unwrap();
+        let ex = JointExtractor::new(n, l0, Isometry3::identity())
+            .unwrap()
+            .with_clamped_base_tangent(false);
         let got = ex.extract(&markers).unwrap();
         let (ang, dl) = max_diff(&joints, &got.joints);
         prop_assert!(ang.iter().all(|&e| e < 3e-3), "angles off by {ang:?}");
