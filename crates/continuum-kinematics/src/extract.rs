@@ -1,8 +1,10 @@
 //! Joint variables from the markers of one sample.
 //!
-//! 1. A not-a-knot cubic spline in chord length through the base origin and
-//!    markers 1.. M-1 ([`MarkerCurve`]): marker 0 is taken to sit at the
-//!    (clamped) base, so the chain starts where forward kinematics starts it.
+//! 1. A cubic spline in chord length through the base origin and markers
+//!    1.. M-1 ([`MarkerCurve`]): marker 0 is taken to sit at the (clamped)
+//!    base, so the chain starts where forward kinematics starts it; the curve
+//!    leaves the base along the base frame's x axis (clamped start, the
+//!    default) and ends with the not-a-knot condition.
 //! 2. N + 1 points equally spaced in arc length along it.
 //! 3. Minimal-twist frames: each link's frame is the previous one turned by
 //!    the rotation of least angle that maps the previous tangent onto the
@@ -15,10 +17,10 @@
 //! give `theta_x` of second order in the bending angles (exactly zero for
 //! planar motion).
 
-use nalgebra::{Isometry3, Point3, Rotation3};
+use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
 
-use crate::curve::check_markers;
-use crate::euler::{euler_from_rotation, minimal_rotation_from_x};
+use crate::euler::minimal_rotation_with_euler;
+use crate::recordings::base_curve;
 use crate::{Chain, KinematicsError, LinkJoint, MarkerCurve};
 
 /// The joint variables of one sample.
@@ -36,6 +38,7 @@ pub struct SampleJoints {
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointExtractor {
     chain: Chain,
+    clamp_base_tangent: bool,
 }
 
 impl JointExtractor {
@@ -48,7 +51,21 @@ impl JointExtractor {
     ) -> Result<Self, KinematicsError> {
         Ok(Self {
             chain: Chain::new(n_links, rest_length, base)?,
+            clamp_base_tangent: true,
         })
+    }
+
+    /// Whether the marker curve leaves the base along the base frame's x
+    /// axis (a clamped base, the default) or with the direction the markers
+    /// alone give (not-a-knot start; for an arm whose base can turn).
+    pub fn with_clamped_base_tangent(mut self, clamp: bool) -> Self {
+        self.clamp_base_tangent = clamp;
+        self
+    }
+
+    /// See [`JointExtractor::with_clamped_base_tangent`].
+    pub fn clamps_base_tangent(&self) -> bool {
+        self.clamp_base_tangent
     }
 
     /// The chain the joint variables belong to (for forward kinematics).
@@ -73,14 +90,24 @@ impl JointExtractor {
         markers: &[Point3<f64>],
         scratch: &mut Vec<Point3<f64>>,
     ) -> Result<SampleJoints, KinematicsError> {
-        check_markers(markers)?;
+        let origin = Point3::from(self.chain.base.translation.vector);
+        let x = self.chain.base.rotation * Vector3::x();
+        let tangent = self.clamp_base_tangent.then_some(&x);
+        let curve = base_curve(&origin, tangent, markers, scratch)?;
+        Ok(self.extract_from_curve(&curve, scratch))
+    }
+
+    /// Joint variables from a sample's curve that starts at the base origin
+    /// (as [`base_curve`] makes it; a curve starting elsewhere is taken as if
+    /// translated there). Never fails: the curve is already validated.
+    pub fn extract_from_curve(
+        &self,
+        curve: &MarkerCurve,
+        scratch: &mut Vec<Point3<f64>>,
+    ) -> SampleJoints {
         let n = self.chain.n_links;
         let l0 = self.chain.link_rest_length();
         let base = &self.chain.base;
-        scratch.clear();
-        scratch.push(Point3::from(base.translation.vector));
-        scratch.extend_from_slice(&markers[1..]);
-        let curve = MarkerCurve::fit(scratch)?;
         curve.resample_into(n, scratch);
 
         let mut joints = Vec::with_capacity(n);
@@ -91,12 +118,12 @@ impl JointExtractor {
         for w in scratch.windows(2) {
             let v = w[1] - w[0];
             let length = v.norm();
-            let rel = if length > 0.0 {
-                minimal_rotation_from_x(&(rot.inverse() * v))
+            // A zero-length chord (a curve doubling back exactly) keeps the frame.
+            let (rel, (theta_x, theta_y, theta_z)) = if length > 0.0 {
+                minimal_rotation_with_euler(&(rot.inverse() * v))
             } else {
-                Rotation3::identity()
+                (Rotation3::identity(), (0.0, 0.0, 0.0))
             };
-            let (theta_x, theta_y, theta_z) = euler_from_rotation(&rel);
             rot *= rel;
             s += length;
             cumulative.push(s);
@@ -121,10 +148,10 @@ impl JointExtractor {
                 cumulative[k] + frac * (cumulative[k + 1] - cumulative[k])
             })
             .collect();
-        Ok(SampleJoints {
+        SampleJoints {
             joints,
             marker_arclengths,
-        })
+        }
     }
 }
 
@@ -132,7 +159,6 @@ impl JointExtractor {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
-    use nalgebra::Vector3;
 
     #[test]
     fn straight_markers_give_zero_angles() {
