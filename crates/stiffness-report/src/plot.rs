@@ -65,10 +65,13 @@ pub(crate) fn palette(i: usize) -> RGBColor {
 }
 
 /// Tick label text: three significant digits, scientific notation for very large or
-/// small magnitudes.
+/// small magnitudes. Magnitudes below 1e-12 (rounding noise of tick positions such
+/// as -2.8e-17 for zero) print as 0.
 pub(crate) fn fmt_num(v: f64) -> String {
     let a = v.abs();
-    if v == 0.0 || !v.is_finite() {
+    if a < 1e-12 {
+        "0".to_string()
+    } else if !v.is_finite() {
         format!("{v}")
     } else if !(1e-3..1e5).contains(&a) {
         format!("{v:.2e}")
@@ -158,10 +161,88 @@ pub(crate) fn clip_runs(
     runs
 }
 
+/// A block of equal-colour cells: x indices `i0..i1`, y indices `j0..j1`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Block {
+    pub i0: usize,
+    pub i1: usize,
+    pub j0: usize,
+    pub j1: usize,
+    pub level: usize,
+}
+
+/// Cover an `na x nb` grid of colour levels (`level(a, b)`) with rectangles: runs of
+/// equal level along `a`, merged with identical runs of the following `b` rows.
+/// Blocks are returned in (a, b) index space.
+fn merge_blocks(
+    na: usize,
+    nb: usize,
+    level: impl Fn(usize, usize) -> usize,
+) -> Vec<(usize, usize, usize, usize, usize)> {
+    let mut done = Vec::new();
+    // Open blocks: (a0, a1, level, b0).
+    let mut open: Vec<(usize, usize, usize, usize)> = Vec::new();
+    for b in 0..nb {
+        let mut runs = Vec::new();
+        let mut a = 0;
+        while a < na {
+            let l = level(a, b);
+            let mut k = a + 1;
+            while k < na && level(k, b) == l {
+                k += 1;
+            }
+            runs.push((a, k, l));
+            a = k;
+        }
+        let mut next = Vec::with_capacity(runs.len());
+        for (a0, a1, l) in runs {
+            match open.iter().position(|o| o.0 == a0 && o.1 == a1 && o.2 == l) {
+                Some(p) => next.push(open.swap_remove(p)),
+                None => next.push((a0, a1, l, b)),
+            }
+        }
+        done.extend(open.drain(..).map(|(a0, a1, l, b0)| (a0, a1, b0, b, l)));
+        open = next;
+    }
+    done.extend(open.into_iter().map(|(a0, a1, l, b0)| (a0, a1, b0, nb, l)));
+    done
+}
+
+/// Rectangles covering the `nx x ny` level grid (`values` row-major over (x, y)),
+/// merging along whichever axis gives fewer rectangles.
+pub(crate) fn heat_blocks(nx: usize, ny: usize, values: &[f64], scale: &ColorScale) -> Vec<Block> {
+    let level = |i: usize, j: usize| values.get(i * ny + j).map_or(0, |v| scale.level(*v));
+    let along_x: Vec<Block> = merge_blocks(nx, ny, level)
+        .into_iter()
+        .map(|(i0, i1, j0, j1, level)| Block {
+            i0,
+            i1,
+            j0,
+            j1,
+            level,
+        })
+        .collect();
+    let along_y: Vec<Block> = merge_blocks(ny, nx, |j, i| level(i, j))
+        .into_iter()
+        .map(|(j0, j1, i0, i1, level)| Block {
+            i0,
+            i1,
+            j0,
+            j1,
+            level,
+        })
+        .collect();
+    if along_y.len() < along_x.len() {
+        along_y
+    } else {
+        along_x
+    }
+}
+
 /// Draw the heat map of `values` (row-major over (x index, y index), `nx * ny` long)
 /// on cells bounded by `x_edges` (`nx + 1`) and `y_edges` (`ny + 1`). Neighbouring
-/// cells along x of the same colour level are merged into one rectangle, which keeps
-/// the SVG small for smooth fields.
+/// cells of the same colour level are merged into one rectangle ([`heat_blocks`]),
+/// which keeps the SVG small for smooth fields.
 pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     chart: &mut ChartContext<'_, DB, Xy>,
     x_edges: &[f64],
@@ -171,26 +252,15 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
 ) -> Drawn {
     let nx = x_edges.len().saturating_sub(1);
     let ny = y_edges.len().saturating_sub(1);
-    let mut rects = Vec::new();
-    for j in 0..ny {
-        let (y0, y1) = (y_edges[j], y_edges[j + 1]);
-        let mut i = 0;
-        while i < nx {
-            let level = values.get(i * ny + j).map(|v| scale.level(*v));
-            let mut k = i + 1;
-            while k < nx && values.get(k * ny + j).map(|v| scale.level(*v)) == level {
-                k += 1;
-            }
-            if let Some(level) = level {
-                let color = ColorScale::level_color(level);
-                rects.push(Rectangle::new(
-                    [(x_edges[i], y0), (x_edges[k], y1)],
-                    color.filled(),
-                ));
-            }
-            i = k;
-        }
-    }
+    let rects = heat_blocks(nx, ny, values, scale)
+        .into_iter()
+        .filter_map(|b| {
+            let corner = |i: usize, j: usize| Some((*x_edges.get(i)?, *y_edges.get(j)?));
+            Some(Rectangle::new(
+                [corner(b.i0, b.j0)?, corner(b.i1, b.j1)?],
+                ColorScale::level_color(b.level).filled(),
+            ))
+        });
     chart.draw_series(rects)?;
     Ok(())
 }
@@ -297,6 +367,46 @@ pub(crate) fn nearest_index(grid: &[f64], target: f64) -> usize {
 mod tests {
     use super::*;
 
+    /// Every cell is covered by exactly one block, of its own level.
+    fn assert_exact_cover(nx: usize, ny: usize, values: &[f64], scale: &ColorScale) -> usize {
+        let blocks = heat_blocks(nx, ny, values, scale);
+        let mut hits = vec![0; nx * ny];
+        for b in &blocks {
+            for i in b.i0..b.i1 {
+                for j in b.j0..b.j1 {
+                    hits[i * ny + j] += 1;
+                    assert_eq!(b.level, scale.level(values[i * ny + j]));
+                }
+            }
+        }
+        assert!(
+            hits.iter().all(|&h| h == 1),
+            "cells not covered exactly once"
+        );
+        blocks.len()
+    }
+
+    #[test]
+    fn heat_blocks_cover_exactly_and_merge() {
+        let scale = ColorScale::linear(&[0.0, 1.0]);
+        // Varies along x only: one block per x column (merged over y).
+        let (nx, ny) = (7, 5);
+        let v: Vec<f64> = (0..nx * ny).map(|k| (k / ny) as f64 / 6.0).collect();
+        assert_eq!(assert_exact_cover(nx, ny, &v, &scale), nx);
+        // Constant: one block.
+        assert_eq!(assert_exact_cover(nx, ny, &vec![0.5; nx * ny], &scale), 1);
+        // Checkerboard: no merging possible.
+        let v: Vec<f64> = (0..nx * ny)
+            .map(|k| ((k / ny + k % ny) % 2) as f64)
+            .collect();
+        assert_eq!(assert_exact_cover(nx, ny, &v, &scale), nx * ny);
+        // Pseudo-random levels.
+        let v: Vec<f64> = (0..nx * ny)
+            .map(|k| ((k * 7919) % 13) as f64 / 12.0)
+            .collect();
+        assert_exact_cover(nx, ny, &v, &scale);
+    }
+
     #[test]
     fn cell_edges_bracket_values() {
         assert_eq!(cell_edges(&[0.0, 1.0, 3.0]), vec![-0.5, 0.5, 2.0, 4.0]);
@@ -352,6 +462,7 @@ mod tests {
     #[test]
     fn fmt_num_is_short() {
         assert_eq!(fmt_num(0.0), "0");
+        assert_eq!(fmt_num(-2.78e-17), "0");
         assert_eq!(fmt_num(1.5), "1.5");
         assert_eq!(fmt_num(123.456), "123");
         assert_eq!(fmt_num(0.012345), "0.0123");

@@ -238,7 +238,9 @@ fn check_snapshots(
     notes: &mut Notes,
 ) -> Result<(), ReportError> {
     let mut bad = 0;
+    let mut bad_values = 0;
     for (k, snap) in snaps.iter().enumerate() {
+        bad_values += snap.stiffness.iter().filter(|v| !v.is_finite()).count();
         if !snap.stiffness.is_empty() && snap.stiffness.len() != snap.points.len() {
             return Err(ReportError::invalid(
                 format!("{field}[{k}].stiffness"),
@@ -257,6 +259,11 @@ fn check_snapshots(
         field,
         bad,
         "snapshots with a non-finite time or position, or fewer than 2 points",
+    );
+    notes.skipped(
+        &format!("{field} stiffness"),
+        bad_values,
+        "non-finite values, their segments drawn grey",
     );
     Ok(())
 }

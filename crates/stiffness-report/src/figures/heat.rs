@@ -57,33 +57,42 @@ pub(crate) fn heatmap_panel(
     } else {
         0
     };
-    let mut chart = ChartBuilder::on(&map_area)
+    let chart = ChartBuilder::on(&map_area)
         .caption(spec.title, (FONT, CAPTION))
         .margin(MARGIN)
         .x_label_area_size(X_LABEL_AREA)
         .top_x_label_area_size(top_area)
         .y_label_area_size(Y_LABEL_AREA)
         .build_cartesian_2d(t0..t1, s0..s1)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc("t (normalised task time)")
-        .y_desc("s (0 = base, 1 = tip)")
-        .label_style((FONT, TICK))
-        .axis_desc_style((FONT, LABEL))
-        .x_label_formatter(&|v| fmt_num(*v))
-        .y_label_formatter(&|v| fmt_num(*v))
-        .draw()?;
-    draw_heatmap(&mut chart, &te, &se, spec.values, &spec.scale)?;
-    extra(&mut chart)?;
+    let draw_map = |chart: &mut ChartContext<'_, SVGBackend<'_>, Xy>| -> Drawn {
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("t (normalised task time)")
+            .y_desc("s (0 = base, 1 = tip)")
+            .label_style((FONT, TICK))
+            .axis_desc_style((FONT, LABEL))
+            .x_label_formatter(&|v| fmt_num(*v))
+            .y_label_formatter(&|v| fmt_num(*v))
+            .draw()?;
+        draw_heatmap(chart, &te, &se, spec.values, &spec.scale)
+    };
     if let Some(duration) = spec.seconds {
+        // The secondary coordinate takes over the top label area, so the primary
+        // mesh is drawn after it is set (or it would label the top axis too).
         let mut dual = chart.set_secondary_coord(t0 * duration..t1 * duration, s0..s1);
+        draw_map(&mut dual)?;
+        extra(&mut dual)?;
         dual.configure_secondary_axes()
             .x_desc("time (s)")
             .label_style((FONT, TICK))
             .axis_desc_style((FONT, LABEL))
             .x_label_formatter(&|v| fmt_num(*v))
             .draw()?;
+    } else {
+        let mut chart = chart;
+        draw_map(&mut chart)?;
+        extra(&mut chart)?;
     }
     draw_colorbar(
         &bar_area,
