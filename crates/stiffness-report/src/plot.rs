@@ -73,7 +73,7 @@ pub(crate) fn fmt_num(v: f64) -> String {
         "0".to_string()
     } else if !v.is_finite() {
         format!("{v}")
-    } else if !(1e-3..1e5).contains(&a) {
+    } else if !(1e-4..1e5).contains(&a) {
         format!("{v:.2e}")
     } else {
         let digits = (2 - a.log10().floor() as i32).clamp(0, 6) as usize;
@@ -467,6 +467,8 @@ mod tests {
         assert_eq!(fmt_num(123.456), "123");
         assert_eq!(fmt_num(0.012345), "0.0123");
         assert_eq!(fmt_num(1.0e6), "1.00e6");
+        assert_eq!(fmt_num(5.0e-4), "0.0005");
+        assert_eq!(fmt_num(2.5e-5), "2.50e-5");
     }
 
     #[test]
