@@ -117,7 +117,10 @@ pub(crate) fn estimate_base(rec: &Recordings) -> Result<Isometry3<f64>, LearnErr
 }
 
 fn min_rotation(a: &Vector3<f64>, b: &Vector3<f64>) -> Rotation3<f64> {
-    Rotation3::rotation_between(a, b).unwrap_or_else(Rotation3::identity)
+    match Rotation3::rotation_between(a, b) {
+        Some(r) if r.matrix().iter().all(|v| v.is_finite()) => r,
+        _ => Rotation3::identity(),
+    }
 }
 
 /// Joint variables of one sample and each marker's fraction of the arm's length.
@@ -345,7 +348,7 @@ fn e_step(data: &[f64], n: usize, d: usize, k: usize, m: &MixtureParams, resp: &
     let mut parts = Vec::with_capacity(k);
     for c in 0..k {
         let (l, logdet) = log_gauss_parts(&m.means[c], &m.covariances[c], d)
-            .ok_or_else(|| LearnError::stage("GMM", "covariance not positive definite"))?;
+            .ok_or_else(|| LearnError::stage("GMM", format!("covariance {c} not positive definite: {:?} {:?} {:?}", m.weights[c], m.means[c], m.covariances[c])))?;
         parts.push((l, logdet));
     }
     let mut total = 0.0;

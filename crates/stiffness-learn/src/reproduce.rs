@@ -245,14 +245,17 @@ pub fn static_pose(model: &Model, t: f64) -> Result<Vec<[f64; 4]>, LearnError> {
     if !(t.is_finite() && (0.0..=1.0).contains(&t)) {
         return Err(LearnError::InvalidRequest(format!("t = {t} is outside [0, 1]")));
     }
-    let ns = model.grid_s.len();
     let i = model
         .grid_t
         .iter()
         .enumerate()
         .min_by(|a, b| (a.1 - t).abs().total_cmp(&(b.1 - t).abs()))
         .map_or(0, |(i, _)| i);
-    let zhat = standardised_mean(model);
+    Ok(static_pose_at(model, &standardised_mean(model), i, &[0.0; 4]))
+}
+
+fn static_pose_at(model: &Model, zhat: &[Vector4<f64>], i: usize, offset: &[f64; 4]) -> Vec<[f64; 4]> {
+    let ns = model.grid_s.len();
     let zr: Vec<Vector4<f64>> = (0..ns).map(|j| zhat[i * ns + j]).collect();
     let field: &GainField = &model.along_s;
     let ds_scale = if ns > 1 {
@@ -263,8 +266,41 @@ pub fn static_pose(model: &Model, t: f64) -> Result<Vec<[f64; 4]>, LearnError> {
     let vr = derivative(&zr, &model.grid_s, ds_scale);
     let kp: Vec<Matrix4<f64>> = (0..ns).map(|j| m4(&field.kp[i * ns + j])).collect();
     let kv: Vec<Matrix4<f64>> = (0..ns).map(|j| m4(&field.kv[i * ns + j])).collect();
-    let z = integrate(&model.grid_s, ds_scale, &zr, &vr, &kp, &kv, zr[0]);
-    Ok(z.iter().map(|z| to_physical(model, z)).collect())
+    let sc = &model.standardisation.scale;
+    let z0 = zr[0] + Vector4::from_fn(|v, _| offset[v] / sc[v + 2]);
+    let z = integrate(&model.grid_s, ds_scale, &zr, &vr, &kp, &kv, z0);
+    z.iter().map(|z| to_physical(model, z)).collect()
+}
+
+/// At every grid time, the static pose of the arm-index-directed system
+/// integrated from the base, with `perturb`'s offsets added at the base link
+/// (its arm-index range is ignored).
+pub fn reproduce_static(model: &Model, perturb: &Perturbation) -> Result<Trajectory, LearnError> {
+    model.check()?;
+    let zhat = standardised_mean(model);
+    let chain = chain_of(model);
+    let nt = model.grid_t.len();
+    let poses: Vec<Vec<[f64; 4]>> = (0..nt)
+        .into_par_iter()
+        .map(|i| static_pose_at(model, &zhat, i, &perturb.offsets))
+        .collect();
+    let mut traj = Trajectory {
+        t: model.grid_t.clone(),
+        time_s: model.grid_t.iter().map(|t| t * model.duration_s).collect(),
+        joints: Vec::with_capacity(nt),
+        points: Vec::with_capacity(nt),
+        markers: Vec::with_capacity(nt),
+    };
+    for (i, joints) in poses.into_iter().enumerate() {
+        if joints.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(LearnError::stage("reproduction", format!("the pose diverged at t = {}", model.grid_t[i])));
+        }
+        let (pts, mk) = shape_points(model, &chain, &joints)?;
+        traj.joints.push(joints);
+        traj.points.push(pts);
+        traj.markers.push(mk);
+    }
+    Ok(traj)
 }
 
 /// Largest scalar of a gain field (for sizing plots and sub-steps).

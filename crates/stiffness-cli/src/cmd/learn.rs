@@ -1,10 +1,115 @@
 //! `stiffness learn`, `stiffness demo` and `stiffness reproduce` (CONTRACT.md).
+//!
+//! The work is done by `stiffness_learn`; this module parses the options,
+//! validates the inputs before any work, writes every file atomically and
+//! prints the one JSON summary.
 
-use std::path::PathBuf;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
-use clap::Args;
+use clap::{Args, ValueEnum};
+use serde_json::{Value, json};
+use stiffness_learn::{
+    HorizonKind, LearnSettings, Learned, Model, NormKind, Perturbation, Recordings, SmootherKind,
+    synthetic,
+};
 
+use crate::output::{format_csv, print_summary, write_atomic};
 use crate::{CliError, Context};
+
+/// Smoother of the joint-variable surfaces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SmootherArg {
+    /// P-splines unless --degree is given, then the polynomial.
+    Auto,
+    /// Tensor-product P-splines, penalty by GCV per joint variable.
+    Pspline,
+    /// The paper's least-squares polynomial surface (total degree --degree).
+    Polynomial,
+}
+
+/// Horizon of the controller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum HorizonArg {
+    /// Finite horizon, zero terminal cost (eq. 6).
+    Finite,
+    /// Infinite horizon at every grid point (eq. 7).
+    Infinite,
+}
+
+/// Scalar of the stiffness maps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum NormArg {
+    /// Largest singular value.
+    Spectral,
+    /// Trace.
+    Trace,
+    /// Fourth root of the determinant.
+    Det,
+    /// Largest eigenvalue of the symmetric part.
+    MaxEig,
+}
+
+/// The options of the method, shared by `learn` and `demo`.
+#[derive(Debug, Clone, Args)]
+pub struct MethodOptions {
+    /// Number of links N of the chain.
+    #[arg(long, default_value_t = 20, value_name = "N")]
+    pub links: usize,
+    /// GMM components K (capped by the data: at most one per 60 training rows
+    /// and one per two grid times).
+    #[arg(long, default_value_t = 25, value_name = "K")]
+    pub components: usize,
+    /// Total degree of the polynomial smoother (selects it with --smoother auto).
+    #[arg(long, value_name = "D")]
+    pub degree: Option<usize>,
+    /// Surface smoother.
+    #[arg(long, value_enum, default_value_t = SmootherArg::Auto)]
+    pub smoother: SmootherArg,
+    /// P-spline segments along t.
+    #[arg(long, default_value_t = 36, value_name = "N")]
+    pub segments_t: usize,
+    /// P-spline segments along s.
+    #[arg(long, default_value_t = 9, value_name = "N")]
+    pub segments_s: usize,
+    /// Horizon of the minimal-intervention controller.
+    #[arg(long, value_enum, default_value_t = HorizonArg::Finite)]
+    pub horizon: HorizonArg,
+    /// Control weight r (R = r I in standardised joint variables, time in seconds).
+    #[arg(long, default_value_t = 1e-4, value_name = "R")]
+    pub r: f64,
+    /// Number of t values of the grid.
+    #[arg(long, default_value_t = 100, value_name = "N")]
+    pub grid_t: usize,
+    /// Number of links (evenly picked) whose grid rows train the GMM.
+    #[arg(long, default_value_t = 20, value_name = "N")]
+    pub train_s: usize,
+    /// Scalar shown for the stiffness matrices in stiffness.csv and the report.
+    #[arg(long, value_enum, default_value_t = NormArg::Spectral)]
+    pub norm: NormArg,
+    /// Rest length of the arm in metres (default: estimated from the data).
+    #[arg(long, value_name = "M")]
+    pub rest_length: Option<f64>,
+    /// Normalised time where the exploration ends (for the contrast figures).
+    #[arg(long, default_value_t = 0.45, value_name = "T")]
+    pub explore_end: f64,
+    /// Maximum EM iterations.
+    #[arg(long, default_value_t = 200, value_name = "N")]
+    pub max_iter: usize,
+    /// EM tolerance on the average log-likelihood.
+    #[arg(long, default_value_t = 1e-4, value_name = "T")]
+    pub tol: f64,
+    /// EM covariance regulariser (standardised units).
+    #[arg(long, default_value_t = 1e-4, value_name = "R")]
+    pub reg: f64,
+    /// No progress lines on standard error.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Do not write report.html and its figures.
+    #[arg(long)]
+    pub no_report: bool,
+}
 
 /// Arguments of `stiffness learn`.
 #[derive(Debug, Args)]
@@ -12,20 +117,50 @@ pub struct LearnArgs {
     /// Recorded markers: columns demo, time, marker, x, y, z.
     #[arg(long, value_name = "DEMOS.csv")]
     pub demos: PathBuf,
-    /// Output folder.
+    /// Output folder (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Random seed (the default GMM initialisation is deterministic).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Options of the method.
+    #[command(flatten)]
+    pub method: MethodOptions,
 }
 
 /// Arguments of `stiffness demo`.
 #[derive(Debug, Args)]
 pub struct DemoArgs {
-    /// Output folder.
+    /// Output folder (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Random seed of the synthetic demonstrations.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Number of synthetic demonstrations.
+    #[arg(long = "n-demos", default_value_t = 8, value_name = "N")]
+    pub n_demos: usize,
+    /// Markers along the arm, base included.
+    #[arg(long, default_value_t = 8, value_name = "M")]
+    pub markers: usize,
+    /// Sampling rate in Hz.
+    #[arg(long, default_value_t = 40.0, value_name = "HZ")]
+    pub rate: f64,
+    /// Marker noise (standard deviation, metres).
+    #[arg(long, default_value_t = 1e-3, value_name = "M")]
+    pub noise: f64,
+    /// Options of the method.
+    #[command(flatten)]
+    pub method: MethodOptions,
+}
+
+/// Which controller `reproduce` runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SystemArg {
+    /// Time-directed system: the arm driven over time from its initial shape.
+    Time,
+    /// Arm-index-directed system: at every grid time the static pose integrated from the base.
+    ArmIndex,
 }
 
 /// Arguments of `stiffness reproduce`.
@@ -34,22 +169,338 @@ pub struct ReproduceArgs {
     /// Learned model (model.cbor written by learn).
     #[arg(long, value_name = "MODEL")]
     pub model: PathBuf,
-    /// Output: one row per (time, marker).
+    /// Output: one row per (time, marker), columns time, marker, x, y, z.
     #[arg(long, value_name = "TRAJ.csv")]
     pub out: PathBuf,
+    /// Initial offset of the joint variables: NAME=VALUE[,NAME=VALUE...][@S0:S1]
+    /// with NAME in theta_x, theta_y, theta_z (rad), dl (m), optionally only on
+    /// the links with S0 <= s <= S1, e.g. "theta_y=0.2@0.5:1".
+    #[arg(long, default_value = "", value_name = "SPEC")]
+    pub perturb: String,
+    /// Controller to run.
+    #[arg(long, value_enum, default_value_t = SystemArg::Time)]
+    pub system: SystemArg,
+}
+
+fn settings_from(m: &MethodOptions, seed: u64, ctx: &Context) -> LearnSettings {
+    let smoother = match (m.smoother, m.degree) {
+        (SmootherArg::Polynomial, d) | (SmootherArg::Auto, d @ Some(_)) => SmootherKind::Polynomial {
+            degree: d.unwrap_or(7),
+        },
+        _ => SmootherKind::PSpline {
+            segments_t: m.segments_t,
+            segments_s: m.segments_s,
+        },
+    };
+    LearnSettings {
+        links: m.links,
+        components: m.components,
+        smoother,
+        horizon: match m.horizon {
+            HorizonArg::Finite => HorizonKind::Finite,
+            HorizonArg::Infinite => HorizonKind::Infinite,
+        },
+        r: m.r,
+        grid_t: m.grid_t,
+        train_s: m.train_s,
+        norm: match m.norm {
+            NormArg::Spectral => NormKind::Spectral,
+            NormArg::Trace => NormKind::Trace,
+            NormArg::Det => NormKind::DetRoot,
+            NormArg::MaxEig => NormKind::MaxEig,
+        },
+        seed,
+        threads: ctx.threads,
+        rest_length: m.rest_length,
+        explore_end: m.explore_end,
+        max_iter: m.max_iter,
+        tol: m.tol,
+        reg: m.reg,
+    }
+}
+
+fn learn_error(e: stiffness_learn::LearnError) -> CliError {
+    if e.is_input_error() {
+        CliError::input(e)
+    } else {
+        CliError::other(e)
+    }
+}
+
+/// Progress on standard error, one stage at a time; silent when asked or when
+/// standard error is not a terminal.
+struct Progress {
+    bar: indicatif::ProgressBar,
+}
+
+impl Progress {
+    fn new(quiet: bool) -> Self {
+        let bar = if quiet || !std::io::stderr().is_terminal() {
+            indicatif::ProgressBar::hidden()
+        } else {
+            let b = indicatif::ProgressBar::new(7);
+            if let Ok(style) = indicatif::ProgressStyle::with_template("{prefix} [{pos}/{len}] {msg}") {
+                b.set_style(style);
+            }
+            b.set_prefix("learn");
+            b
+        };
+        Self { bar }
+    }
+
+    fn stage(&self, name: &str) {
+        self.bar.inc(1);
+        self.bar.set_message(name.to_string());
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+fn create_dir(dir: &Path) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::other(format!("cannot create the folder {}: {e}", dir.display())))
+}
+
+/// Learns into `out` and prints the summary; `extra` is merged into the summary.
+fn learn_into(
+    rec: &Recordings,
+    settings: &LearnSettings,
+    out: &Path,
+    method: &MethodOptions,
+    extra: Value,
+) -> Result<(), CliError> {
+    let warnings = stiffness_learn::validate(rec, settings).map_err(learn_error)?;
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    create_dir(out)?;
+    let progress = Progress::new(method.quiet);
+    let learned = stiffness_learn::learn(rec, settings, &mut |s| progress.stage(s)).map_err(learn_error)?;
+    progress.stage("writing");
+    let mut summary = summary_of(&learned, settings);
+    if let (Value::Object(s), Value::Object(e)) = (&mut summary, extra) {
+        s.extend(e);
+    }
+    let model_bytes = learned.model.to_cbor().map_err(CliError::other)?;
+    let (header, rows) = stiffness_learn::stiffness_table(&learned, settings.norm);
+    let csv = format_csv(&header, rows.iter().map(Vec::as_slice));
+    let report = if method.no_report {
+        None
+    } else {
+        let clock = Instant::now();
+        let r = render_report(&learned, rec, &summary)?;
+        if let Value::Object(s) = &mut summary {
+            s.insert("report_seconds".into(), json!(clock.elapsed().as_secs_f64()));
+        }
+        Some(r)
+    };
+    drop(progress);
+    write_atomic(&out.join("model.cbor"), &model_bytes)?;
+    write_atomic(&out.join("stiffness.csv"), csv.as_bytes())?;
+    if let Some(files) = report {
+        for (name, bytes) in files {
+            write_atomic(&out.join(name), &bytes)?;
+        }
+    }
+    let text = serde_json::to_string_pretty(&summary).map_err(CliError::other)?;
+    write_atomic(&out.join("summary.json"), text.as_bytes())?;
+    print_summary(&summary)
+}
+
+/// The report's files (report.html first), or nothing until the report crate lands.
+fn render_report(learned: &Learned, rec: &Recordings, summary: &Value) -> Result<Vec<(String, Vec<u8>)>, CliError> {
+    let input = stiffness_learn::report_input(learned, rec, summary.clone(), "Learned stiffness of the arm")
+        .map_err(CliError::other)?;
+    let _ = input;
+    Ok(Vec::new())
+}
+
+fn summary_of(l: &Learned, settings: &LearnSettings) -> Value {
+    let s = &l.stats;
+    let smoother = match settings.smoother {
+        SmootherKind::PSpline { segments_t, segments_s } => {
+            json!({"kind": "pspline", "segments_t": segments_t, "segments_s": segments_s})
+        }
+        SmootherKind::Polynomial { degree } => json!({"kind": "polynomial", "degree": degree}),
+    };
+    json!({
+        "demos": s.demos,
+        "markers": s.markers,
+        "links": s.links,
+        "components": s.components,
+        "components_requested": settings.components,
+        "fit_rmse": s.fit_rmse,
+        "reproduction_rmse": s.reproduction_rmse,
+        "demo_spread_rmse": s.demo_spread_rmse,
+        "kp_t_contrast_distal": s.kp_t_contrast_distal,
+        "kp_t_contrast_proximal": s.kp_t_contrast_proximal,
+        "kp_s_contrast_distal": s.kp_s_contrast_distal,
+        "contrast_windows": {"final": "t >= 0.8", "explore": format!("t <= {}", settings.explore_end), "distal": "s >= 0.5", "proximal": "s < 0.5"},
+        "rest_length": s.rest_length,
+        "duration_s": s.duration_s,
+        "smoother": smoother,
+        "horizon": match settings.horizon { HorizonKind::Finite => "finite", HorizonKind::Infinite => "infinite" },
+        "r": settings.r,
+        "norm": settings.norm.name(),
+        "grid_t": settings.grid_t,
+        "gmm_rows": s.gmm_rows,
+        "gmm_iterations": s.gmm_iterations,
+        "gmm_converged": s.gmm_converged,
+        "gmm_avg_log_likelihood": s.gmm_avg_log_likelihood,
+        "stage_seconds": s.stage_seconds,
+        "learn_seconds": s.learn_seconds,
+        "warnings": s.warnings,
+    })
 }
 
 /// Runs `learn`.
-pub fn learn(_args: &LearnArgs, _ctx: &Context) -> Result<(), CliError> {
-    Err(CliError::other("learn is not implemented yet"))
+pub fn learn(args: &LearnArgs, ctx: &Context) -> Result<(), CliError> {
+    let settings = settings_from(&args.method, args.seed, ctx);
+    settings.validate().map_err(learn_error)?;
+    let rec = read_demos(&args.demos)?;
+    learn_into(&rec, &settings, &args.out, &args.method, json!({}))
 }
 
 /// Runs `demo`.
-pub fn demo(_args: &DemoArgs, _ctx: &Context) -> Result<(), CliError> {
-    Err(CliError::other("demo is not implemented yet"))
+pub fn demo(args: &DemoArgs, ctx: &Context) -> Result<(), CliError> {
+    let mut settings = settings_from(&args.method, args.seed, ctx);
+    settings.validate().map_err(learn_error)?;
+    let cfg = synthetic::SyntheticConfig {
+        demos: args.n_demos,
+        markers: args.markers,
+        rate_hz: args.rate,
+        noise_m: args.noise,
+        seed: args.seed,
+        ..Default::default()
+    };
+    let clock = Instant::now();
+    let syn = synthetic::generate(&cfg).map_err(learn_error)?;
+    let synth_seconds = clock.elapsed().as_secs_f64();
+    // The generator knows where its exploration ends: use it unless given.
+    if args.method.explore_end == 0.45 {
+        settings.explore_end = syn.mean_explore_end();
+    }
+    create_dir(&args.out)?;
+    write_atomic(&args.out.join("demos.csv"), demos_csv(&syn.recordings).as_bytes())?;
+    let extra = json!({
+        "synthetic_seconds": synth_seconds,
+        "seed": args.seed,
+        "explore_end_fraction": syn.mean_explore_end(),
+        "demos_csv": args.out.join("demos.csv").display().to_string(),
+    });
+    learn_into(&syn.recordings, &settings, &args.out, &args.method, extra)
+}
+
+/// DEMOS.csv text of recordings.
+fn demos_csv(rec: &Recordings) -> String {
+    let header: Vec<String> = ["demo", "time", "marker", "x", "y", "z"].iter().map(|s| s.to_string()).collect();
+    let mut rows: Vec<[f64; 6]> = Vec::new();
+    for d in &rec.demos {
+        for (t, m) in d.times.iter().zip(&d.markers) {
+            for (k, p) in m.iter().enumerate() {
+                rows.push([d.id as f64, *t, k as f64, p.x, p.y, p.z]);
+            }
+        }
+    }
+    format_csv(&header, rows.iter().map(|r| r.as_slice()))
+}
+
+/// Reads a model file (CBOR, or JSON when the name ends in .json).
+fn read_model(path: &Path) -> Result<Model, CliError> {
+    let bytes = std::fs::read(path).map_err(|e| CliError::input(format!("cannot read {}: {e}", path.display())))?;
+    Model::from_cbor(&bytes).map_err(|e| CliError::input_at(path.display(), e))
 }
 
 /// Runs `reproduce`.
-pub fn reproduce(_args: &ReproduceArgs, _ctx: &Context) -> Result<(), CliError> {
-    Err(CliError::other("reproduce is not implemented yet"))
+pub fn reproduce(args: &ReproduceArgs, _ctx: &Context) -> Result<(), CliError> {
+    let perturb: Perturbation = args.perturb.parse().map_err(learn_error)?;
+    let model = read_model(&args.model)?;
+    let clock = Instant::now();
+    let traj = match args.system {
+        SystemArg::Time => stiffness_learn::reproduce(&model, &perturb).map_err(learn_error)?,
+        SystemArg::ArmIndex => {
+            stiffness_learn::reproduce_static(&model, &perturb).map_err(learn_error)?
+        }
+    };
+    let mean = stiffness_learn::reproduce(&model, &Perturbation::default()).map_err(learn_error)?;
+    let seconds = clock.elapsed().as_secs_f64();
+    let header: Vec<String> = ["time", "marker", "x", "y", "z"].iter().map(|s| s.to_string()).collect();
+    let mut rows = Vec::with_capacity(traj.t.len() * model.markers);
+    let mut sq = 0.0;
+    let mut n = 0usize;
+    for (i, &time) in traj.time_s.iter().enumerate() {
+        for (k, p) in traj.markers[i].iter().enumerate() {
+            rows.push([time, k as f64, p[0], p[1], p[2]]);
+            if let Some(q) = mean.markers.get(i).and_then(|v| v.get(k)) {
+                sq += (0..3).map(|c| (p[c] - q[c]).powi(2)).sum::<f64>();
+                n += 1;
+            }
+        }
+    }
+    let last = traj.markers.last().and_then(|m| m.last()).copied().unwrap_or([0.0; 3]);
+    let last_mean = mean.markers.last().and_then(|m| m.last()).copied().unwrap_or([0.0; 3]);
+    write_atomic(&args.out, format_csv(&header, rows.iter().map(|r| r.as_slice())).as_bytes())?;
+    print_summary(&json!({
+        "times": traj.t.len(),
+        "markers": model.markers,
+        "links": model.links,
+        "duration_s": model.duration_s,
+        "system": match args.system { SystemArg::Time => "time", SystemArg::ArmIndex => "arm-index" },
+        "rmse_from_unperturbed": (sq / n.max(1) as f64).sqrt(),
+        "final_tip_error": (0..3).map(|c| (last[c] - last_mean[c]).powi(2)).sum::<f64>().sqrt(),
+        "reproduce_seconds": seconds,
+    }))
+}
+
+/// Temporary DEMOS.csv reader until `cmd::demos_csv` lands.
+fn read_demos(path: &Path) -> Result<Recordings, CliError> {
+    let table = crate::table::read_table(path)?;
+    let src = &table.source;
+    let col = |n: &str| table.column_index(n);
+    let (cd, ct, cm, cx, cy, cz) = (col("demo")?, col("time")?, col("marker")?, col("x")?, col("y")?, col("z")?);
+    let mut rows: Vec<(i64, f64, usize, [f64; 3], usize)> = Vec::with_capacity(table.rows);
+    for (r, &line) in table.iter_rows().zip(&table.lines) {
+        let demo = r[cd];
+        let marker = r[cm];
+        if demo.fract() != 0.0 {
+            return Err(CliError::input(format!("{src}: line {line}, column 'demo': {demo} is not an integer")));
+        }
+        if marker.fract() != 0.0 || marker < 0.0 || marker > 1e6 {
+            return Err(CliError::input(format!("{src}: line {line}, column 'marker': {marker} is not a marker index")));
+        }
+        rows.push((demo as i64, r[ct], marker as usize, [r[cx], r[cy], r[cz]], line));
+    }
+    rows.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let m = rows.iter().map(|r| r.2).max().map_or(0, |v| v + 1);
+    let mut demos: Vec<stiffness_learn::Demo> = Vec::new();
+    let mut i = 0;
+    while i < rows.len() {
+        let (id, time) = (rows[i].0, rows[i].1);
+        let mut j = i;
+        while j < rows.len() && rows[j].0 == id && rows[j].1 == time {
+            j += 1;
+        }
+        let sample: Vec<_> = rows[i..j].iter().collect();
+        if sample.len() != m || sample.iter().enumerate().any(|(k, r)| r.2 != k) {
+            return Err(CliError::input(format!(
+                "{src}: demo {id}, time {time}: markers {:?} found, expected 0..{} once each (line {})",
+                sample.iter().map(|r| r.2).collect::<Vec<_>>(),
+                m - 1,
+                rows[i].4
+            )));
+        }
+        if demos.last().is_none_or(|d| d.id != id) {
+            demos.push(stiffness_learn::Demo { id, times: Vec::new(), markers: Vec::new() });
+        }
+        if let Some(d) = demos.last_mut() {
+            d.times.push(time);
+            d.markers.push(sample.iter().map(|r| nalgebra::Point3::new(r.3[0], r.3[1], r.3[2])).collect());
+        }
+        i = j;
+    }
+    Ok(Recordings { demos, n_markers: m })
 }
