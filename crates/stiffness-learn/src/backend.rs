@@ -268,229 +268,95 @@ pub(crate) struct GmmFit {
     pub avg_log_likelihood: f64,
 }
 
-fn log_gauss_parts(mean: &[f64], cov: &[f64], d: usize) -> Option<(DMatrix<f64>, f64)> {
-    let m = DMatrix::from_row_slice(d, d, cov);
-    let ch = m.cholesky()?;
-    let l = ch.l();
-    let logdet: f64 = 2.0 * (0..d).map(|i| l[(i, i)].ln()).sum::<f64>();
-    let _ = mean;
-    Some((l, logdet))
-}
-
-/// EM with time-based initialisation on column 0 (row-major N x D data).
-pub(crate) fn fit_gmm(data: &[f64], n: usize, d: usize, k: usize, max_iter: usize, tol: f64, reg: f64) -> Result<GmmFit, LearnError> {
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| data[a * d].total_cmp(&data[b * d]));
-    let mut resp = vec![0.0; n * k];
-    let base = n / k;
-    let extra = n % k;
-    let mut pos = 0;
-    for c in 0..k {
-        let cnt = base + usize::from(c < extra);
-        for &r in &order[pos..pos + cnt] {
-            resp[r * k + c] = 1.0;
-        }
-        pos += cnt;
-    }
-    let mut model = m_step(data, n, d, k, &resp, reg);
-    let mut prev = f64::NEG_INFINITY;
-    let mut iterations = 0;
-    let mut converged = false;
-    let mut ll = prev;
-    for _ in 0..max_iter {
-        ll = e_step(data, n, d, k, &model, &mut resp)?;
-        iterations += 1;
-        model = m_step(data, n, d, k, &resp, reg);
-        if (ll - prev).abs() < tol {
-            converged = true;
-            break;
-        }
-        prev = ll;
-    }
-    let mut tmp = resp.clone();
-    let avg = e_step(data, n, d, k, &model, &mut tmp).unwrap_or(ll);
-    Ok(GmmFit { model, iterations, converged, avg_log_likelihood: avg })
-}
-
-fn m_step(data: &[f64], n: usize, d: usize, k: usize, resp: &[f64], reg: f64) -> MixtureParams {
-    let mut weights = vec![0.0; k];
-    let mut means = vec![vec![0.0; d]; k];
-    let mut covs = vec![vec![0.0; d * d]; k];
-    for c in 0..k {
-        let nk: f64 = (0..n).map(|i| resp[i * k + c]).sum::<f64>() + 1e-300;
-        weights[c] = nk / n as f64;
-        for i in 0..n {
-            let h = resp[i * k + c];
-            for a in 0..d {
-                means[c][a] += h * data[i * d + a] / nk;
-            }
-        }
-        for i in 0..n {
-            let h = resp[i * k + c];
-            for a in 0..d {
-                for b in 0..d {
-                    covs[c][a * d + b] += h * (data[i * d + a] - means[c][a]) * (data[i * d + b] - means[c][b]) / nk;
+impl MixtureParams {
+    /// The validated mixture of these parameters.
+    pub(crate) fn to_mixture(&self) -> Result<gmm_em::GaussianMixture, LearnError> {
+        let d = self.means.first().map_or(0, Vec::len);
+        let covs = self
+            .covariances
+            .iter()
+            .map(|c| {
+                if c.len() != d * d {
+                    return Err(LearnError::Model("covariance size does not match the dimension".into()));
                 }
-            }
-        }
-        for a in 0..d {
-            covs[c][a * d + a] += reg;
+                Ok(faer::Mat::from_fn(d, d, |i, j| c[i * d + j]))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        gmm_em::GaussianMixture::new(self.weights.clone(), self.means.clone(), covs)
+            .map_err(|e| LearnError::Model(format!("mixture: {e}")))
+    }
+
+    fn from_mixture(m: &gmm_em::GaussianMixture) -> Self {
+        let d = m.dim();
+        Self {
+            weights: m.weights().to_vec(),
+            means: m.means().to_vec(),
+            covariances: (0..m.n_components())
+                .map(|k| {
+                    let c = m.covariance(k);
+                    (0..d * d).map(|x| c[(x / d, x % d)]).collect()
+                })
+                .collect(),
         }
     }
-    let s: f64 = weights.iter().sum();
-    for w in &mut weights {
-        *w /= s;
-    }
-    MixtureParams { weights, means, covariances: covs }
 }
 
-fn e_step(data: &[f64], n: usize, d: usize, k: usize, m: &MixtureParams, resp: &mut [f64]) -> Result<f64, LearnError> {
-    let mut parts = Vec::with_capacity(k);
-    for c in 0..k {
-        let (l, logdet) = log_gauss_parts(&m.means[c], &m.covariances[c], d)
-            .ok_or_else(|| LearnError::stage("GMM", format!("covariance {c} not positive definite: {:?} {:?} {:?}", m.weights[c], m.means[c], m.covariances[c])))?;
-        parts.push((l, logdet));
-    }
-    let mut total = 0.0;
-    let half = 0.5 * d as f64 * (2.0 * std::f64::consts::PI).ln();
-    for i in 0..n {
-        let x = nalgebra::DVector::from_row_slice(&data[i * d..(i + 1) * d]);
-        let mut lp = vec![0.0; k];
-        for c in 0..k {
-            let mu = nalgebra::DVector::from_row_slice(&m.means[c]);
-            let z = parts[c].0.solve_lower_triangular(&(&x - mu)).unwrap_or_else(|| nalgebra::DVector::zeros(d));
-            lp[c] = m.weights[c].max(1e-300).ln() - 0.5 * parts[c].1 - half - 0.5 * z.norm_squared();
-        }
-        let mx = lp.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let se: f64 = lp.iter().map(|v| (v - mx).exp()).sum();
-        let lse = mx + se.ln();
-        total += lse;
-        for c in 0..k {
-            resp[i * k + c] = (lp[c] - lse).exp();
-        }
-    }
-    Ok(total / n as f64)
+/// EM (gmm-em) with the deterministic time-based initialisation on column 0,
+/// on row-major `n x d` data.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn fit_gmm(
+    data: &[f64],
+    n: usize,
+    d: usize,
+    k: usize,
+    max_iter: usize,
+    tol: f64,
+    reg: f64,
+    seed: u64,
+    threads: usize,
+) -> Result<GmmFit, LearnError> {
+    let x = faer::Mat::from_fn(n, d, |i, j| data[i * d + j]);
+    let cfg = gmm_em::EmConfig {
+        components: k,
+        max_iter,
+        tol,
+        reg,
+        init: gmm_em::Init::Time { column: 0 },
+        n_init: 1,
+        seed,
+        threads,
+    };
+    let fit = gmm_em::fit(x.as_ref(), &cfg).map_err(|e| LearnError::stage("GMM", e))?;
+    Ok(GmmFit {
+        model: MixtureParams::from_mixture(&fit.model),
+        iterations: fit.iterations,
+        converged: fit.converged,
+        avg_log_likelihood: fit.avg_log_likelihood,
+    })
 }
 
-/// Moment-matched GMR for every query (row-major `n x inputs.len()`): means
-/// (`n x O`) and covariances (`n x O x O`).
+/// Moment-matched GMR (gmr crate) for every query (row-major `n x inputs.len()`):
+/// means (`n x O`) and covariances (`n x O x O`), on rayon's current pool.
 pub(crate) fn gmr_batch(m: &MixtureParams, inputs: &[usize], queries: &[f64]) -> Result<(Vec<f64>, Vec<f64>), LearnError> {
-    let d = m.means.first().map_or(0, Vec::len);
-    let ni = inputs.len();
-    let outs: Vec<usize> = (0..d).filter(|i| !inputs.contains(i)).collect();
-    let no = outs.len();
-    let k = m.weights.len();
-    struct Comp { mu_i: nalgebra::DVector<f64>, mu_o: nalgebra::DVector<f64>, a: DMatrix<f64>, cond: DMatrix<f64>, chol: DMatrix<f64>, lognorm: f64 }
-    let mut comps = Vec::with_capacity(k);
-    for c in 0..k {
-        let s = DMatrix::from_row_slice(d, d, &m.covariances[c]);
-        let sii = DMatrix::from_fn(ni, ni, |a, b| s[(inputs[a], inputs[b])]);
-        let soi = DMatrix::from_fn(no, ni, |a, b| s[(outs[a], inputs[b])]);
-        let soo = DMatrix::from_fn(no, no, |a, b| s[(outs[a], outs[b])]);
-        let ch = sii.clone().cholesky().ok_or_else(|| LearnError::stage("GMR", "input covariance not positive definite"))?;
-        let a = &soi * ch.inverse();
-        let cond = &soo - &a * soi.transpose();
-        let l = ch.l();
-        let logdet: f64 = 2.0 * (0..ni).map(|i| l[(i, i)].ln()).sum::<f64>();
-        comps.push(Comp {
-            mu_i: nalgebra::DVector::from_fn(ni, |a, _| m.means[c][inputs[a]]),
-            mu_o: nalgebra::DVector::from_fn(no, |a, _| m.means[c][outs[a]]),
-            a, cond, chol: l, lognorm: m.weights[c].max(1e-300).ln() - 0.5 * logdet,
-        });
-    }
-    let nq = queries.len() / ni.max(1);
-    let mut means = Vec::with_capacity(nq * no);
-    let mut covs = Vec::with_capacity(nq * no * no);
-    for q in 0..nq {
-        let x = nalgebra::DVector::from_row_slice(&queries[q * ni..(q + 1) * ni]);
-        let mut lp = vec![0.0; k];
-        let mut mus = Vec::with_capacity(k);
-        for (c, cp) in comps.iter().enumerate() {
-            let dx = &x - &cp.mu_i;
-            let z = cp.chol.solve_lower_triangular(&dx).unwrap_or_else(|| nalgebra::DVector::zeros(ni));
-            lp[c] = cp.lognorm - 0.5 * z.norm_squared();
-            mus.push(&cp.mu_o + &cp.a * dx);
-        }
-        let mx = lp.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let h: Vec<f64> = lp.iter().map(|v| (v - mx).exp()).collect();
-        let hs: f64 = h.iter().sum();
-        let mut mean = nalgebra::DVector::zeros(no);
-        let mut second = DMatrix::zeros(no, no);
-        for c in 0..k {
-            let w = h[c] / hs;
-            mean += &mus[c] * w;
-            second += (&comps[c].cond + &mus[c] * mus[c].transpose()) * w;
-        }
-        let cov = second - &mean * mean.transpose();
-        means.extend(mean.iter());
-        for a in 0..no {
-            for b in 0..no {
-                covs.push(0.5 * (cov[(a, b)] + cov[(b, a)]));
-            }
-        }
-    }
-    Ok((means, covs))
+    let gmm = m.to_mixture()?;
+    let cond = gmr::Conditioner::new(&gmm, inputs).map_err(|e| LearnError::stage("GMR", e))?;
+    let p = cond.predict_batch(queries, 0).map_err(|e| LearnError::stage("GMR", e))?;
+    Ok((p.means, p.covs))
 }
 
-/// Minimal-intervention gains of a 4-D double integrator along a sequence of
-/// covariances (row-major 4 x 4): Kp and Kv per step.
+/// Minimal-intervention gains (riccati crate) of a 4-D double integrator along
+/// a sequence of covariances (row-major 4 x 4): Kp and Kv per step.
 pub(crate) fn gains(sigmas: &[[f64; 16]], dt: f64, r: f64, horizon: HorizonKind) -> Result<(Vec<[f64; 16]>, Vec<[f64; 16]>), LearnError> {
-    let dd = 4;
-    let to16 = |m: &DMatrix<f64>, off: usize| -> [f64; 16] {
-        let mut o = [0.0; 16];
-        for a in 0..4 {
-            for b in 0..4 {
-                o[a * 4 + b] = m[(a, b + off)];
-            }
-        }
-        o
+    let mats: Vec<faer::Mat<f64>> = sigmas
+        .iter()
+        .map(|s| faer::Mat::from_fn(4, 4, |i, j| s[i * 4 + j]))
+        .collect();
+    let h = match horizon {
+        HorizonKind::Finite => riccati::double_integrator::Horizon::FiniteDiscrete,
+        HorizonKind::Infinite => riccati::double_integrator::Horizon::Infinite,
     };
-    let qinv = |s: &[f64; 16]| -> Result<DMatrix<f64>, LearnError> {
-        DMatrix::from_row_slice(4, 4, s)
-            .try_inverse()
-            .ok_or_else(|| LearnError::stage("gains", "covariance is singular"))
-    };
-    let mut kp = Vec::with_capacity(sigmas.len());
-    let mut kv = Vec::with_capacity(sigmas.len());
-    match horizon {
-        HorizonKind::Infinite => {
-            for s in sigmas {
-                let q = qinv(s)? / r;
-                let e = nalgebra::SymmetricEigen::new(q);
-                let p = &e.eigenvectors * DMatrix::from_diagonal(&e.eigenvalues.map(|v| v.max(0.0).sqrt())) * e.eigenvectors.transpose();
-                let e2 = nalgebra::SymmetricEigen::new(&p * 2.0);
-                let v = &e2.eigenvectors * DMatrix::from_diagonal(&e2.eigenvalues.map(|v| v.max(0.0).sqrt())) * e2.eigenvectors.transpose();
-                kp.push(to16(&p, 0));
-                kv.push(to16(&v, 0));
-            }
-        }
-        HorizonKind::Finite => {
-            let mut a = DMatrix::<f64>::identity(2 * dd, 2 * dd);
-            let mut b = DMatrix::<f64>::zeros(2 * dd, dd);
-            for i in 0..dd {
-                a[(i, dd + i)] = dt;
-                b[(i, i)] = 0.5 * dt * dt;
-                b[(dd + i, i)] = dt;
-            }
-            let rm = DMatrix::<f64>::identity(dd, dd) * r;
-            let mut p = DMatrix::<f64>::zeros(2 * dd, 2 * dd);
-            let mut ks = Vec::with_capacity(sigmas.len());
-            for s in sigmas.iter().rev() {
-                let lhs = &rm + b.transpose() * &p * &b;
-                let rhs = b.transpose() * &p * &a;
-                let k = lhs.lu().solve(&rhs).ok_or_else(|| LearnError::stage("gains", "singular"))?;
-                let mut q = DMatrix::<f64>::zeros(2 * dd, 2 * dd);
-                q.view_mut((0, 0), (dd, dd)).copy_from(&qinv(s)?);
-                p = q + a.transpose() * &p * (&a - &b * &k);
-                p = (&p + p.transpose()) * 0.5;
-                ks.push(k);
-            }
-            ks.reverse();
-            for k in &ks {
-                kp.push(to16(k, 0));
-                kv.push(to16(k, dd));
-            }
-        }
-    }
-    Ok((kp, kv))
+    let g = riccati::double_integrator::min_intervention_gains(&mats, dt, r, h)
+        .map_err(|e| LearnError::stage("gains", e))?;
+    let to16 = |m: &faer::Mat<f64>| -> [f64; 16] { std::array::from_fn(|x| m[(x / 4, x % 4)]) };
+    Ok((g.kp.iter().map(to16).collect(), g.kv.iter().map(to16).collect()))
 }

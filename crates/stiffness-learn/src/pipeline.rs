@@ -168,7 +168,7 @@ pub fn learn(rec: &Recordings, settings: &LearnSettings, progress: &mut dyn FnMu
     }
     let n_rows = rows.len() / COLUMNS.len();
     let k = encode::effective_components(settings.components, n_rows, nt);
-    let enc = encode::encode(rows, k, settings.max_iter, settings.tol, settings.reg)?;
+    let enc = encode::encode(rows, k, settings.max_iter, settings.tol, settings.reg, settings.seed, settings.threads)?;
     st.gmm = clock.elapsed().as_secs_f64();
 
     progress("GMR");

@@ -303,7 +303,11 @@ fn learn_into(
     write_atomic(&out.join("stiffness.csv"), csv.as_bytes())?;
     if let Some(files) = report {
         for (name, bytes) in files {
-            write_atomic(&out.join(name), &bytes)?;
+            let path = out.join(name);
+            if let Some(parent) = path.parent() {
+                create_dir(parent)?;
+            }
+            write_atomic(&path, &bytes)?;
         }
     }
     let text = serde_json::to_string_pretty(&summary).map_err(CliError::other)?;
@@ -311,12 +315,14 @@ fn learn_into(
     print_summary(&summary)
 }
 
-/// The report's files (report.html first), or nothing until the report crate lands.
+/// The report's files (report.html first, then figures/*.svg).
 fn render_report(learned: &Learned, rec: &Recordings, summary: &Value) -> Result<Vec<(String, Vec<u8>)>, CliError> {
     let input = stiffness_learn::report_input(learned, rec, summary.clone(), "Learned stiffness of the arm")
         .map_err(CliError::other)?;
-    let _ = input;
-    Ok(Vec::new())
+    let report = stiffness_report::render(&input).map_err(|e| CliError::other(format!("report: {e}")))?;
+    let mut files = vec![("report.html".to_string(), report.html.into_bytes())];
+    files.extend(report.files);
+    Ok(files)
 }
 
 fn summary_of(l: &Learned, settings: &LearnSettings) -> Value {
