@@ -1,32 +1,17 @@
 //! The calls into the sibling crates, behind small functions in this crate's
-//! own types. (Temporary stand-ins until the siblings land.)
+//! own types: kinematics (continuum-kinematics), smoothing (surface-fit),
+//! GMM (gmm-em), GMR (gmr) and the gains (riccati).
 
-use nalgebra::{DMatrix, Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use continuum_kinematics::{ArmShape, Chain, JointExtractor, LinkJoint};
+use nalgebra::{Isometry3, Point3};
+use surface_fit::Smoother;
+
+pub use continuum_kinematics::{Demo, Recordings};
 
 use crate::{HorizonKind, LearnError, SmootherKind};
 
 /// One link's joint variables: theta_x, theta_y, theta_z (rad), dL (m).
 pub(crate) type Joint = [f64; 4];
-
-/// One demonstration: sample times (seconds) and the markers of every sample.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Demo {
-    /// Demo id.
-    pub id: i64,
-    /// Sample times in seconds, increasing.
-    pub times: Vec<f64>,
-    /// `markers[sample][marker]`, base first.
-    pub markers: Vec<Vec<Point3<f64>>>,
-}
-
-/// All demonstrations.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Recordings {
-    /// The demonstrations.
-    pub demos: Vec<Demo>,
-    /// Markers per sample.
-    pub n_markers: usize,
-}
 
 /// The chain: links, rest length, base pose.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,123 +21,66 @@ pub(crate) struct ChainSpec {
     pub base: Isometry3<f64>,
 }
 
-/// Arm index of link `i` of `n`.
+impl ChainSpec {
+    fn chain(&self) -> Result<Chain, LearnError> {
+        Chain::new(self.n_links, self.rest_length, self.base).map_err(|e| LearnError::stage("kinematics", e))
+    }
+}
+
+/// Arm index of link `i` of `n` (continuum-kinematics' convention).
 pub(crate) fn link_s(i: usize, n: usize) -> f64 {
-    (i as f64 + 0.5) / n as f64
+    continuum_kinematics::link_s(i, n)
 }
 
-fn euler_xyz(a: f64, b: f64, c: f64) -> Rotation3<f64> {
-    Rotation3::from_axis_angle(&Vector3::x_axis(), a)
-        * Rotation3::from_axis_angle(&Vector3::y_axis(), b)
-        * Rotation3::from_axis_angle(&Vector3::z_axis(), c)
+/// Forward kinematics of the chain.
+pub(crate) fn forward(chain: &ChainSpec, joints: &[Joint]) -> Result<ArmShape, LearnError> {
+    let j: Vec<LinkJoint> = joints.iter().map(|&a| LinkJoint::from_array(a)).collect();
+    chain.chain()?.forward(&j).map_err(|e| LearnError::stage("kinematics", e))
 }
 
-/// Forward kinematics: the N + 1 link end points, base first.
-pub(crate) fn forward(chain: &ChainSpec, joints: &[Joint]) -> Result<Vec<Point3<f64>>, LearnError> {
-    if joints.len() != chain.n_links {
-        return Err(LearnError::stage("kinematics", "wrong number of links"));
-    }
-    let l = chain.rest_length / chain.n_links as f64;
-    let mut rot = chain.base.rotation.to_rotation_matrix();
-    let mut p = Point3::from(chain.base.translation.vector);
-    let mut out = Vec::with_capacity(joints.len() + 1);
-    out.push(p);
-    for j in joints {
-        rot *= euler_xyz(j[0], j[1], j[2]);
-        p += rot * Vector3::new(l + j[3], 0.0, 0.0);
-        out.push(p);
-    }
-    Ok(out)
+/// Point at fraction `frac` of the arm's length.
+pub(crate) fn point_at_fraction(shape: &ArmShape, frac: f64) -> Point3<f64> {
+    shape.point_at_arclength(frac * shape.length())
 }
 
-/// Point at fraction `frac` of the polyline's length.
-pub(crate) fn point_at_fraction(points: &[Point3<f64>], frac: f64) -> Point3<f64> {
-    let total: f64 = points.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
-    let target = frac.clamp(0.0, 1.0) * total;
-    let mut acc = 0.0;
-    for w in points.windows(2) {
-        let d = (w[1] - w[0]).norm();
-        if acc + d >= target && d > 0.0 {
-            let u = (target - acc) / d;
-            return w[0] + (w[1] - w[0]) * u;
-        }
-        acc += d;
-    }
-    points.last().copied().unwrap_or_else(Point3::origin)
-}
-
-/// Rest length: median over samples of the markers' polyline length.
+/// Rest length estimated from the recordings.
 pub(crate) fn estimate_rest_length(rec: &Recordings) -> Result<f64, LearnError> {
-    let mut ls: Vec<f64> = rec
-        .demos
-        .iter()
-        .flat_map(|d| d.markers.iter())
-        .map(|m| m.windows(2).map(|w| (w[1] - w[0]).norm()).sum())
-        .collect();
-    if ls.is_empty() {
-        return Err(LearnError::InvalidDemos("no samples".into()));
-    }
-    ls.sort_by(f64::total_cmp);
-    Ok(ls[ls.len() / 2])
+    continuum_kinematics::estimate_rest_length(rec).map_err(|e| LearnError::InvalidDemos(format!("rest length: {e}")))
 }
 
-/// Base: mean first marker, x axis along the mean first segment.
+/// Base pose estimated from the recordings.
 pub(crate) fn estimate_base(rec: &Recordings) -> Result<Isometry3<f64>, LearnError> {
-    let mut p = Vector3::zeros();
-    let mut d = Vector3::zeros();
-    let mut n = 0.0;
-    for m in rec.demos.iter().flat_map(|d| d.markers.iter()) {
-        if m.len() >= 2 {
-            p += m[0].coords;
-            d += (m[1] - m[0]).normalize();
-            n += 1.0;
-        }
-    }
-    if n == 0.0 || d.norm() == 0.0 {
-        return Err(LearnError::InvalidDemos("cannot estimate the base".into()));
-    }
-    let x = d.normalize();
-    let rot = UnitQuaternion::rotation_between(&Vector3::x(), &x).unwrap_or_else(UnitQuaternion::identity);
-    Ok(Isometry3::from_parts(Translation3::from(p / n), rot))
+    continuum_kinematics::estimate_base(rec).map_err(|e| LearnError::InvalidDemos(format!("base: {e}")))
 }
 
-fn min_rotation(a: &Vector3<f64>, b: &Vector3<f64>) -> Rotation3<f64> {
-    match Rotation3::rotation_between(a, b) {
-        Some(r) if r.matrix().iter().all(|v| v.is_finite()) => r,
-        _ => Rotation3::identity(),
-    }
+/// Joint variables from markers for one chain.
+pub(crate) struct Extractor {
+    inner: JointExtractor,
+    scratch: Vec<Point3<f64>>,
 }
 
-/// Joint variables of one sample and each marker's fraction of the arm's length.
-pub(crate) fn extract(chain: &ChainSpec, markers: &[Point3<f64>]) -> Result<(Vec<Joint>, Vec<f64>), LearnError> {
-    let n = chain.n_links;
-    let mut cum = vec![0.0];
-    for w in markers.windows(2) {
-        let last = cum.last().copied().unwrap_or(0.0);
-        cum.push(last + (w[1] - w[0]).norm());
+impl Extractor {
+    pub(crate) fn new(chain: &ChainSpec) -> Result<Self, LearnError> {
+        let inner = JointExtractor::new(chain.n_links, chain.rest_length, chain.base)
+            .map_err(|e| LearnError::stage("joint variables", e))?;
+        Ok(Self { inner, scratch: Vec::new() })
     }
-    let total = cum.last().copied().unwrap_or(0.0);
-    if total <= 0.0 {
-        return Err(LearnError::InvalidDemos("markers coincide".into()));
+
+    /// The joints of one sample and each marker's fraction of the arm's length.
+    pub(crate) fn extract(&mut self, markers: &[Point3<f64>]) -> Result<(Vec<Joint>, Vec<f64>), LearnError> {
+        let sj = self
+            .inner
+            .extract_with(markers, &mut self.scratch)
+            .map_err(|e| LearnError::stage("joint variables", e))?;
+        let l0 = self.inner.chain().link_rest_length();
+        let length: f64 = sj.joints.iter().map(|j| l0 + j.dl).sum();
+        let fracs = sj
+            .marker_arclengths
+            .iter()
+            .map(|a| if length > 0.0 { a / length } else { 0.0 })
+            .collect();
+        Ok((sj.joints.iter().map(LinkJoint::to_array).collect(), fracs))
     }
-    let fracs: Vec<f64> = cum.iter().map(|c| c / total).collect();
-    let pts: Vec<Point3<f64>> = (0..=n).map(|i| point_at_fraction(markers, i as f64 / n as f64)).collect();
-    let l = chain.rest_length / n as f64;
-    let mut rot: Rotation3<f64> = chain.base.rotation.to_rotation_matrix();
-    let mut joints = Vec::with_capacity(n);
-    for i in 0..n {
-        let d = pts[i + 1] - pts[i];
-        let len = d.norm();
-        let x_prev = rot * Vector3::x();
-        let new_rot = min_rotation(&x_prev, &d) * rot;
-        let rel: Matrix3<f64> = (rot.inverse() * new_rot).into_inner();
-        let b = rel[(0, 2)].clamp(-1.0, 1.0).asin();
-        let a = (-rel[(1, 2)]).atan2(rel[(2, 2)]);
-        let c = (-rel[(0, 1)]).atan2(rel[(0, 0)]);
-        joints.push([a, b, c, len - l]);
-        rot = new_rot;
-    }
-    Ok((joints, fracs))
 }
 
 /// A fitted surface evaluated on a grid: values and t-derivatives, `[i_t][j_s][v]`.
@@ -161,92 +89,34 @@ pub(crate) struct GridEval {
     pub d_dt: Vec<f64>,
 }
 
-/// A fitted surface.
-pub(crate) trait FittedSurface: Send + Sync {
-    fn eval_grid(&self, ts: &[f64], ss: &[f64]) -> GridEval;
-}
+/// A fitted surface (surface-fit).
+pub(crate) struct FittedSurface(Box<dyn surface_fit::Surface>);
 
-struct PolySurface {
-    deg_t: usize,
-    deg_s: usize,
-    n_values: usize,
-    coef: DMatrix<f64>,
-}
-
-fn basis(x: f64, deg: usize) -> (Vec<f64>, Vec<f64>) {
-    let u = 2.0 * x - 1.0;
-    let mut v = vec![1.0; deg + 1];
-    let mut d = vec![0.0; deg + 1];
-    for k in 1..=deg {
-        v[k] = v[k - 1] * u;
-        d[k] = k as f64 * v[k - 1] * 2.0;
-    }
-    (v, d)
-}
-
-impl FittedSurface for PolySurface {
-    fn eval_grid(&self, ts: &[f64], ss: &[f64]) -> GridEval {
-        let mut values = Vec::with_capacity(ts.len() * ss.len() * self.n_values);
-        let mut d_dt = Vec::with_capacity(values.capacity());
-        for &t in ts {
-            let (bt, dbt) = basis(t, self.deg_t);
-            for &s in ss {
-                let (bs, _) = basis(s, self.deg_s);
-                for v in 0..self.n_values {
-                    let mut a = 0.0;
-                    let mut b = 0.0;
-                    for i in 0..=self.deg_t {
-                        for j in 0..=self.deg_s {
-                            let c = self.coef[(i * (self.deg_s + 1) + j, v)];
-                            a += c * bt[i] * bs[j];
-                            b += c * dbt[i] * bs[j];
-                        }
-                    }
-                    values.push(a);
-                    d_dt.push(b);
-                }
-            }
-        }
-        GridEval { values, d_dt }
+impl FittedSurface {
+    pub(crate) fn eval_grid(&self, ts: &[f64], ss: &[f64]) -> Result<GridEval, LearnError> {
+        let g = self.0.eval_grid(ts, ss).map_err(|e| LearnError::stage("smoothing", e))?;
+        Ok(GridEval { values: g.values, d_dt: g.d_dt })
     }
 }
 
-/// Fits one surface per value column over the grid `ts` x `ss`.
+/// Fits one surface per value column over the grid `ts` x `ss`
+/// (`values[i_t][j_s][v]`).
 pub(crate) fn fit_surface(
     kind: SmootherKind,
     ts: &[f64],
     ss: &[f64],
     values: &[f64],
     n_values: usize,
-) -> Result<Box<dyn FittedSurface>, LearnError> {
-    let (deg_t, deg_s) = match kind {
-        SmootherKind::Polynomial { degree } => (degree, degree.min(ss.len().saturating_sub(1))),
-        SmootherKind::PSpline { .. } => (12.min(ts.len() - 1), 5.min(ss.len().saturating_sub(1))),
-    };
-    let nb = (deg_t + 1) * (deg_s + 1);
-    let rows = ts.len() * ss.len();
-    let mut a = DMatrix::<f64>::zeros(rows, nb);
-    let mut y = DMatrix::<f64>::zeros(rows, n_values);
-    for (it, &t) in ts.iter().enumerate() {
-        let (bt, _) = basis(t, deg_t);
-        for (js, &s) in ss.iter().enumerate() {
-            let (bs, _) = basis(s, deg_s);
-            let r = it * ss.len() + js;
-            for i in 0..=deg_t {
-                for j in 0..=deg_s {
-                    a[(r, i * (deg_s + 1) + j)] = bt[i] * bs[j];
-                }
-            }
-            for v in 0..n_values {
-                y[(r, v)] = values[r * n_values + v];
-            }
+) -> Result<FittedSurface, LearnError> {
+    let fit = match kind {
+        SmootherKind::Polynomial { degree } => {
+            surface_fit::PolynomialSmoother::new(degree, surface_fit::Basis::Total).fit_grid(ts, ss, values, n_values)
         }
-    }
-    let svd = a.svd(true, true);
-    let coef = svd
-        .solve(&y, 1e-12)
-        .map_err(|e| LearnError::stage("smoothing", e))?;
-    Ok(Box::new(PolySurface { deg_t, deg_s, n_values, coef }))
+        SmootherKind::PSpline { segments_t, segments_s } => {
+            surface_fit::PSplineSmoother::new(segments_t, segments_s).fit_grid(ts, ss, values, n_values)
+        }
+    };
+    fit.map(FittedSurface).map_err(|e| LearnError::stage("smoothing", e))
 }
 
 /// A Gaussian mixture in plain numbers (covariances row-major D x D).

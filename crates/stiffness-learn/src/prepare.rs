@@ -32,9 +32,9 @@ pub fn validate_recordings(rec: &Recordings, min_samples: usize) -> Result<Vec<S
     if rec.demos.is_empty() {
         return bad("no demonstrations".into());
     }
-    if rec.n_markers < 2 {
+    if rec.n_markers < 3 {
         return bad(format!(
-            "at least 2 markers per sample are needed (base and tip), found {}",
+            "at least 3 markers per sample are needed, found {}",
             rec.n_markers
         ));
     }
@@ -108,13 +108,14 @@ pub(crate) fn extract_all(rec: &Recordings, chain: &ChainSpec) -> Result<Vec<Dem
     rec.demos
         .par_iter()
         .map(|d| {
+            let mut ex = backend::Extractor::new(chain)?;
             let per: Result<Vec<(Vec<Joint>, Vec<f64>)>, LearnError> = d
                 .markers
                 .iter()
                 .enumerate()
                 .map(|(k, m)| {
-                    backend::extract(chain, m).map_err(|e| {
-                        LearnError::stage("joint variables", format!("demo {}, sample {k}: {e}", d.id))
+                    ex.extract(m).map_err(|e| {
+                        LearnError::InvalidDemos(format!("demo {}, sample {k} (time {} s): {e}", d.id, d.times.get(k).copied().unwrap_or(f64::NAN)))
                     })
                 })
                 .collect();

@@ -184,13 +184,13 @@ fn p3(p: &Point3<f64>) -> [f64; 3] {
 
 /// Link end points and marker positions of one shape.
 pub(crate) fn shape_points(model: &Model, chain: &ChainSpec, joints: &[Joint]) -> Result<(Vec<[f64; 3]>, Vec<[f64; 3]>), LearnError> {
-    let pts = backend::forward(chain, joints)?;
+    let shape = backend::forward(chain, joints)?;
     let markers = model
         .marker_fractions
         .iter()
-        .map(|&f| p3(&backend::point_at_fraction(&pts, f)))
+        .map(|&f| p3(&backend::point_at_fraction(&shape, f)))
         .collect();
-    Ok((pts.iter().map(p3).collect(), markers))
+    Ok((shape.points().iter().map(p3).collect(), markers))
 }
 
 /// Drives every link with the time-directed controller from the mean initial

@@ -55,8 +55,8 @@ fn smooth_one(
     }
     let surface = backend::fit_surface(kind, &d.t, &ss, &values, 4)
         .map_err(|e| LearnError::stage("smoothing", format!("demo #{idx}: {e}")))?;
-    let grid = surface.eval_grid(grid_t, grid_s);
-    let own = surface.eval_grid(&d.t, &ss);
+    let grid = surface.eval_grid(grid_t, grid_s)?;
+    let own = surface.eval_grid(&d.t, &ss)?;
     let mut sq_err = 0.0;
     let mut n_err = 0;
     let mut joints: Vec<Joint> = vec![[0.0; 4]; n];

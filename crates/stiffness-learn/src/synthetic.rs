@@ -151,7 +151,7 @@ pub fn generate(cfg: &SyntheticConfig) -> Result<Synthetic, LearnError> {
     let noise = Normal::new(0.0, cfg.noise_m).map_err(|e| LearnError::InvalidSettings(e.to_string()))?;
     let chain = ChainSpec { n_links: GEN_LINKS, rest_length: cfg.rest_length, base: Isometry3::identity() };
     let target_pts = backend::forward(&chain, &joints_at(target_kappa, 0.005, cfg.rest_length))?;
-    let tip = target_pts.last().copied().unwrap_or_else(Point3::origin);
+    let tip = backend::point_at_fraction(&target_pts, 1.0);
     let mut demos = Vec::with_capacity(cfg.demos);
     let mut explore_end = Vec::with_capacity(cfg.demos);
     let mut approach_end = Vec::with_capacity(cfg.demos);

@@ -15,6 +15,7 @@ use stiffness_learn::{
     synthetic,
 };
 
+use crate::cmd::demos_csv::read_demos;
 use crate::output::{format_csv, print_summary, write_atomic};
 use crate::{CliError, Context};
 
@@ -460,53 +461,4 @@ pub fn reproduce(args: &ReproduceArgs, _ctx: &Context) -> Result<(), CliError> {
         "final_tip_error": (0..3).map(|c| (last[c] - last_mean[c]).powi(2)).sum::<f64>().sqrt(),
         "reproduce_seconds": seconds,
     }))
-}
-
-/// Temporary DEMOS.csv reader until `cmd::demos_csv` lands.
-fn read_demos(path: &Path) -> Result<Recordings, CliError> {
-    let table = crate::table::read_table(path)?;
-    let src = &table.source;
-    let col = |n: &str| table.column_index(n);
-    let (cd, ct, cm, cx, cy, cz) = (col("demo")?, col("time")?, col("marker")?, col("x")?, col("y")?, col("z")?);
-    let mut rows: Vec<(i64, f64, usize, [f64; 3], usize)> = Vec::with_capacity(table.rows);
-    for (r, &line) in table.iter_rows().zip(&table.lines) {
-        let demo = r[cd];
-        let marker = r[cm];
-        if demo.fract() != 0.0 {
-            return Err(CliError::input(format!("{src}: line {line}, column 'demo': {demo} is not an integer")));
-        }
-        if marker.fract() != 0.0 || marker < 0.0 || marker > 1e6 {
-            return Err(CliError::input(format!("{src}: line {line}, column 'marker': {marker} is not a marker index")));
-        }
-        rows.push((demo as i64, r[ct], marker as usize, [r[cx], r[cy], r[cz]], line));
-    }
-    rows.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
-    let m = rows.iter().map(|r| r.2).max().map_or(0, |v| v + 1);
-    let mut demos: Vec<stiffness_learn::Demo> = Vec::new();
-    let mut i = 0;
-    while i < rows.len() {
-        let (id, time) = (rows[i].0, rows[i].1);
-        let mut j = i;
-        while j < rows.len() && rows[j].0 == id && rows[j].1 == time {
-            j += 1;
-        }
-        let sample: Vec<_> = rows[i..j].iter().collect();
-        if sample.len() != m || sample.iter().enumerate().any(|(k, r)| r.2 != k) {
-            return Err(CliError::input(format!(
-                "{src}: demo {id}, time {time}: markers {:?} found, expected 0..{} once each (line {})",
-                sample.iter().map(|r| r.2).collect::<Vec<_>>(),
-                m - 1,
-                rows[i].4
-            )));
-        }
-        if demos.last().is_none_or(|d| d.id != id) {
-            demos.push(stiffness_learn::Demo { id, times: Vec::new(), markers: Vec::new() });
-        }
-        if let Some(d) = demos.last_mut() {
-            d.times.push(time);
-            d.markers.push(sample.iter().map(|r| nalgebra::Point3::new(r.3[0], r.3[1], r.3[2])).collect());
-        }
-        i = j;
-    }
-    Ok(Recordings { demos, n_markers: m })
 }
