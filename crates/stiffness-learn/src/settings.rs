@@ -67,11 +67,12 @@ pub struct LearnSettings {
     pub smoother: SmootherKind,
     /// Horizon of the controller.
     pub horizon: HorizonKind,
-    /// Control weight r of R = r I in standardised joint variables (default 1e-4).
+    /// Control weight r of R = r I in standardised joint variables, time in
+    /// seconds (default 1e-2; see the crate docs on why it matters).
     pub r: f64,
     /// Number of t values of the regular grid (default 100).
     pub grid_t: usize,
-    /// Number of s values of the grid the GMM is trained on (default: at most 20,
+    /// Number of s values of the grid the GMM is trained on (default: at most 10,
     /// evenly picked among the links); GMR and gains use every link.
     pub train_s: usize,
     /// Scalar of the stiffness maps (default spectral norm).
@@ -84,9 +85,9 @@ pub struct LearnSettings {
     pub rest_length: Option<f64>,
     /// Normalised time where the exploration ends, for the contrast figure (default 0.45).
     pub explore_end: f64,
-    /// Maximum EM iterations (default 200).
+    /// Maximum EM iterations (default 100).
     pub max_iter: usize,
-    /// EM tolerance on the average log-likelihood (default 1e-4).
+    /// EM tolerance on the average log-likelihood (default 1e-3).
     pub tol: f64,
     /// EM covariance regulariser in standardised units (default 1e-4).
     pub reg: f64,
@@ -102,16 +103,16 @@ impl Default for LearnSettings {
                 segments_s: 9,
             },
             horizon: HorizonKind::Finite,
-            r: 1e-4,
+            r: 1e-2,
             grid_t: 100,
-            train_s: 20,
+            train_s: 10,
             norm: NormKind::Spectral,
             seed: 0,
             threads: 1,
             rest_length: None,
             explore_end: 0.45,
-            max_iter: 200,
-            tol: 1e-4,
+            max_iter: 100,
+            tol: 1e-3,
             reg: 1e-4,
         }
     }

@@ -92,7 +92,7 @@ impl Wander {
         let mut w = Wander { amp: [[0.0; 3]; 2], freq: [[0.0; 3]; 2], phase: [[0.0; 3]; 2] };
         for a in 0..2 {
             for m in 0..3 {
-                w.amp[a][m] = rng.random_range(-1.0..1.0) * [5.0, 3.5, 2.5][m] * if a == 0 { 0.6 } else { 1.0 };
+                w.amp[a][m] = rng.random_range(-1.0..1.0) * [7.0, 5.0, 3.5][m] * if a == 0 { 0.6 } else { 1.0 };
                 w.freq[a][m] = rng.random_range(0.6..1.6) * (m as f64 + 1.0);
                 w.phase[a][m] = rng.random_range(0.0..std::f64::consts::TAU);
             }
@@ -161,7 +161,7 @@ pub fn generate(cfg: &SyntheticConfig) -> Result<Synthetic, LearnError> {
         let e_end = 0.45 + rng.random_range(-0.03..0.03);
         let a_end = 0.70 + rng.random_range(-0.03..0.03);
         let wander = Wander::new(&mut rng);
-        let jitter = [rng.random_range(-0.03..0.03), rng.random_range(-0.03..0.03)];
+        let jitter = [rng.random_range(-0.015..0.015), rng.random_range(-0.015..0.015)];
         let start = [rng.random_range(-0.2..0.2), rng.random_range(-0.2..0.2)];
         let stretch_amp = rng.random_range(-0.01..0.01);
         let t_lead = rng.random_range(0.02..0.05);

@@ -78,13 +78,13 @@ pub struct MethodOptions {
     #[arg(long, value_enum, default_value_t = HorizonArg::Finite)]
     pub horizon: HorizonArg,
     /// Control weight r (R = r I in standardised joint variables, time in seconds).
-    #[arg(long, default_value_t = 1e-4, value_name = "R")]
+    #[arg(long, default_value_t = 1e-2, value_name = "R")]
     pub r: f64,
     /// Number of t values of the grid.
     #[arg(long, default_value_t = 100, value_name = "N")]
     pub grid_t: usize,
     /// Number of links (evenly picked) whose grid rows train the GMM.
-    #[arg(long, default_value_t = 20, value_name = "N")]
+    #[arg(long, default_value_t = 10, value_name = "N")]
     pub train_s: usize,
     /// Scalar shown for the stiffness matrices in stiffness.csv and the report.
     #[arg(long, value_enum, default_value_t = NormArg::Spectral)]
@@ -96,10 +96,10 @@ pub struct MethodOptions {
     #[arg(long, default_value_t = 0.45, value_name = "T")]
     pub explore_end: f64,
     /// Maximum EM iterations.
-    #[arg(long, default_value_t = 200, value_name = "N")]
+    #[arg(long, default_value_t = 100, value_name = "N")]
     pub max_iter: usize,
     /// EM tolerance on the average log-likelihood.
-    #[arg(long, default_value_t = 1e-4, value_name = "T")]
+    #[arg(long, default_value_t = 1e-3, value_name = "T")]
     pub tol: f64,
     /// EM covariance regulariser (standardised units).
     #[arg(long, default_value_t = 1e-4, value_name = "R")]
