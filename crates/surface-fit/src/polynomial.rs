@@ -243,7 +243,7 @@ struct PolynomialSurfaceData {
     basis: Basis,
     domain: Domain,
     n_values: usize,
-    /// Row-major [term][value], terms in [`Basis::exponents`] order.
+    /// Row-major `[term][value]`, terms in [`Basis::exponents`] order.
     coefficients: Vec<f64>,
     rmse: Vec<f64>,
 }
@@ -311,7 +311,7 @@ impl PolynomialSurface {
         self.exponents.len()
     }
 
-    /// Legendre coefficients, row-major [term][value], terms in
+    /// Legendre coefficients, row-major `[term][value]`, terms in
     /// [`Basis::exponents`] order (P_i(u) P_j(v) on the normalised domain).
     pub fn coefficients(&self) -> &[f64] {
         &self.coefficients

@@ -29,7 +29,7 @@ pub struct PSplineSurface {
     pub(crate) bt: Basis1d,
     pub(crate) bs: Basis1d,
     pub(crate) n_values: usize,
-    /// Row-major [a][b][value], a over t basis functions, b over s.
+    /// Row-major `[a][b][value]`, a over t basis functions, b over s.
     pub(crate) coefficients: Vec<f64>,
     pub(crate) rmse: Vec<f64>,
     pub(crate) penalties: Vec<ColumnPenalty>,
@@ -134,7 +134,7 @@ impl PSplineSurface {
         (self.bt.len(), self.bs.len())
     }
 
-    /// Coefficients, row-major [a][b][value] over the t and s basis functions.
+    /// Coefficients, row-major `[a][b][value]` over the t and s basis functions.
     pub fn coefficients(&self) -> &[f64] {
         &self.coefficients
     }
