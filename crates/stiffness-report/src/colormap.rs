@@ -100,12 +100,18 @@ impl ColorScale {
     }
 }
 
-/// Smallest and largest finite value, `None` if there is none.
+/// Magnitude beyond which values are clamped when axis and colour ranges are
+/// computed: wider ranges overflow to infinity and stall the axis layout.
+pub(crate) const RANGE_LIMIT: f64 = 1e100;
+
+/// Smallest and largest finite value (clamped to ±[`RANGE_LIMIT`]), `None` if there
+/// is none.
 pub(crate) fn finite_range<'a>(values: impl IntoIterator<Item = &'a f64>) -> Option<(f64, f64)> {
     values
         .into_iter()
         .filter(|v| v.is_finite())
-        .fold(None, |acc, &v| match acc {
+        .map(|v| v.clamp(-RANGE_LIMIT, RANGE_LIMIT))
+        .fold(None, |acc, v| match acc {
             None => Some((v, v)),
             Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
         })
@@ -160,6 +166,8 @@ mod tests {
         assert!(s.hi > s.lo && s.lo < 3.0 && s.hi > 3.0);
         let s = ColorScale::linear(&[f64::NAN]);
         assert_eq!((s.lo, s.hi), (0.0, 1.0));
+        let s = ColorScale::linear(&[-f64::MAX, f64::MAX]);
+        assert!((s.hi - s.lo).is_finite());
     }
 
     #[test]

@@ -64,7 +64,7 @@ mod validate;
 
 pub use error::ReportError;
 pub use input::{ArmSnapshot, DemoMarkers, Ellipse2, Grid, JointVariable, ReportInput};
-pub use validate::{MAX_GRID_CELLS, MAX_JOINTS};
+pub use validate::{MAX_AXIS_MAGNITUDE, MAX_DURATION_S, MAX_GRID_CELLS, MAX_JOINTS};
 
 /// The file stems of the figures, in page order: figure `name` is written to
 /// `figures/<name>.svg` and shown in the section with id `name`.

@@ -133,6 +133,26 @@ pub(crate) fn equal_aspect(
     }
 }
 
+/// Pull a point that lies more than ten box widths outside the box (or is not
+/// finite) back to that distance. Plotters overflows converting coordinates far
+/// outside the chart to pixels; within ten widths nothing visible changes.
+pub(crate) fn keep_near((px, py): (f64, f64), x: (f64, f64), y: (f64, f64)) -> (f64, f64) {
+    let near = |v: f64, (lo, hi): (f64, f64)| {
+        let w = 10.0 * (hi - lo);
+        if v.is_nan() {
+            lo
+        } else {
+            v.clamp(lo - w, hi + w)
+        }
+    };
+    (near(px, x), near(py, y))
+}
+
+/// Whether a point lies inside the box.
+pub(crate) fn inside((px, py): (f64, f64), x: (f64, f64), y: (f64, f64)) -> bool {
+    px >= x.0 && px <= x.1 && py >= y.0 && py <= y.1
+}
+
 /// Split a polyline into runs of consecutive points that are finite and inside the
 /// box (lines are not drawn outside the plotting area); runs of one point are dropped.
 pub(crate) fn clip_runs(

@@ -14,6 +14,13 @@ use crate::input::{ArmSnapshot, Ellipse2, Grid, ReportInput};
 /// make the page needlessly large.
 pub const MAX_GRID_CELLS: usize = 250_000;
 
+/// Largest magnitude accepted on the grid axes (they are normalised, [0, 1] is
+/// expected; far larger values would overflow the axis layout).
+pub const MAX_AXIS_MAGNITUDE: f64 = 1e6;
+
+/// Longest task duration accepted, seconds.
+pub const MAX_DURATION_S: f64 = 1e9;
+
 /// The largest number of joint variables drawn side by side.
 pub const MAX_JOINTS: usize = 8;
 
@@ -47,11 +54,11 @@ pub(crate) fn validate(input: &ReportInput) -> Result<Notes, ReportError> {
             format!("grid of {nt} x {ns} = {cells} cells exceeds the limit of {MAX_GRID_CELLS}"),
         ));
     }
-    if !(input.duration_s.is_finite() && input.duration_s > 0.0) {
+    if !(input.duration_s > 0.0 && input.duration_s <= MAX_DURATION_S) {
         return Err(ReportError::invalid(
             "duration_s",
             format!(
-                "must be a finite number of seconds > 0, got {}",
+                "must be a number of seconds > 0 and <= {MAX_DURATION_S:e}, got {}",
                 input.duration_s
             ),
         ));
@@ -138,6 +145,12 @@ fn check_axis(field: &str, axis: &[f64]) -> Result<(), ReportError> {
                 "not a finite number: {}",
                 axis.get(i).copied().unwrap_or(f64::NAN)
             ),
+        ));
+    }
+    if let Some(i) = axis.iter().position(|v| v.abs() > MAX_AXIS_MAGNITUDE) {
+        return Err(ReportError::invalid(
+            format!("{field}[{i}]"),
+            format!("magnitude above {MAX_AXIS_MAGNITUDE:e} (the axes are normalised)"),
         ));
     }
     if let Some(i) = axis.windows(2).position(|w| w[1] <= w[0]) {

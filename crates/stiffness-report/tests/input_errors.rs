@@ -69,6 +69,14 @@ fn non_finite_required_values_are_errors() {
     let mut i = small();
     i.duration_s = 0.0;
     assert_eq!(invalid_field(&i), "duration_s");
+
+    let mut i = small();
+    i.duration_s = f64::MAX;
+    assert_eq!(invalid_field(&i), "duration_s");
+
+    let mut i = small();
+    i.grid_s[5] = 1e300;
+    assert_eq!(invalid_field(&i), "grid_s[5]");
 }
 
 #[test]
@@ -152,6 +160,8 @@ fn value() -> impl Strategy<Value = f64> {
         1 => Just(f64::NAN),
         1 => Just(f64::INFINITY),
         1 => Just(0.0),
+        1 => Just(1e308),
+        1 => Just(-f64::MAX),
     ]
 }
 
@@ -193,5 +203,22 @@ proptest! {
             prop_assert_eq!(report.files.len(), FIGURE_NAMES.len());
             prop_assert_eq!(report.html.matches("<svg").count(), FIGURE_NAMES.len());
         }
+    }
+}
+
+#[test]
+fn extreme_magnitudes_render_without_panic() {
+    for big in [1e308, -1e308, 1e-300, f64::MAX, f64::MIN_POSITIVE] {
+        let mut i = small();
+        i.joints[0].mean.values[0] = big;
+        i.joints[0].mean.values[1] = -big;
+        i.joints[1].std.values[2] = big.abs();
+        i.kp_t_norm.values[3] = big.abs();
+        i.demos[0].markers[1][1] = [big, -big, big];
+        i.components[0].cov = [[big.abs(), 0.0], [0.0, big.abs()]];
+        i.arm_snapshots[0].points[1] = [big, 0.0, -big];
+        i.reproduction[0].points[1] = [big, 0.0, -big];
+        let report = render(&i).expect("finite extremes are valid");
+        assert_eq!(report.files.len(), FIGURE_NAMES.len());
     }
 }

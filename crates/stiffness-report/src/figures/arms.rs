@@ -6,7 +6,7 @@ use plotters::prelude::*;
 use super::space::{Projection, chart_box, projection_chart};
 use crate::colormap::{ColorScale, finite_range};
 use crate::input::ReportInput;
-use crate::plot::{Area, Drawn, FONT, TICK, draw_colorbar, fmt_num, svg_figure};
+use crate::plot::{Area, Drawn, FONT, TICK, draw_colorbar, fmt_num, inside, keep_near, svg_figure};
 use crate::validate::snapshot_is_drawable;
 
 /// Text under the figure.
@@ -75,7 +75,13 @@ fn panel(
                 (Some(a), _) if a.is_finite() => scale.color(*a),
                 _ => NO_VALUE,
             };
-            PathElement::new(vec![proj.of(&w[0]), proj.of(&w[1])], color.stroke_width(4))
+            PathElement::new(
+                vec![
+                    keep_near(proj.of(&w[0]), xb, yb),
+                    keep_near(proj.of(&w[1]), xb, yb),
+                ],
+                color.stroke_width(4),
+            )
         });
         chart.draw_series(segs)?;
         if let Some(base) = snap.points.first() {
@@ -87,7 +93,7 @@ fn panel(
         }
         if let Some(tip) = snap.points.last() {
             let (x, y) = proj.of(tip);
-            if x >= xb.0 && x <= xb.1 && y >= yb.0 && y <= yb.1 {
+            if inside((x, y), xb, yb) {
                 chart.draw_series(std::iter::once(Text::new(
                     format!(" t={}", fmt_num(snap.t)),
                     (x, y),

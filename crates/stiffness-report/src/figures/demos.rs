@@ -4,7 +4,7 @@ use plotters::prelude::*;
 
 use super::space::{Projection, chart_box, projection_chart};
 use crate::input::{DemoMarkers, ReportInput};
-use crate::plot::{Area, Drawn, FONT, TICK, clip_runs, palette, svg_figure};
+use crate::plot::{Area, Drawn, FONT, TICK, clip_runs, inside, palette, svg_figure};
 
 /// Text under the figure.
 pub(crate) const CAPTION: &str = "Every recorded demonstration, seen from above (x-y) and from the \
@@ -94,7 +94,7 @@ fn panel(
         .iter()
         .filter_map(|d| d.markers.first().and_then(|s| s.first()))
         .map(|p| proj.of(p))
-        .filter(|(x, y)| x.is_finite() && y.is_finite());
+        .filter(|p| inside(*p, xb, yb));
     chart.draw_series(bases.map(|p| Circle::new(p, 3, BLACK.filled())))?;
     if legend {
         chart

@@ -5,7 +5,8 @@ use plotters::prelude::*;
 use super::stiffness::explore_line;
 use crate::input::ReportInput;
 use crate::plot::{
-    CAPTION as CAPTION_PX, Drawn, FONT, LABEL, TICK, fmt_num, padded_range, palette, svg_figure,
+    CAPTION as CAPTION_PX, Drawn, FONT, LABEL, TICK, fmt_num, keep_near, padded_range, palette,
+    svg_figure,
 };
 
 /// Text under the figure.
@@ -103,11 +104,15 @@ pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
         ];
         for (label, values, color) in lines {
             if let Some(v) = values {
+                let xr = chart.x_range();
+                let yr = chart.y_range();
+                let (xb, yb) = ((xr.start, xr.end), (yr.start, yr.end));
                 let pts: Vec<(f64, f64)> = input
                     .grid_t
                     .iter()
                     .copied()
                     .zip(v.iter().copied())
+                    .map(|p| keep_near(p, xb, yb))
                     .collect();
                 chart
                     .draw_series(LineSeries::new(pts, color.stroke_width(3)))?

@@ -6,7 +6,7 @@ use plotters::prelude::*;
 use super::space::{AXIS, Projection, chart_box, projection_chart};
 use crate::input::ReportInput;
 use crate::plot::{
-    Area, Drawn, FONT, LABEL, TICK, clip_runs, fmt_num, padded_range, palette, svg_figure,
+    Area, Drawn, FONT, LABEL, TICK, clip_runs, fmt_num, inside, padded_range, palette, svg_figure,
 };
 use crate::validate::snapshot_is_drawable;
 
@@ -114,8 +114,12 @@ fn plan(
             });
         }
     }
-    if let Some((_, p)) = repro.last() {
-        chart.draw_series(std::iter::once(Circle::new(proj.of(p), 4, REPRO.filled())))?;
+    if let Some(end) = repro
+        .last()
+        .map(|(_, p)| proj.of(p))
+        .filter(|p| inside(*p, xb, yb))
+    {
+        chart.draw_series(std::iter::once(Circle::new(end, 4, REPRO.filled())))?;
     }
     chart
         .configure_series_labels()

@@ -5,7 +5,8 @@ use plotters::prelude::*;
 
 use crate::input::{Grid, ReportInput};
 use crate::plot::{
-    Area, Drawn, FONT, LABEL, TICK, clip_runs, fmt_num, nearest_index, padded_range, svg_figure,
+    Area, Drawn, FONT, LABEL, TICK, clip_runs, fmt_num, keep_near, nearest_index, padded_range,
+    svg_figure,
 };
 
 /// Text under the figure.
@@ -146,6 +147,7 @@ fn panel(area: &Area<'_>, input: &ReportInput, p: &Panel<'_>) -> Drawn {
             .iter()
             .map(|&i| (t[i], upper[i]))
             .chain(run.iter().rev().map(|&i| (t[i], lower[i])))
+            .map(|p| keep_near(p, xb, yb))
             .collect();
         let series = chart.draw_series(std::iter::once(Polygon::new(poly, TUBE.mix(0.35))))?;
         if p.legend && first {
