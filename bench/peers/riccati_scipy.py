@@ -10,10 +10,16 @@ Prints one JSON object: microseconds per call (best of 5 repeats of autorange).
     python3 bench/peers/riccati_scipy.py
 """
 import json
+import os
 import timeit
 
-import numpy as np
-import scipy.linalg as sl
+# Single-threaded BLAS, like the Rust side (and immune to a loaded machine's
+# thread oversubscription).
+for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
+import numpy as np  # noqa: E402
+import scipy.linalg as sl  # noqa: E402
 
 
 def u(k):

@@ -59,7 +59,9 @@ fn validate_all(
 /// Workspace of one step of the discrete recursion (no allocation per step).
 pub(crate) struct DiscreteStep {
     a: Mat<f64>,
+    at: Mat<f64>,
     b: Mat<f64>,
+    bt: Mat<f64>,
     r: Mat<f64>,
     btp: Mat<f64>,
     s: Mat<f64>,
@@ -73,7 +75,9 @@ impl DiscreteStep {
         let (n, m) = (b.nrows(), b.ncols());
         Self {
             a: a.to_owned(),
+            at: a.transpose().to_owned(),
             b: b.to_owned(),
+            bt: b.transpose().to_owned(),
             r: r.to_owned(),
             btp: Mat::zeros(m, n),
             s: Mat::zeros(m, m),
@@ -92,7 +96,8 @@ impl DiscreteStep {
         mut k: MatMut<'_, f64>,
     ) -> Result<(), RiccatiError> {
         let (a, b, r) = (self.a.as_ref(), self.b.as_ref(), self.r.as_ref());
-        mm(self.btp.as_mut(), b.transpose(), p_next);
+        // Transposes are stored contiguous: faer's product is faster on them.
+        mm(self.btp.as_mut(), self.bt.as_ref(), p_next);
         self.s.copy_from(r);
         mm_add(self.s.as_mut(), self.btp.as_ref(), b, 1.0);
         mm(k.as_mut(), self.btp.as_ref(), a);
@@ -106,7 +111,7 @@ impl DiscreteStep {
         mm_add(self.acl.as_mut(), b, k.as_ref(), -1.0);
         mm(self.pacl.as_mut(), p_next, self.acl.as_ref());
         p.copy_from(q);
-        mm_add(p.as_mut(), a.transpose(), self.pacl.as_ref(), 1.0);
+        mm_add(p.as_mut(), self.at.as_ref(), self.pacl.as_ref(), 1.0);
         symmetrize(p);
         Ok(())
     }
