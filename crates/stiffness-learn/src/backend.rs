@@ -23,7 +23,8 @@ pub(crate) struct ChainSpec {
 
 impl ChainSpec {
     fn chain(&self) -> Result<Chain, LearnError> {
-        Chain::new(self.n_links, self.rest_length, self.base).map_err(|e| LearnError::stage("kinematics", e))
+        Chain::new(self.n_links, self.rest_length, self.base)
+            .map_err(|e| LearnError::stage("kinematics", e))
     }
 }
 
@@ -35,7 +36,10 @@ pub(crate) fn link_s(i: usize, n: usize) -> f64 {
 /// Forward kinematics of the chain.
 pub(crate) fn forward(chain: &ChainSpec, joints: &[Joint]) -> Result<ArmShape, LearnError> {
     let j: Vec<LinkJoint> = joints.iter().map(|&a| LinkJoint::from_array(a)).collect();
-    chain.chain()?.forward(&j).map_err(|e| LearnError::stage("kinematics", e))
+    chain
+        .chain()?
+        .forward(&j)
+        .map_err(|e| LearnError::stage("kinematics", e))
 }
 
 /// Point at fraction `frac` of the arm's length.
@@ -45,12 +49,14 @@ pub(crate) fn point_at_fraction(shape: &ArmShape, frac: f64) -> Point3<f64> {
 
 /// Rest length estimated from the recordings.
 pub(crate) fn estimate_rest_length(rec: &Recordings) -> Result<f64, LearnError> {
-    continuum_kinematics::estimate_rest_length(rec).map_err(|e| LearnError::InvalidDemos(format!("rest length: {e}")))
+    continuum_kinematics::estimate_rest_length(rec)
+        .map_err(|e| LearnError::InvalidDemos(format!("rest length: {e}")))
 }
 
 /// Base pose estimated from the recordings.
 pub(crate) fn estimate_base(rec: &Recordings) -> Result<Isometry3<f64>, LearnError> {
-    continuum_kinematics::estimate_base(rec).map_err(|e| LearnError::InvalidDemos(format!("base: {e}")))
+    continuum_kinematics::estimate_base(rec)
+        .map_err(|e| LearnError::InvalidDemos(format!("base: {e}")))
 }
 
 /// Joint variables from markers for one chain.
@@ -63,11 +69,17 @@ impl Extractor {
     pub(crate) fn new(chain: &ChainSpec) -> Result<Self, LearnError> {
         let inner = JointExtractor::new(chain.n_links, chain.rest_length, chain.base)
             .map_err(|e| LearnError::stage("joint variables", e))?;
-        Ok(Self { inner, scratch: Vec::new() })
+        Ok(Self {
+            inner,
+            scratch: Vec::new(),
+        })
     }
 
     /// The joints of one sample and each marker's fraction of the arm's length.
-    pub(crate) fn extract(&mut self, markers: &[Point3<f64>]) -> Result<(Vec<Joint>, Vec<f64>), LearnError> {
+    pub(crate) fn extract(
+        &mut self,
+        markers: &[Point3<f64>],
+    ) -> Result<(Vec<Joint>, Vec<f64>), LearnError> {
         let sj = self
             .inner
             .extract_with(markers, &mut self.scratch)
@@ -94,8 +106,14 @@ pub(crate) struct FittedSurface(Box<dyn surface_fit::Surface>);
 
 impl FittedSurface {
     pub(crate) fn eval_grid(&self, ts: &[f64], ss: &[f64]) -> Result<GridEval, LearnError> {
-        let g = self.0.eval_grid(ts, ss).map_err(|e| LearnError::stage("smoothing", e))?;
-        Ok(GridEval { values: g.values, d_dt: g.d_dt })
+        let g = self
+            .0
+            .eval_grid(ts, ss)
+            .map_err(|e| LearnError::stage("smoothing", e))?;
+        Ok(GridEval {
+            values: g.values,
+            d_dt: g.d_dt,
+        })
     }
 }
 
@@ -110,13 +128,17 @@ pub(crate) fn fit_surface(
 ) -> Result<FittedSurface, LearnError> {
     let fit = match kind {
         SmootherKind::Polynomial { degree } => {
-            surface_fit::PolynomialSmoother::new(degree, surface_fit::Basis::Total).fit_grid(ts, ss, values, n_values)
+            surface_fit::PolynomialSmoother::new(degree, surface_fit::Basis::Total)
+                .fit_grid(ts, ss, values, n_values)
         }
-        SmootherKind::PSpline { segments_t, segments_s } => {
-            surface_fit::PSplineSmoother::new(segments_t, segments_s).fit_grid(ts, ss, values, n_values)
-        }
+        SmootherKind::PSpline {
+            segments_t,
+            segments_s,
+        } => surface_fit::PSplineSmoother::new(segments_t, segments_s)
+            .fit_grid(ts, ss, values, n_values),
     };
-    fit.map(FittedSurface).map_err(|e| LearnError::stage("smoothing", e))
+    fit.map(FittedSurface)
+        .map_err(|e| LearnError::stage("smoothing", e))
 }
 
 /// A Gaussian mixture in plain numbers (covariances row-major D x D).
@@ -147,7 +169,9 @@ impl MixtureParams {
             .iter()
             .map(|c| {
                 if c.len() != d * d {
-                    return Err(LearnError::Model("covariance size does not match the dimension".into()));
+                    return Err(LearnError::Model(
+                        "covariance size does not match the dimension".into(),
+                    ));
                 }
                 Ok(faer::Mat::from_fn(d, d, |i, j| c[i * d + j]))
             })
@@ -207,16 +231,30 @@ pub(crate) fn fit_gmm(
 
 /// Moment-matched GMR (gmr crate) for every query (row-major `n x inputs.len()`):
 /// means (`n x O`) and covariances (`n x O x O`), on rayon's current pool.
-pub(crate) fn gmr_batch(m: &MixtureParams, inputs: &[usize], queries: &[f64]) -> Result<(Vec<f64>, Vec<f64>), LearnError> {
+pub(crate) fn gmr_batch(
+    m: &MixtureParams,
+    inputs: &[usize],
+    queries: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>), LearnError> {
     let gmm = m.to_mixture()?;
     let cond = gmr::Conditioner::new(&gmm, inputs).map_err(|e| LearnError::stage("GMR", e))?;
-    let p = cond.predict_batch(queries, 0).map_err(|e| LearnError::stage("GMR", e))?;
+    let p = cond
+        .predict_batch(queries, 0)
+        .map_err(|e| LearnError::stage("GMR", e))?;
     Ok((p.means, p.covs))
 }
 
+/// Kp and Kv matrices (row-major 4 x 4) along a sequence.
+pub(crate) type GainSeq = (Vec<[f64; 16]>, Vec<[f64; 16]>);
+
 /// Minimal-intervention gains (riccati crate) of a 4-D double integrator along
 /// a sequence of covariances (row-major 4 x 4): Kp and Kv per step.
-pub(crate) fn gains(sigmas: &[[f64; 16]], dt: f64, r: f64, horizon: HorizonKind) -> Result<(Vec<[f64; 16]>, Vec<[f64; 16]>), LearnError> {
+pub(crate) fn gains(
+    sigmas: &[[f64; 16]],
+    dt: f64,
+    r: f64,
+    horizon: HorizonKind,
+) -> Result<GainSeq, LearnError> {
     let mats: Vec<faer::Mat<f64>> = sigmas
         .iter()
         .map(|s| faer::Mat::from_fn(4, 4, |i, j| s[i * 4 + j]))
@@ -228,5 +266,8 @@ pub(crate) fn gains(sigmas: &[[f64; 16]], dt: f64, r: f64, horizon: HorizonKind)
     let g = riccati::double_integrator::min_intervention_gains(&mats, dt, r, h)
         .map_err(|e| LearnError::stage("gains", e))?;
     let to16 = |m: &faer::Mat<f64>| -> [f64; 16] { std::array::from_fn(|x| m[(x / 4, x % 4)]) };
-    Ok((g.kp.iter().map(to16).collect(), g.kv.iter().map(to16).collect()))
+    Ok((
+        g.kp.iter().map(to16).collect(),
+        g.kv.iter().map(to16).collect(),
+    ))
 }

@@ -26,7 +26,7 @@ pub struct Standardisation {
 impl Standardisation {
     /// From row-major `n x d` data.
     pub fn from_rows(data: &[f64], d: usize) -> Self {
-        let n = if d == 0 { 0 } else { data.len() / d };
+        let n = data.len().checked_div(d).unwrap_or(0);
         let mut centre = vec![0.0; d];
         let mut scale = vec![1.0; d];
         if n == 0 {
@@ -36,7 +36,10 @@ impl Standardisation {
             *c = (0..n).map(|i| data[i * d + j]).sum::<f64>() / n as f64;
         }
         for (j, s) in scale.iter_mut().enumerate() {
-            let var = (0..n).map(|i| (data[i * d + j] - centre[j]).powi(2)).sum::<f64>() / n as f64;
+            let var = (0..n)
+                .map(|i| (data[i * d + j] - centre[j]).powi(2))
+                .sum::<f64>()
+                / n as f64;
             let sd = var.sqrt();
             let mag = centre[j].abs().max(1e-300);
             if sd.is_finite() && sd > 1e-12 * mag && sd > 1e-300 {
@@ -103,7 +106,9 @@ mod tests {
 
     #[test]
     fn standardised_columns_have_zero_mean_unit_std() {
-        let mut data: Vec<f64> = (0..50).flat_map(|i| [i as f64, 3.0, 1e-3 * (i as f64).sin()]).collect();
+        let mut data: Vec<f64> = (0..50)
+            .flat_map(|i| [i as f64, 3.0, 1e-3 * (i as f64).sin()])
+            .collect();
         let s = Standardisation::from_rows(&data, 3);
         assert_eq!(s.scale[1], 1.0, "a constant column keeps scale 1");
         s.apply(&mut data);

@@ -22,7 +22,14 @@ fn cov16(cov: &[f64], idx: usize) -> [f64; 16] {
 }
 
 /// Time-directed system: for each s, the gains along t with step `dt` seconds.
-pub(crate) fn along_t(cov: &[f64], nt: usize, ns: usize, dt: f64, r: f64, horizon: HorizonKind) -> Result<GainMaps, LearnError> {
+pub(crate) fn along_t(
+    cov: &[f64],
+    nt: usize,
+    ns: usize,
+    dt: f64,
+    r: f64,
+    horizon: HorizonKind,
+) -> Result<GainMaps, LearnError> {
     let cols: Result<Vec<_>, LearnError> = (0..ns)
         .into_par_iter()
         .map(|j| {
@@ -44,7 +51,14 @@ pub(crate) fn along_t(cov: &[f64], nt: usize, ns: usize, dt: f64, r: f64, horizo
 }
 
 /// Arm-index-directed system: for each t, the gains along s with step `ds`.
-pub(crate) fn along_s(cov: &[f64], nt: usize, ns: usize, ds: f64, r: f64, horizon: HorizonKind) -> Result<GainMaps, LearnError> {
+pub(crate) fn along_s(
+    cov: &[f64],
+    nt: usize,
+    ns: usize,
+    ds: f64,
+    r: f64,
+    horizon: HorizonKind,
+) -> Result<GainMaps, LearnError> {
     let rows: Result<Vec<_>, LearnError> = (0..nt)
         .into_par_iter()
         .map(|i| {
@@ -77,7 +91,13 @@ pub fn matrix_scalar(m: &[f64; 16], kind: NormKind) -> f64 {
 }
 
 /// Mean of `values` (grid `nt x ns`) over the window `t in [t0, t1]`, `s in [s0, s1]`.
-pub fn window_mean(values: &[f64], grid_t: &[f64], grid_s: &[f64], t: (f64, f64), s: (f64, f64)) -> Option<f64> {
+pub fn window_mean(
+    values: &[f64],
+    grid_t: &[f64],
+    grid_s: &[f64],
+    t: (f64, f64),
+    s: (f64, f64),
+) -> Option<f64> {
     let ns = grid_s.len();
     let mut sum = 0.0;
     let mut n = 0usize;
@@ -101,7 +121,13 @@ pub fn window_mean(values: &[f64], grid_t: &[f64], grid_s: &[f64], t: (f64, f64)
 /// Ratio of the mean over (t >= 0.8, s in `s`) to the mean over
 /// (t <= explore_end, s in `s`); `None` when a window is empty or the
 /// exploration mean is zero.
-pub fn contrast(values: &[f64], grid_t: &[f64], grid_s: &[f64], explore_end: f64, s: (f64, f64)) -> Option<f64> {
+pub fn contrast(
+    values: &[f64],
+    grid_t: &[f64],
+    grid_s: &[f64],
+    explore_end: f64,
+    s: (f64, f64),
+) -> Option<f64> {
     let fin = window_mean(values, grid_t, grid_s, (0.8, 1.0), s)?;
     let exp = window_mean(values, grid_t, grid_s, (0.0, explore_end), s)?;
     (exp > 0.0).then(|| fin / exp)
@@ -113,8 +139,8 @@ mod tests {
 
     fn diag(d: [f64; 4]) -> [f64; 16] {
         let mut m = [0.0; 16];
-        for i in 0..4 {
-            m[i * 5] = d[i];
+        for (i, v) in d.iter().enumerate() {
+            m[i * 5] = *v;
         }
         m
     }
@@ -136,8 +162,8 @@ mod tests {
         let sig = diag(var);
         let cov: Vec<f64> = sig.iter().copied().chain(sig.iter().copied()).collect();
         let g = along_t(&cov, 2, 1, 0.01, r, HorizonKind::Infinite).unwrap();
-        for i in 0..4 {
-            let kp = (1.0 / (r * var[i])).sqrt();
+        for (i, v) in var.iter().enumerate() {
+            let kp = (1.0 / (r * v)).sqrt();
             assert!((g.kp[0][i * 5] - kp).abs() < 1e-9 * kp);
             assert!((g.kv[0][i * 5] - (2.0 * kp).sqrt()).abs() < 1e-9 * kp);
         }
@@ -152,16 +178,26 @@ mod tests {
             cov.extend(diag([v; 4]));
         }
         let g = along_t(&cov, nt, 1, 0.05, 1e-3, HorizonKind::Finite).unwrap();
-        let n: Vec<f64> = g.kp.iter().map(|k| matrix_scalar(k, NormKind::Spectral)).collect();
+        let n: Vec<f64> =
+            g.kp.iter()
+                .map(|k| matrix_scalar(k, NormKind::Spectral))
+                .collect();
         assert!(n[45] > 3.0 * n[10], "{} vs {}", n[45], n[10]);
-        assert_eq!(n[nt - 1], 0.0, "zero terminal cost: no gain at the last step");
+        assert_eq!(
+            n[nt - 1],
+            0.0,
+            "zero terminal cost: no gain at the last step"
+        );
     }
 
     #[test]
     fn contrast_of_a_step() {
         let grid_t: Vec<f64> = (0..11).map(|i| i as f64 / 10.0).collect();
         let grid_s = vec![0.25, 0.75];
-        let v: Vec<f64> = grid_t.iter().flat_map(|&t| if t >= 0.8 { [1.0, 6.0] } else { [1.0, 2.0] }).collect();
+        let v: Vec<f64> = grid_t
+            .iter()
+            .flat_map(|&t| if t >= 0.8 { [1.0, 6.0] } else { [1.0, 2.0] })
+            .collect();
         assert!((contrast(&v, &grid_t, &grid_s, 0.45, (0.5, 1.0)).unwrap() - 3.0).abs() < 1e-12);
         assert!((contrast(&v, &grid_t, &grid_s, 0.45, (0.0, 0.5)).unwrap() - 1.0).abs() < 1e-12);
         assert!(contrast(&v, &grid_t, &grid_s, 0.45, (2.0, 3.0)).is_none());

@@ -67,5 +67,7 @@ pub use model::{BasePose, GainField, MODEL_FORMAT, MODEL_VERSION, Model};
 pub use pipeline::{LearnStats, Learned, StageSeconds, learn, min_samples, validate};
 pub use prepare::MIN_SAMPLES;
 pub use report::{report_input, stiffness_table};
-pub use reproduce::{JOINT_NAMES, Perturbation, Trajectory, max_scalar, reproduce, reproduce_static, static_pose};
+pub use reproduce::{
+    JOINT_NAMES, Perturbation, Trajectory, max_scalar, reproduce, reproduce_static, static_pose,
+};
 pub use settings::{HorizonKind, LearnSettings, NormKind, SmootherKind};

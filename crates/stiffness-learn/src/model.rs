@@ -88,15 +88,19 @@ impl Model {
     /// Serialises to CBOR bytes.
     pub fn to_cbor(&self) -> Result<Vec<u8>, LearnError> {
         let mut out = Vec::new();
-        ciborium::into_writer(self, &mut out).map_err(|e| LearnError::Model(format!("cannot encode: {e}")))?;
+        ciborium::into_writer(self, &mut out)
+            .map_err(|e| LearnError::Model(format!("cannot encode: {e}")))?;
         Ok(out)
     }
 
     /// Reads CBOR bytes: the format must be "stiffness-model" and the version
     /// at most [`MODEL_VERSION`]; then the contents are checked for consistency.
     pub fn from_cbor(bytes: &[u8]) -> Result<Self, LearnError> {
-        let header: Header = ciborium::from_reader(bytes)
-            .map_err(|e| LearnError::Model(format!("not a stiffness model (CBOR with format and version): {e}")))?;
+        let header: Header = ciborium::from_reader(bytes).map_err(|e| {
+            LearnError::Model(format!(
+                "not a stiffness model (CBOR with format and version): {e}"
+            ))
+        })?;
         if header.format != MODEL_FORMAT {
             return Err(LearnError::Model(format!(
                 "format is '{}', expected '{MODEL_FORMAT}'",
@@ -123,7 +127,11 @@ impl Model {
         let bad = |m: String| Err(LearnError::Model(m));
         let n = self.grid_len();
         if self.links == 0 || self.grid_s.len() != self.links {
-            return bad(format!("{} links but {} grid s values", self.links, self.grid_s.len()));
+            return bad(format!(
+                "{} links but {} grid s values",
+                self.links,
+                self.grid_s.len()
+            ));
         }
         if self.grid_t.len() < 2 {
             return bad("fewer than 2 grid t values".into());
@@ -145,19 +153,41 @@ impl Model {
         if self.standardisation.centre.len() != 6 || self.standardisation.scale.len() != 6 {
             return bad("standardisation must have 6 columns".into());
         }
-        if self.standardisation.scale.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        if self
+            .standardisation
+            .scale
+            .iter()
+            .any(|s| !(s.is_finite() && *s > 0.0))
+        {
             return bad("standardisation scales must be positive".into());
         }
         if self.marker_fractions.len() != self.markers {
             return bad("marker fractions do not match the marker count".into());
         }
-        if !(self.rest_length.is_finite() && self.rest_length > 0.0) || !(self.duration_s.is_finite() && self.duration_s > 0.0) {
+        if !(self.rest_length.is_finite()
+            && self.rest_length > 0.0
+            && self.duration_s.is_finite()
+            && self.duration_s > 0.0)
+        {
             return bad("rest length and duration must be positive".into());
         }
-        if self.mean.iter().chain(&self.cov).chain(&self.grid_t).chain(&self.grid_s).any(|v| !v.is_finite()) {
+        if self
+            .mean
+            .iter()
+            .chain(&self.cov)
+            .chain(&self.grid_t)
+            .chain(&self.grid_s)
+            .any(|v| !v.is_finite())
+        {
             return bad("non-finite number in the grid, mean or covariance".into());
         }
-        if self.base.translation.iter().chain(&self.base.rotation).any(|v| !v.is_finite()) {
+        if self
+            .base
+            .translation
+            .iter()
+            .chain(&self.base.rotation)
+            .any(|v| !v.is_finite())
+        {
             return bad("non-finite base pose".into());
         }
         Ok(())

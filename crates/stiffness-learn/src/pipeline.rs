@@ -118,14 +118,20 @@ fn pick(n: usize, k: usize) -> Vec<usize> {
     if k == 1 {
         return vec![n / 2];
     }
-    let mut v: Vec<usize> = (0..k).map(|i| (i * (n - 1) + (k - 1) / 2) / (k - 1)).collect();
+    let mut v: Vec<usize> = (0..k)
+        .map(|i| (i * (n - 1) + (k - 1) / 2) / (k - 1))
+        .collect();
     v.dedup();
     v
 }
 
 /// Learns the stiffness model from the recordings (stages 1-7 of the crate
 /// docs). `progress` is called with the name of each stage as it starts.
-pub fn learn(rec: &Recordings, settings: &LearnSettings, progress: &mut dyn FnMut(&str)) -> Result<Learned, LearnError> {
+pub fn learn(
+    rec: &Recordings,
+    settings: &LearnSettings,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Learned, LearnError> {
     let warnings = validate(rec, settings)?;
     let start = Instant::now();
     let mut st = StageSeconds::default();
@@ -138,7 +144,11 @@ pub fn learn(rec: &Recordings, settings: &LearnSettings, progress: &mut dyn FnMu
         None => backend::estimate_rest_length(rec)?,
     };
     let base = backend::estimate_base(rec)?;
-    let chain = ChainSpec { n_links: n, rest_length, base };
+    let chain = ChainSpec {
+        n_links: n,
+        rest_length,
+        base,
+    };
     let demos = prepare::extract_all(rec, &chain)?;
     st.joints = clock.elapsed().as_secs_f64();
 
@@ -147,8 +157,16 @@ pub fn learn(rec: &Recordings, settings: &LearnSettings, progress: &mut dyn FnMu
     let grid_t = linspace(settings.grid_t);
     let grid_s: Vec<f64> = (0..n).map(|i| backend::link_s(i, n)).collect();
     let (nt, ns) = (grid_t.len(), grid_s.len());
-    let recorded: Vec<&[Vec<Point3<f64>>]> = rec.demos.iter().map(|d| d.markers.as_slice()).collect();
-    let surfaces = smooth::smooth_all(&demos, &recorded, &chain, settings.smoother, &grid_t, &grid_s)?;
+    let recorded: Vec<&[Vec<Point3<f64>>]> =
+        rec.demos.iter().map(|d| d.markers.as_slice()).collect();
+    let surfaces = smooth::smooth_all(
+        &demos,
+        &recorded,
+        &chain,
+        settings.smoother,
+        &grid_t,
+        &grid_s,
+    )?;
     let fit_rmse = smooth::fit_rmse(&surfaces);
     st.smoothing = clock.elapsed().as_secs_f64();
 
@@ -168,7 +186,15 @@ pub fn learn(rec: &Recordings, settings: &LearnSettings, progress: &mut dyn FnMu
     }
     let n_rows = rows.len() / COLUMNS.len();
     let k = encode::effective_components(settings.components, n_rows, nt);
-    let enc = encode::encode(rows, k, settings.max_iter, settings.tol, settings.reg, settings.seed, settings.threads)?;
+    let enc = encode::encode(
+        rows,
+        k,
+        settings.max_iter,
+        settings.tol,
+        settings.reg,
+        settings.seed,
+        settings.threads,
+    )?;
     st.gmm = clock.elapsed().as_secs_f64();
 
     progress("GMR");
@@ -180,7 +206,11 @@ pub fn learn(rec: &Recordings, settings: &LearnSettings, progress: &mut dyn FnMu
     let clock = Instant::now();
     let duration_s = demos.iter().map(|d| d.duration).sum::<f64>() / demos.len() as f64;
     let dt = duration_s / (nt - 1) as f64;
-    let ds = if ns > 1 { (grid_s[ns - 1] - grid_s[0]) / (ns - 1) as f64 } else { 1.0 };
+    let ds = if ns > 1 {
+        (grid_s[ns - 1] - grid_s[0]) / (ns - 1) as f64
+    } else {
+        1.0
+    };
     let gt = gains::along_t(&reg.cov, nt, ns, dt, settings.r, settings.horizon)?;
     let gs = gains::along_s(&reg.cov, nt, ns, ds, settings.r, settings.horizon)?;
     st.gains = clock.elapsed().as_secs_f64();
@@ -208,7 +238,10 @@ pub fn learn(rec: &Recordings, settings: &LearnSettings, progress: &mut dyn FnMu
     let model = Model {
         format: MODEL_FORMAT.into(),
         version: MODEL_VERSION,
-        settings: LearnSettings { components: k, ..settings.clone() },
+        settings: LearnSettings {
+            components: k,
+            ..settings.clone()
+        },
         links: n,
         rest_length,
         base: BasePose {
@@ -225,8 +258,16 @@ pub fn learn(rec: &Recordings, settings: &LearnSettings, progress: &mut dyn FnMu
         gmm: enc.gmm.clone(),
         mean: mean_phys,
         cov: reg.cov,
-        along_t: GainField { kp: gt.kp, kv: gt.kv, step: dt },
-        along_s: GainField { kp: gs.kp, kv: gs.kv, step: ds },
+        along_t: GainField {
+            kp: gt.kp,
+            kv: gt.kv,
+            step: dt,
+        },
+        along_s: GainField {
+            kp: gs.kp,
+            kv: gs.kv,
+            step: ds,
+        },
     };
 
     progress("reproduction");
@@ -236,8 +277,18 @@ pub fn learn(rec: &Recordings, settings: &LearnSettings, progress: &mut dyn FnMu
     st.reproduction = clock.elapsed().as_secs_f64();
 
     let norm = settings.norm;
-    let kp_t_norm: Vec<f64> = model.along_t.kp.iter().map(|k| matrix_scalar(k, norm)).collect();
-    let kp_s_norm: Vec<f64> = model.along_s.kp.iter().map(|k| matrix_scalar(k, norm)).collect();
+    let kp_t_norm: Vec<f64> = model
+        .along_t
+        .kp
+        .iter()
+        .map(|k| matrix_scalar(k, norm))
+        .collect();
+    let kp_s_norm: Vec<f64> = model
+        .along_s
+        .kp
+        .iter()
+        .map(|k| matrix_scalar(k, norm))
+        .collect();
     let ee = settings.explore_end;
     let stats = LearnStats {
         demos: rec.demos.len(),
@@ -273,7 +324,11 @@ pub fn learn(rec: &Recordings, settings: &LearnSettings, progress: &mut dyn FnMu
 
 /// RMS distance of the reproduced markers from the demos' mean markers at the
 /// same normalised times, and the demos' own RMS spread about that mean.
-fn reproduction_error(rec: &Recordings, demos: &[prepare::DemoJoints], traj: &Trajectory) -> (f64, f64) {
+fn reproduction_error(
+    rec: &Recordings,
+    demos: &[prepare::DemoJoints],
+    traj: &Trajectory,
+) -> (f64, f64) {
     let mut sq = 0.0;
     let mut spread = 0.0;
     let mut n = 0usize;
@@ -287,7 +342,11 @@ fn reproduction_error(rec: &Recordings, demos: &[prepare::DemoJoints], traj: &Tr
             .collect();
         let m = rec.n_markers;
         for mk in 0..m {
-            let mean = each.iter().map(|e| e[mk].coords).sum::<nalgebra::Vector3<f64>>() / each.len() as f64;
+            let mean = each
+                .iter()
+                .map(|e| e[mk].coords)
+                .sum::<nalgebra::Vector3<f64>>()
+                / each.len() as f64;
             if let Some(p) = traj.markers.get(i).and_then(|v| v.get(mk)) {
                 sq += (nalgebra::Vector3::new(p[0], p[1], p[2]) - mean).norm_squared();
                 n += 1;
@@ -298,7 +357,10 @@ fn reproduction_error(rec: &Recordings, demos: &[prepare::DemoJoints], traj: &Tr
             }
         }
     }
-    ((sq / n.max(1) as f64).sqrt(), (spread / ns.max(1) as f64).sqrt())
+    (
+        (sq / n.max(1) as f64).sqrt(),
+        (spread / ns.max(1) as f64).sqrt(),
+    )
 }
 
 #[cfg(test)]

@@ -27,7 +27,10 @@ pub(crate) struct DemoJoints {
 /// markers, every sample with all markers, finite coordinates, strictly
 /// increasing times, enough samples for the smoother. Returns the warnings
 /// (e.g. a single demonstration).
-pub fn validate_recordings(rec: &Recordings, min_samples: usize) -> Result<Vec<String>, LearnError> {
+pub fn validate_recordings(
+    rec: &Recordings,
+    min_samples: usize,
+) -> Result<Vec<String>, LearnError> {
     let bad = |m: String| Err(LearnError::InvalidDemos(m));
     if rec.demos.is_empty() {
         return bad("no demonstrations".into());
@@ -56,7 +59,7 @@ pub fn validate_recordings(rec: &Recordings, min_samples: usize) -> Result<Vec<S
             ));
         }
         for (k, w) in d.times.windows(2).enumerate() {
-            if !(w[1] > w[0]) {
+            if w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater) {
                 return bad(format!(
                     "demo {}: times must increase strictly (sample {} at {} s follows {} s)",
                     d.id,
@@ -76,8 +79,14 @@ pub fn validate_recordings(rec: &Recordings, min_samples: usize) -> Result<Vec<S
                     rec.n_markers
                 ));
             }
-            if let Some(p) = m.iter().position(|p| !p.coords.iter().all(|c| c.is_finite())) {
-                return bad(format!("demo {}: sample {k}, marker {p}: coordinate is not finite", d.id));
+            if let Some(p) = m
+                .iter()
+                .position(|p| !p.coords.iter().all(|c| c.is_finite()))
+            {
+                return bad(format!(
+                    "demo {}: sample {k}, marker {p}: coordinate is not finite",
+                    d.id
+                ));
             }
         }
         if let Some(t) = d.times.iter().find(|t| !t.is_finite()) {
@@ -100,27 +109,41 @@ pub(crate) fn normalised_times(times: &[f64]) -> Vec<f64> {
     let t0 = times.first().copied().unwrap_or(0.0);
     let t1 = times.last().copied().unwrap_or(1.0);
     let span = t1 - t0;
-    times.iter().map(|&t| ((t - t0) / span).clamp(0.0, 1.0)).collect()
+    times
+        .iter()
+        .map(|&t| ((t - t0) / span).clamp(0.0, 1.0))
+        .collect()
 }
 
+/// One sample's joints and marker fractions.
+type JointsAndFractions = (Vec<Joint>, Vec<f64>);
+
 /// Joint variables of every sample of every demo.
-pub(crate) fn extract_all(rec: &Recordings, chain: &ChainSpec) -> Result<Vec<DemoJoints>, LearnError> {
+pub(crate) fn extract_all(
+    rec: &Recordings,
+    chain: &ChainSpec,
+) -> Result<Vec<DemoJoints>, LearnError> {
     rec.demos
         .par_iter()
         .map(|d| {
             let mut ex = backend::Extractor::new(chain)?;
-            let per: Result<Vec<(Vec<Joint>, Vec<f64>)>, LearnError> = d
+            let per: Result<Vec<JointsAndFractions>, LearnError> = d
                 .markers
                 .iter()
                 .enumerate()
                 .map(|(k, m)| {
                     ex.extract(m).map_err(|e| {
-                        LearnError::InvalidDemos(format!("demo {}, sample {k} (time {} s): {e}", d.id, d.times.get(k).copied().unwrap_or(f64::NAN)))
+                        LearnError::InvalidDemos(format!(
+                            "demo {}, sample {k} (time {} s): {e}",
+                            d.id,
+                            d.times.get(k).copied().unwrap_or(f64::NAN)
+                        ))
                     })
                 })
                 .collect();
             let (joints, fracs) = per?.into_iter().unzip();
-            let duration = d.times.last().copied().unwrap_or(0.0) - d.times.first().copied().unwrap_or(0.0);
+            let duration =
+                d.times.last().copied().unwrap_or(0.0) - d.times.first().copied().unwrap_or(0.0);
             Ok(DemoJoints {
                 t: normalised_times(&d.times),
                 joints,
@@ -132,12 +155,22 @@ pub(crate) fn extract_all(rec: &Recordings, chain: &ChainSpec) -> Result<Vec<Dem
 }
 
 /// Each demo's recorded markers linearly interpolated at normalised time `t`.
-pub(crate) fn markers_at(times_norm: &[f64], markers: &[Vec<Point3<f64>>], t: f64) -> Vec<Point3<f64>> {
+pub(crate) fn markers_at(
+    times_norm: &[f64],
+    markers: &[Vec<Point3<f64>>],
+    t: f64,
+) -> Vec<Point3<f64>> {
     let n = times_norm.len();
-    let k = times_norm.partition_point(|&x| x <= t).clamp(1, n.max(2) - 1);
+    let k = times_norm
+        .partition_point(|&x| x <= t)
+        .clamp(1, n.max(2) - 1);
     let (a, b) = (k - 1, k.min(n - 1));
     let (ta, tb) = (times_norm[a], times_norm[b]);
-    let u = if tb > ta { ((t - ta) / (tb - ta)).clamp(0.0, 1.0) } else { 0.0 };
+    let u = if tb > ta {
+        ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     markers[a]
         .iter()
         .zip(&markers[b])
@@ -155,7 +188,11 @@ mod tests {
             id,
             times: (0..n).map(|k| 10.0 + 0.1 * k as f64).collect(),
             markers: (0..n)
-                .map(|_| (0..m).map(|j| Point3::new(0.1 * j as f64, 0.0, 0.0)).collect())
+                .map(|_| {
+                    (0..m)
+                        .map(|j| Point3::new(0.1 * j as f64, 0.0, 0.0))
+                        .collect()
+                })
                 .collect(),
         }
     }
@@ -168,7 +205,10 @@ mod tests {
 
     #[test]
     fn single_demo_is_a_warning_not_an_error() {
-        let rec = Recordings { demos: vec![demo(1, 10, 3)], n_markers: 3 };
+        let rec = Recordings {
+            demos: vec![demo(1, 10, 3)],
+            n_markers: 3,
+        };
         let w = validate_recordings(&rec, 4).unwrap();
         assert_eq!(w.len(), 1);
         assert!(w[0].contains("single demonstration"));
@@ -178,19 +218,41 @@ mod tests {
     fn bad_recordings_are_errors_naming_the_demo() {
         let mut d = demo(7, 10, 3);
         d.markers[3].pop();
-        let rec = Recordings { demos: vec![demo(1, 10, 3), d], n_markers: 3 };
+        let rec = Recordings {
+            demos: vec![demo(1, 10, 3), d],
+            n_markers: 3,
+        };
         let e = validate_recordings(&rec, 4).unwrap_err().to_string();
         assert!(e.contains("demo 7") && e.contains("sample 3"), "{e}");
 
-        let rec = Recordings { demos: vec![demo(1, 3, 3)], n_markers: 3 };
-        assert!(validate_recordings(&rec, 4).unwrap_err().to_string().contains("samples"));
+        let rec = Recordings {
+            demos: vec![demo(1, 3, 3)],
+            n_markers: 3,
+        };
+        assert!(
+            validate_recordings(&rec, 4)
+                .unwrap_err()
+                .to_string()
+                .contains("samples")
+        );
 
         let mut d = demo(2, 10, 3);
         d.times[4] = d.times[3];
-        let rec = Recordings { demos: vec![d], n_markers: 3 };
-        assert!(validate_recordings(&rec, 4).unwrap_err().to_string().contains("increase"));
+        let rec = Recordings {
+            demos: vec![d],
+            n_markers: 3,
+        };
+        assert!(
+            validate_recordings(&rec, 4)
+                .unwrap_err()
+                .to_string()
+                .contains("increase")
+        );
 
-        let rec = Recordings { demos: vec![], n_markers: 3 };
+        let rec = Recordings {
+            demos: vec![],
+            n_markers: 3,
+        };
         assert!(validate_recordings(&rec, 4).is_err());
     }
 

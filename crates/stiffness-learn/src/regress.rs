@@ -29,7 +29,10 @@ pub(crate) fn regress(
     }
     let (mean, cov) = backend::gmr_batch(gmm, &[0, 1], &q)?;
     if let Some(i) = mean.iter().chain(&cov).position(|v| !v.is_finite()) {
-        return Err(LearnError::stage("GMR", format!("non-finite prediction (entry {i})")));
+        return Err(LearnError::stage(
+            "GMR",
+            format!("non-finite prediction (entry {i})"),
+        ));
     }
     Ok(Regressed { mean, cov })
 }

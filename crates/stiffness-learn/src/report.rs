@@ -44,7 +44,10 @@ pub fn report_input(
             std: grid(
                 nt,
                 ns,
-                m.cov.chunks_exact(16).map(|c| c[v * 5].max(0.0).sqrt() * sc[v + 2]).collect(),
+                m.cov
+                    .chunks_exact(16)
+                    .map(|c| c[v * 5].max(0.0).sqrt() * sc[v + 2])
+                    .collect(),
             ),
             demos: learned
                 .demo_surfaces
@@ -87,9 +90,17 @@ pub fn report_input(
         let stiff: Vec<f64> = (0..pts.len())
             .map(|p| learned.kp_t_norm[i * ns + p.saturating_sub(1).min(ns - 1)])
             .collect();
-        arm_snapshots.push(ArmSnapshot { t: m.grid_t[i], points: pts, stiffness: stiff.clone() });
+        arm_snapshots.push(ArmSnapshot {
+            t: m.grid_t[i],
+            points: pts,
+            stiffness: stiff.clone(),
+        });
         if let Some(pts) = learned.reproduction.points.get(i) {
-            reproduction.push(ArmSnapshot { t: m.grid_t[i], points: pts.clone(), stiffness: stiff });
+            reproduction.push(ArmSnapshot {
+                t: m.grid_t[i],
+                points: pts.clone(),
+                stiffness: stiff,
+            });
         }
     }
     let demos = rec
@@ -98,13 +109,18 @@ pub fn report_input(
         .map(|d| DemoMarkers {
             id: d.id,
             t: normalised_times(&d.times),
-            markers: d.markers.iter().map(|s| s.iter().map(|p| [p.x, p.y, p.z]).collect()).collect(),
+            markers: d
+                .markers
+                .iter()
+                .map(|s| s.iter().map(|p| [p.x, p.y, p.z]).collect())
+                .collect(),
         })
         .collect();
     Ok(ReportInput {
         title: title.into(),
         summary,
-        settings: serde_json::to_value(&m.settings).map_err(|e| LearnError::Model(e.to_string()))?,
+        settings: serde_json::to_value(&m.settings)
+            .map_err(|e| LearnError::Model(e.to_string()))?,
         grid_t: m.grid_t.clone(),
         grid_s: m.grid_s.clone(),
         duration_s: m.duration_s,

@@ -41,7 +41,10 @@ pub struct Perturbation {
 
 impl Default for Perturbation {
     fn default() -> Self {
-        Self { offsets: [0.0; 4], s_range: (0.0, 1.0) }
+        Self {
+            offsets: [0.0; 4],
+            s_range: (0.0, 1.0),
+        }
     }
 }
 
@@ -56,9 +59,17 @@ impl FromStr for Perturbation {
             None => (text, None),
         };
         if let Some(r) = range {
-            let (a, b) = r.split_once(':').ok_or_else(|| bad("the range must read S0:S1".into()))?;
-            let a: f64 = a.trim().parse().map_err(|_| bad(format!("'{a}' is not a number")))?;
-            let b: f64 = b.trim().parse().map_err(|_| bad(format!("'{b}' is not a number")))?;
+            let (a, b) = r
+                .split_once(':')
+                .ok_or_else(|| bad("the range must read S0:S1".into()))?;
+            let a: f64 = a
+                .trim()
+                .parse()
+                .map_err(|_| bad(format!("'{a}' is not a number")))?;
+            let b: f64 = b
+                .trim()
+                .parse()
+                .map_err(|_| bad(format!("'{b}' is not a number")))?;
             if !(a.is_finite() && b.is_finite() && a <= b) {
                 return Err(bad("the range needs finite S0 <= S1".into()));
             }
@@ -71,8 +82,16 @@ impl FromStr for Perturbation {
             let idx = JOINT_NAMES
                 .iter()
                 .position(|n| *n == name.trim())
-                .ok_or_else(|| bad(format!("unknown joint variable '{}' (theta_x, theta_y, theta_z, dl)", name.trim())))?;
-            let v: f64 = value.trim().parse().map_err(|_| bad(format!("'{value}' is not a number")))?;
+                .ok_or_else(|| {
+                    bad(format!(
+                        "unknown joint variable '{}' (theta_x, theta_y, theta_z, dl)",
+                        name.trim()
+                    ))
+                })?;
+            let v: f64 = value
+                .trim()
+                .parse()
+                .map_err(|_| bad(format!("'{value}' is not a number")))?;
             if !v.is_finite() {
                 return Err(bad(format!("'{value}' is not finite")));
             }
@@ -131,7 +150,11 @@ fn derivative(values: &[Vector4<f64>], x: &[f64], scale: f64) -> Vec<Vector4<f64
         .map(|i| {
             let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
             let dx = (x[b] - x[a]) * scale;
-            if dx > 0.0 { (values[b] - values[a]) / dx } else { Vector4::zeros() }
+            if dx > 0.0 {
+                (values[b] - values[a]) / dx
+            } else {
+                Vector4::zeros()
+            }
         })
         .collect()
 }
@@ -182,8 +205,15 @@ fn p3(p: &Point3<f64>) -> [f64; 3] {
     [p.x, p.y, p.z]
 }
 
+/// Link end points and marker positions.
+pub(crate) type PointsAndMarkers = (Vec<[f64; 3]>, Vec<[f64; 3]>);
+
 /// Link end points and marker positions of one shape.
-pub(crate) fn shape_points(model: &Model, chain: &ChainSpec, joints: &[Joint]) -> Result<(Vec<[f64; 3]>, Vec<[f64; 3]>), LearnError> {
+pub(crate) fn shape_points(
+    model: &Model,
+    chain: &ChainSpec,
+    joints: &[Joint],
+) -> Result<PointsAndMarkers, LearnError> {
     let shape = backend::forward(chain, joints)?;
     let markers = model
         .marker_fractions
@@ -205,8 +235,10 @@ pub fn reproduce(model: &Model, perturb: &Perturbation) -> Result<Trajectory, Le
         .map(|j| {
             let zr: Vec<Vector4<f64>> = (0..nt).map(|i| zhat[i * ns + j]).collect();
             let vr = derivative(&zr, &model.grid_t, model.duration_s);
-            let kp: Vec<Matrix4<f64>> = (0..nt).map(|i| m4(&model.along_t.kp[i * ns + j])).collect();
-            let kv: Vec<Matrix4<f64>> = (0..nt).map(|i| m4(&model.along_t.kv[i * ns + j])).collect();
+            let kp: Vec<Matrix4<f64>> =
+                (0..nt).map(|i| m4(&model.along_t.kp[i * ns + j])).collect();
+            let kv: Vec<Matrix4<f64>> =
+                (0..nt).map(|i| m4(&model.along_t.kv[i * ns + j])).collect();
             let mut z0 = zr[0];
             let s = model.grid_s[j];
             if s >= perturb.s_range.0 - 1e-12 && s <= perturb.s_range.1 + 1e-12 {
@@ -226,9 +258,15 @@ pub fn reproduce(model: &Model, perturb: &Perturbation) -> Result<Trajectory, Le
         markers: Vec::with_capacity(nt),
     };
     for i in 0..nt {
-        let joints: Vec<[f64; 4]> = per_link.iter().map(|zs| to_physical(model, &zs[i])).collect();
+        let joints: Vec<[f64; 4]> = per_link
+            .iter()
+            .map(|zs| to_physical(model, &zs[i]))
+            .collect();
         if joints.iter().flatten().any(|v| !v.is_finite()) {
-            return Err(LearnError::stage("reproduction", format!("the arm diverged at t = {}", model.grid_t[i])));
+            return Err(LearnError::stage(
+                "reproduction",
+                format!("the arm diverged at t = {}", model.grid_t[i]),
+            ));
         }
         let (pts, mk) = shape_points(model, &chain, &joints)?;
         traj.joints.push(joints);
@@ -243,7 +281,9 @@ pub fn reproduce(model: &Model, perturb: &Perturbation) -> Result<Trajectory, Le
 pub fn static_pose(model: &Model, t: f64) -> Result<Vec<[f64; 4]>, LearnError> {
     model.check()?;
     if !(t.is_finite() && (0.0..=1.0).contains(&t)) {
-        return Err(LearnError::InvalidRequest(format!("t = {t} is outside [0, 1]")));
+        return Err(LearnError::InvalidRequest(format!(
+            "t = {t} is outside [0, 1]"
+        )));
     }
     let i = model
         .grid_t
@@ -251,10 +291,20 @@ pub fn static_pose(model: &Model, t: f64) -> Result<Vec<[f64; 4]>, LearnError> {
         .enumerate()
         .min_by(|a, b| (a.1 - t).abs().total_cmp(&(b.1 - t).abs()))
         .map_or(0, |(i, _)| i);
-    Ok(static_pose_at(model, &standardised_mean(model), i, &[0.0; 4]))
+    Ok(static_pose_at(
+        model,
+        &standardised_mean(model),
+        i,
+        &[0.0; 4],
+    ))
 }
 
-fn static_pose_at(model: &Model, zhat: &[Vector4<f64>], i: usize, offset: &[f64; 4]) -> Vec<[f64; 4]> {
+fn static_pose_at(
+    model: &Model,
+    zhat: &[Vector4<f64>],
+    i: usize,
+    offset: &[f64; 4],
+) -> Vec<[f64; 4]> {
     let ns = model.grid_s.len();
     let zr: Vec<Vector4<f64>> = (0..ns).map(|j| zhat[i * ns + j]).collect();
     let field: &GainField = &model.along_s;
@@ -293,7 +343,10 @@ pub fn reproduce_static(model: &Model, perturb: &Perturbation) -> Result<Traject
     };
     for (i, joints) in poses.into_iter().enumerate() {
         if joints.iter().flatten().any(|v| !v.is_finite()) {
-            return Err(LearnError::stage("reproduction", format!("the pose diverged at t = {}", model.grid_t[i])));
+            return Err(LearnError::stage(
+                "reproduction",
+                format!("the pose diverged at t = {}", model.grid_t[i]),
+            ));
         }
         let (pts, mk) = shape_points(model, &chain, &joints)?;
         traj.joints.push(joints);
@@ -305,7 +358,11 @@ pub fn reproduce_static(model: &Model, perturb: &Perturbation) -> Result<Traject
 
 /// Largest scalar of a gain field (for sizing plots and sub-steps).
 pub fn max_scalar(field: &GainField, kind: NormKind) -> f64 {
-    field.kp.iter().map(|k| matrix_scalar(k, kind)).fold(0.0, f64::max)
+    field
+        .kp
+        .iter()
+        .map(|k| matrix_scalar(k, kind))
+        .fold(0.0, f64::max)
 }
 
 #[cfg(test)]
@@ -318,7 +375,14 @@ mod tests {
         assert_eq!(p.offsets, [0.0, 0.1, 0.0, -0.002]);
         assert_eq!(p.s_range, (0.5, 1.0));
         assert_eq!("".parse::<Perturbation>().unwrap(), Perturbation::default());
-        for bad in ["theta_q=1", "theta_x", "theta_x=abc", "theta_x=1@0.5", "theta_x=1@1:0", "dl=inf"] {
+        for bad in [
+            "theta_q=1",
+            "theta_x",
+            "theta_x=abc",
+            "theta_x=1@0.5",
+            "theta_x=1@1:0",
+            "dl=inf",
+        ] {
             assert!(bad.parse::<Perturbation>().is_err(), "{bad}");
         }
     }
@@ -327,15 +391,25 @@ mod tests {
     fn integrator_follows_reference_and_pulls_back_offsets() {
         let n = 51;
         let x: Vec<f64> = (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
-        let zr: Vec<Vector4<f64>> = x.iter().map(|&t| Vector4::repeat((3.0 * t).sin())).collect();
+        let zr: Vec<Vector4<f64>> = x
+            .iter()
+            .map(|&t| Vector4::repeat((3.0 * t).sin()))
+            .collect();
         let vr = derivative(&zr, &x, 2.0);
         let kp = vec![Matrix4::identity() * 400.0; n];
         let kv = vec![Matrix4::identity() * 40.0; n];
         let z = integrate(&x, 2.0, &zr, &vr, &kp, &kv, zr[0]);
-        let err = z.iter().zip(&zr).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+        let err = z
+            .iter()
+            .zip(&zr)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
         assert!(err < 0.02, "tracking error {err}");
         let z = integrate(&x, 2.0, &zr, &vr, &kp, &kv, zr[0] + Vector4::repeat(0.5));
-        assert!((z[n - 1] - zr[n - 1]).norm() < 0.01, "offset not pulled back");
+        assert!(
+            (z[n - 1] - zr[n - 1]).norm() < 0.01,
+            "offset not pulled back"
+        );
         assert!((z[0] - zr[0]).norm() > 0.9);
     }
 }

@@ -89,10 +89,16 @@ struct Wander {
 
 impl Wander {
     fn new(rng: &mut StdRng) -> Self {
-        let mut w = Wander { amp: [[0.0; 3]; 2], freq: [[0.0; 3]; 2], phase: [[0.0; 3]; 2] };
+        let mut w = Wander {
+            amp: [[0.0; 3]; 2],
+            freq: [[0.0; 3]; 2],
+            phase: [[0.0; 3]; 2],
+        };
         for a in 0..2 {
             for m in 0..3 {
-                w.amp[a][m] = rng.random_range(-1.0..1.0) * [7.0, 5.0, 3.5][m] * if a == 0 { 0.6 } else { 1.0 };
+                w.amp[a][m] = rng.random_range(-1.0..1.0)
+                    * [7.0, 5.0, 3.5][m]
+                    * if a == 0 { 0.6 } else { 1.0 };
                 w.freq[a][m] = rng.random_range(0.6..1.6) * (m as f64 + 1.0);
                 w.phase[a][m] = rng.random_range(0.0..std::f64::consts::TAU);
             }
@@ -109,7 +115,9 @@ impl Wander {
                     1 => (std::f64::consts::PI * s).sin(),
                     _ => s * s,
                 };
-                self.amp[a][m] * shape * (std::f64::consts::TAU * self.freq[a][m] * t + self.phase[a][m]).sin()
+                self.amp[a][m]
+                    * shape
+                    * (std::f64::consts::TAU * self.freq[a][m] * t + self.phase[a][m]).sin()
             })
             .sum()
     }
@@ -141,15 +149,28 @@ pub fn generate(cfg: &SyntheticConfig) -> Result<Synthetic, LearnError> {
     if cfg.markers < 2 {
         return bad("synthetic: at least 2 markers");
     }
-    if !(cfg.rate_hz.is_finite() && cfg.rate_hz > 0.0 && cfg.duration_s.is_finite() && cfg.duration_s > 1.0) {
+    if !(cfg.rate_hz.is_finite()
+        && cfg.rate_hz > 0.0
+        && cfg.duration_s.is_finite()
+        && cfg.duration_s > 1.0)
+    {
         return bad("synthetic: rate must be positive and duration above 1 s");
     }
-    if !(cfg.noise_m.is_finite() && cfg.noise_m >= 0.0 && cfg.rest_length.is_finite() && cfg.rest_length > 0.0) {
+    if !(cfg.noise_m.is_finite()
+        && cfg.noise_m >= 0.0
+        && cfg.rest_length.is_finite()
+        && cfg.rest_length > 0.0)
+    {
         return bad("synthetic: noise must be >= 0 and the rest length positive");
     }
     let mut rng = StdRng::seed_from_u64(cfg.seed);
-    let noise = Normal::new(0.0, cfg.noise_m).map_err(|e| LearnError::InvalidSettings(e.to_string()))?;
-    let chain = ChainSpec { n_links: GEN_LINKS, rest_length: cfg.rest_length, base: Isometry3::identity() };
+    let noise =
+        Normal::new(0.0, cfg.noise_m).map_err(|e| LearnError::InvalidSettings(e.to_string()))?;
+    let chain = ChainSpec {
+        n_links: GEN_LINKS,
+        rest_length: cfg.rest_length,
+        base: Isometry3::identity(),
+    };
     let target_pts = backend::forward(&chain, &joints_at(target_kappa, 0.005, cfg.rest_length))?;
     let tip = backend::point_at_fraction(&target_pts, 1.0);
     let mut demos = Vec::with_capacity(cfg.demos);
@@ -161,7 +182,10 @@ pub fn generate(cfg: &SyntheticConfig) -> Result<Synthetic, LearnError> {
         let e_end = 0.45 + rng.random_range(-0.03..0.03);
         let a_end = 0.70 + rng.random_range(-0.03..0.03);
         let wander = Wander::new(&mut rng);
-        let jitter = [rng.random_range(-0.015..0.015), rng.random_range(-0.015..0.015)];
+        let jitter = [
+            rng.random_range(-0.015..0.015),
+            rng.random_range(-0.015..0.015),
+        ];
         let start = [rng.random_range(-0.2..0.2), rng.random_range(-0.2..0.2)];
         let stretch_amp = rng.random_range(-0.01..0.01);
         let t_lead = rng.random_range(0.02..0.05);
@@ -197,12 +221,19 @@ pub fn generate(cfg: &SyntheticConfig) -> Result<Synthetic, LearnError> {
             times.push(origin + k as f64 / cfg.rate_hz);
             markers.push(mk);
         }
-        demos.push(Demo { id: d as i64 + 1, times, markers });
+        demos.push(Demo {
+            id: d as i64 + 1,
+            times,
+            markers,
+        });
         explore_end.push(e_end);
         approach_end.push(a_end);
     }
     Ok(Synthetic {
-        recordings: Recordings { demos, n_markers: cfg.markers },
+        recordings: Recordings {
+            demos,
+            n_markers: cfg.markers,
+        },
         explore_end,
         approach_end,
         target_tip: [tip.x, tip.y, tip.z],
@@ -215,7 +246,11 @@ mod tests {
 
     #[test]
     fn same_seed_same_demos_other_seed_other_demos() {
-        let cfg = SyntheticConfig { demos: 3, seed: 7, ..Default::default() };
+        let cfg = SyntheticConfig {
+            demos: 3,
+            seed: 7,
+            ..Default::default()
+        };
         let a = generate(&cfg).unwrap();
         let b = generate(&cfg).unwrap();
         assert_eq!(a, b);
@@ -225,7 +260,11 @@ mod tests {
 
     #[test]
     fn tip_explores_then_reaches_the_target() {
-        let s = generate(&SyntheticConfig { noise_m: 0.0, ..Default::default() }).unwrap();
+        let s = generate(&SyntheticConfig {
+            noise_m: 0.0,
+            ..Default::default()
+        })
+        .unwrap();
         let tip_at = |d: &Demo, t: f64| {
             let k = ((d.times.len() - 1) as f64 * t).round() as usize;
             d.markers[k].last().copied().unwrap()
@@ -233,7 +272,11 @@ mod tests {
         let spread = |t: f64| {
             let pts: Vec<Point3<f64>> = s.recordings.demos.iter().map(|d| tip_at(d, t)).collect();
             let m = pts.iter().map(|p| p.coords).sum::<nalgebra::Vector3<f64>>() / pts.len() as f64;
-            (pts.iter().map(|p| (p.coords - m).norm_squared()).sum::<f64>() / pts.len() as f64).sqrt()
+            (pts.iter()
+                .map(|p| (p.coords - m).norm_squared())
+                .sum::<f64>()
+                / pts.len() as f64)
+                .sqrt()
         };
         assert!(spread(0.3) > 0.04, "exploration spread {}", spread(0.3));
         assert!(spread(0.9) < 0.01, "final spread {}", spread(0.9));
@@ -245,7 +288,10 @@ mod tests {
         for d in &s.recordings.demos {
             let dur = d.times.last().unwrap() - d.times[0];
             assert!((3.4..4.6).contains(&dur));
-            assert!(d.markers[0][0].coords.norm() < 1e-12, "base clamped at the origin");
+            assert!(
+                d.markers[0][0].coords.norm() < 1e-12,
+                "base clamped at the origin"
+            );
         }
     }
 }

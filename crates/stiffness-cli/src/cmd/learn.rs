@@ -185,9 +185,11 @@ pub struct ReproduceArgs {
 
 fn settings_from(m: &MethodOptions, seed: u64, ctx: &Context) -> LearnSettings {
     let smoother = match (m.smoother, m.degree) {
-        (SmootherArg::Polynomial, d) | (SmootherArg::Auto, d @ Some(_)) => SmootherKind::Polynomial {
-            degree: d.unwrap_or(7),
-        },
+        (SmootherArg::Polynomial, d) | (SmootherArg::Auto, d @ Some(_)) => {
+            SmootherKind::Polynomial {
+                degree: d.unwrap_or(7),
+            }
+        }
         _ => SmootherKind::PSpline {
             segments_t: m.segments_t,
             segments_s: m.segments_s,
@@ -240,7 +242,9 @@ impl Progress {
             indicatif::ProgressBar::hidden()
         } else {
             let b = indicatif::ProgressBar::new(7);
-            if let Ok(style) = indicatif::ProgressStyle::with_template("{prefix} [{pos}/{len}] {msg}") {
+            if let Ok(style) =
+                indicatif::ProgressStyle::with_template("{prefix} [{pos}/{len}] {msg}")
+            {
                 b.set_style(style);
             }
             b.set_prefix("learn");
@@ -280,7 +284,8 @@ fn learn_into(
     }
     create_dir(out)?;
     let progress = Progress::new(method.quiet);
-    let learned = stiffness_learn::learn(rec, settings, &mut |s| progress.stage(s)).map_err(learn_error)?;
+    let learned =
+        stiffness_learn::learn(rec, settings, &mut |s| progress.stage(s)).map_err(learn_error)?;
     progress.stage("writing");
     let mut summary = summary_of(&learned, settings);
     if let (Value::Object(s), Value::Object(e)) = (&mut summary, extra) {
@@ -295,7 +300,10 @@ fn learn_into(
         let clock = Instant::now();
         let r = render_report(&learned, rec, &summary)?;
         if let Value::Object(s) = &mut summary {
-            s.insert("report_seconds".into(), json!(clock.elapsed().as_secs_f64()));
+            s.insert(
+                "report_seconds".into(),
+                json!(clock.elapsed().as_secs_f64()),
+            );
         }
         Some(r)
     };
@@ -317,10 +325,20 @@ fn learn_into(
 }
 
 /// The report's files (report.html first, then figures/*.svg).
-fn render_report(learned: &Learned, rec: &Recordings, summary: &Value) -> Result<Vec<(String, Vec<u8>)>, CliError> {
-    let input = stiffness_learn::report_input(learned, rec, summary.clone(), "Learned stiffness of the arm")
-        .map_err(CliError::other)?;
-    let report = stiffness_report::render(&input).map_err(|e| CliError::other(format!("report: {e}")))?;
+fn render_report(
+    learned: &Learned,
+    rec: &Recordings,
+    summary: &Value,
+) -> Result<Vec<(String, Vec<u8>)>, CliError> {
+    let input = stiffness_learn::report_input(
+        learned,
+        rec,
+        summary.clone(),
+        "Learned stiffness of the arm",
+    )
+    .map_err(CliError::other)?;
+    let report =
+        stiffness_report::render(&input).map_err(|e| CliError::other(format!("report: {e}")))?;
     let mut files = vec![("report.html".to_string(), report.html.into_bytes())];
     files.extend(report.files);
     Ok(files)
@@ -329,7 +347,10 @@ fn render_report(learned: &Learned, rec: &Recordings, summary: &Value) -> Result
 fn summary_of(l: &Learned, settings: &LearnSettings) -> Value {
     let s = &l.stats;
     let smoother = match settings.smoother {
-        SmootherKind::PSpline { segments_t, segments_s } => {
+        SmootherKind::PSpline {
+            segments_t,
+            segments_s,
+        } => {
             json!({"kind": "pspline", "segments_t": segments_t, "segments_s": segments_s})
         }
         SmootherKind::Polynomial { degree } => json!({"kind": "polynomial", "degree": degree}),
@@ -392,7 +413,10 @@ pub fn demo(args: &DemoArgs, ctx: &Context) -> Result<(), CliError> {
         settings.explore_end = syn.mean_explore_end();
     }
     create_dir(&args.out)?;
-    write_atomic(&args.out.join("demos.csv"), demos_csv(&syn.recordings).as_bytes())?;
+    write_atomic(
+        &args.out.join("demos.csv"),
+        demos_csv(&syn.recordings).as_bytes(),
+    )?;
     let extra = json!({
         "synthetic_seconds": synth_seconds,
         "seed": args.seed,
@@ -404,7 +428,10 @@ pub fn demo(args: &DemoArgs, ctx: &Context) -> Result<(), CliError> {
 
 /// DEMOS.csv text of recordings.
 fn demos_csv(rec: &Recordings) -> String {
-    let header: Vec<String> = ["demo", "time", "marker", "x", "y", "z"].iter().map(|s| s.to_string()).collect();
+    let header: Vec<String> = ["demo", "time", "marker", "x", "y", "z"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     let mut rows: Vec<[f64; 6]> = Vec::new();
     for d in &rec.demos {
         for (t, m) in d.times.iter().zip(&d.markers) {
@@ -418,7 +445,8 @@ fn demos_csv(rec: &Recordings) -> String {
 
 /// Reads a model file (CBOR, or JSON when the name ends in .json).
 fn read_model(path: &Path) -> Result<Model, CliError> {
-    let bytes = std::fs::read(path).map_err(|e| CliError::input(format!("cannot read {}: {e}", path.display())))?;
+    let bytes = std::fs::read(path)
+        .map_err(|e| CliError::input(format!("cannot read {}: {e}", path.display())))?;
     Model::from_cbor(&bytes).map_err(|e| CliError::input_at(path.display(), e))
 }
 
@@ -435,7 +463,10 @@ pub fn reproduce(args: &ReproduceArgs, _ctx: &Context) -> Result<(), CliError> {
     };
     let mean = stiffness_learn::reproduce(&model, &Perturbation::default()).map_err(learn_error)?;
     let seconds = clock.elapsed().as_secs_f64();
-    let header: Vec<String> = ["time", "marker", "x", "y", "z"].iter().map(|s| s.to_string()).collect();
+    let header: Vec<String> = ["time", "marker", "x", "y", "z"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     let mut rows = Vec::with_capacity(traj.t.len() * model.markers);
     let mut sq = 0.0;
     let mut n = 0usize;
@@ -448,9 +479,22 @@ pub fn reproduce(args: &ReproduceArgs, _ctx: &Context) -> Result<(), CliError> {
             }
         }
     }
-    let last = traj.markers.last().and_then(|m| m.last()).copied().unwrap_or([0.0; 3]);
-    let last_mean = mean.markers.last().and_then(|m| m.last()).copied().unwrap_or([0.0; 3]);
-    write_atomic(&args.out, format_csv(&header, rows.iter().map(|r| r.as_slice())).as_bytes())?;
+    let last = traj
+        .markers
+        .last()
+        .and_then(|m| m.last())
+        .copied()
+        .unwrap_or([0.0; 3]);
+    let last_mean = mean
+        .markers
+        .last()
+        .and_then(|m| m.last())
+        .copied()
+        .unwrap_or([0.0; 3]);
+    write_atomic(
+        &args.out,
+        format_csv(&header, rows.iter().map(|r| r.as_slice())).as_bytes(),
+    )?;
     print_summary(&json!({
         "times": traj.t.len(),
         "markers": model.markers,
