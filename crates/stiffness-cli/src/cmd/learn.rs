@@ -15,7 +15,7 @@ use stiffness_learn::{
     synthetic,
 };
 
-use crate::cmd::demos_csv::read_demos;
+use crate::cmd::demos_csv::parse_demos;
 use crate::output::{format_csv, print_summary, write_atomic};
 use crate::{CliError, Context};
 
@@ -389,7 +389,14 @@ fn summary_of(l: &Learned, settings: &LearnSettings) -> Value {
 pub fn learn(args: &LearnArgs, ctx: &Context) -> Result<(), CliError> {
     let settings = settings_from(&args.method, args.seed, ctx);
     settings.validate().map_err(learn_error)?;
-    let rec = read_demos(&args.demos)?;
+    // Reader warnings wait until the whole input is validated, so that for bad
+    // input the `error:` line is the first line on standard error.
+    let table = crate::table::read_table(&args.demos)?;
+    let (rec, reader_warnings) = parse_demos(&table)?;
+    stiffness_learn::validate(&rec, &settings).map_err(learn_error)?;
+    for w in reader_warnings {
+        eprintln!("warning: {w}");
+    }
     learn_into(&rec, &settings, &args.out, &args.method, json!({}))
 }
 
