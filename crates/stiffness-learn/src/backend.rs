@@ -244,6 +244,9 @@ pub(crate) fn gmr_batch(
     Ok((p.means, p.covs))
 }
 
+/// Kp and Kv matrices (row-major 4 x 4) along a sequence.
+pub(crate) type GainSeq = (Vec<[f64; 16]>, Vec<[f64; 16]>);
+
 /// Minimal-intervention gains (riccati crate) of a 4-D double integrator along
 /// a sequence of covariances (row-major 4 x 4): Kp and Kv per step.
 pub(crate) fn gains(
@@ -251,7 +254,7 @@ pub(crate) fn gains(
     dt: f64,
     r: f64,
     horizon: HorizonKind,
-) -> Result<(Vec<[f64; 16]>, Vec<[f64; 16]>), LearnError> {
+) -> Result<GainSeq, LearnError> {
     let mats: Vec<faer::Mat<f64>> = sigmas
         .iter()
         .map(|s| faer::Mat::from_fn(4, 4, |i, j| s[i * 4 + j]))

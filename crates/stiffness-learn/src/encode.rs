@@ -26,7 +26,7 @@ pub struct Standardisation {
 impl Standardisation {
     /// From row-major `n x d` data.
     pub fn from_rows(data: &[f64], d: usize) -> Self {
-        let n = if d == 0 { 0 } else { data.len() / d };
+        let n = data.len().checked_div(d).unwrap_or(0);
         let mut centre = vec![0.0; d];
         let mut scale = vec![1.0; d];
         if n == 0 {

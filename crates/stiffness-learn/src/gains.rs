@@ -139,8 +139,8 @@ mod tests {
 
     fn diag(d: [f64; 4]) -> [f64; 16] {
         let mut m = [0.0; 16];
-        for i in 0..4 {
-            m[i * 5] = d[i];
+        for (i, v) in d.iter().enumerate() {
+            m[i * 5] = *v;
         }
         m
     }
@@ -162,8 +162,8 @@ mod tests {
         let sig = diag(var);
         let cov: Vec<f64> = sig.iter().copied().chain(sig.iter().copied()).collect();
         let g = along_t(&cov, 2, 1, 0.01, r, HorizonKind::Infinite).unwrap();
-        for i in 0..4 {
-            let kp = (1.0 / (r * var[i])).sqrt();
+        for (i, v) in var.iter().enumerate() {
+            let kp = (1.0 / (r * v)).sqrt();
             assert!((g.kp[0][i * 5] - kp).abs() < 1e-9 * kp);
             assert!((g.kv[0][i * 5] - (2.0 * kp).sqrt()).abs() < 1e-9 * kp);
         }

@@ -164,8 +164,10 @@ impl Model {
         if self.marker_fractions.len() != self.markers {
             return bad("marker fractions do not match the marker count".into());
         }
-        if !(self.rest_length.is_finite() && self.rest_length > 0.0)
-            || !(self.duration_s.is_finite() && self.duration_s > 0.0)
+        if !(self.rest_length.is_finite()
+            && self.rest_length > 0.0
+            && self.duration_s.is_finite()
+            && self.duration_s > 0.0)
         {
             return bad("rest length and duration must be positive".into());
         }

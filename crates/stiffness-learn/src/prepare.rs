@@ -59,7 +59,7 @@ pub fn validate_recordings(
             ));
         }
         for (k, w) in d.times.windows(2).enumerate() {
-            if !(w[1] > w[0]) {
+            if w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater) {
                 return bad(format!(
                     "demo {}: times must increase strictly (sample {} at {} s follows {} s)",
                     d.id,
@@ -115,6 +115,9 @@ pub(crate) fn normalised_times(times: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// One sample's joints and marker fractions.
+type JointsAndFractions = (Vec<Joint>, Vec<f64>);
+
 /// Joint variables of every sample of every demo.
 pub(crate) fn extract_all(
     rec: &Recordings,
@@ -124,7 +127,7 @@ pub(crate) fn extract_all(
         .par_iter()
         .map(|d| {
             let mut ex = backend::Extractor::new(chain)?;
-            let per: Result<Vec<(Vec<Joint>, Vec<f64>)>, LearnError> = d
+            let per: Result<Vec<JointsAndFractions>, LearnError> = d
                 .markers
                 .iter()
                 .enumerate()

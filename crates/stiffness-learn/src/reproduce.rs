@@ -205,12 +205,15 @@ fn p3(p: &Point3<f64>) -> [f64; 3] {
     [p.x, p.y, p.z]
 }
 
+/// Link end points and marker positions.
+pub(crate) type PointsAndMarkers = (Vec<[f64; 3]>, Vec<[f64; 3]>);
+
 /// Link end points and marker positions of one shape.
 pub(crate) fn shape_points(
     model: &Model,
     chain: &ChainSpec,
     joints: &[Joint],
-) -> Result<(Vec<[f64; 3]>, Vec<[f64; 3]>), LearnError> {
+) -> Result<PointsAndMarkers, LearnError> {
     let shape = backend::forward(chain, joints)?;
     let markers = model
         .marker_fractions
