@@ -330,6 +330,23 @@ mod tests {
     }
 
     #[test]
+    fn chain_serialises_and_reads_back() {
+        let base = Isometry3::new(Vector3::new(0.1, 0.0, -0.2), Vector3::new(0.0, 0.3, 0.1));
+        let chain = Chain::new(12, 0.4, base).unwrap();
+        let text = serde_json::to_string(&chain).unwrap();
+        let back: Chain = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, chain);
+        let j = LinkJoint {
+            theta_x: 0.1,
+            theta_y: -0.2,
+            theta_z: 0.3,
+            dl: 1e-3,
+        };
+        let back: LinkJoint = serde_json::from_str(&serde_json::to_string(&j).unwrap()).unwrap();
+        assert_eq!(back, j);
+    }
+
+    #[test]
     fn link_s_runs_from_base_to_tip() {
         assert_eq!(link_s(0, 1), 0.0);
         assert_eq!(link_s(0, 5), 0.0);

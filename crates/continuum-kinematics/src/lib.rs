@@ -16,12 +16,15 @@
 //!   `L0 / N + dl`;
 //! - frame of link i: `F_i = F_{i-1} · Rot(R_i) · Trans(L0/N + dl_i, 0, 0)`, `F_{-1}` = base.
 //!
-//! Joint variables from markers ([`JointExtractor`]): a not-a-knot cubic spline
-//! in chord length through the markers ([`MarkerCurve`]), resampled at N + 1
+//! Joint variables from markers ([`JointExtractor`]): a cubic spline in chord
+//! length through the base and the markers ([`MarkerCurve`]; leaving the base
+//! along its x axis, not-a-knot at the tip), resampled at N + 1
 //! points equally spaced in arc length, minimal-twist (parallel transport)
 //! frames, relative rotations read as Euler angles, chord lengths minus
 //! `L0 / N` as elongations. [`estimate_rest_length`] and [`estimate_base`]
-//! get `L0` and the base frame from the recordings when they are not known.
+//! get `L0` and the base frame from the recordings when they are not known;
+//! [`extract_recordings`] does all of it for a whole set of recordings, in
+//! parallel on rayon's global pool.
 //!
 //! ```
 //! use continuum_kinematics::{Chain, JointExtractor, LinkJoint};
