@@ -9,8 +9,8 @@ in 3-D with curvatures that vary smoothly along the arm and in time, stretching
 by up to ~2 %, markers at equally spaced material points, 1 mm Gaussian noise.
 
 `peer` does what `stiffness joints` does, with scipy's CubicSpline in chord
-length (not-a-knot; for the extraction clamped at the base along the
-estimated base direction), arc length by dense sampling, parallel-transport frames and
+length (not-a-knot for the estimates; for the extraction clamped at the base
+along the estimated base direction, natural at the tip), arc length by dense sampling, parallel-transport frames and
 intrinsic x-y-z Euler angles, and prints its wall time; `--compare` reports
 the largest differences from the Rust output (an independent check).
 """
@@ -108,8 +108,9 @@ def peer(args):
         m = m.copy()
         m[0] = base
         u = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(m, axis=0), axis=1))])
-        # Clamped base: the curve leaves the base along the base x axis.
-        cs = CubicSpline(u, m, bc_type=((1, bdir), "not-a-knot"))
+        # Clamped base (the curve leaves the base along the base x axis) and
+        # natural tip (zero curvature), the defaults of `stiffness joints`.
+        cs = CubicSpline(u, m, bc_type=((1, bdir), (2, np.zeros(3))))
         uu = np.linspace(0, u[-1], 20 * n * len(m) + 1)
         pp = cs(uu)
         sa = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(pp, axis=0), axis=1))])

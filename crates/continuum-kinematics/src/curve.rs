@@ -193,28 +193,31 @@ impl MarkerCurve {
     /// Fits the not-a-knot cubic spline (a parabola for 3 markers) through
     /// `points`, parameterised by chord length. Errors as [`check_markers`].
     pub fn fit(points: &[Point3<f64>]) -> Result<Self, KinematicsError> {
-        Self::fit_impl(points, None)
+        Self::fit_impl(points, None, false)
     }
 
-    /// As [`MarkerCurve::fit`], but with the curve's direction at the first
-    /// marker given (a clamped base): the start condition is the derivative
-    /// `tangent / |tangent|` in the chord-length parameter instead of
-    /// not-a-knot. A zero or non-finite `tangent` falls back to [`MarkerCurve::fit`].
-    pub fn fit_clamped_start(
+    /// As [`MarkerCurve::fit`], with a choice of end conditions: `start_tangent`
+    /// gives the curve's direction at the first marker (a clamped base: the
+    /// derivative `t / |t|` in the chord-length parameter) instead of
+    /// not-a-knot; `natural_end` makes the curvature vanish at the last
+    /// marker (a tip loaded by a force alone carries no bending moment)
+    /// instead of not-a-knot. A zero or non-finite tangent counts as none.
+    pub fn fit_with(
         points: &[Point3<f64>],
-        tangent: &Vector3<f64>,
+        start_tangent: Option<&Vector3<f64>>,
+        natural_end: bool,
     ) -> Result<Self, KinematicsError> {
-        let norm = tangent.norm();
-        if norm.is_finite() && norm > 0.0 {
-            Self::fit_impl(points, Some(tangent / norm))
-        } else {
-            Self::fit_impl(points, None)
-        }
+        let start = start_tangent.and_then(|t| {
+            let norm = t.norm();
+            (norm.is_finite() && norm > 0.0).then(|| t / norm)
+        });
+        Self::fit_impl(points, start, natural_end)
     }
 
     fn fit_impl(
         points: &[Point3<f64>],
         start: Option<Vector3<f64>>,
+        natural_end: bool,
     ) -> Result<Self, KinematicsError> {
         check_markers(points)?;
         let m = points.len();
@@ -234,16 +237,9 @@ impl MarkerCurve {
             sup[i] = dx[i - 1];
             rhs[i] = (slope[i - 1] * dx[i] + slope[i] * dx[i - 1]) * 3.0;
         }
-        if let Some(t) = start {
-            diag[0] = 1.0;
-            sup[0] = 0.0;
-            rhs[0] = t;
-            let (p, q) = (dx[m - 3], dx[m - 2]);
-            let d = p + q;
-            sub[m - 2] = d;
-            diag[m - 1] = p;
-            rhs[m - 1] = (slope[m - 3] * (q * q) + slope[m - 2] * ((2.0 * d + q) * p)) / d;
-        } else if m == 3 {
+        let both_free = start.is_none() && !natural_end;
+        if both_free && m == 3 {
+            // Not-a-knot at both ends of 3 points: the parabola through them.
             diag[0] = 1.0;
             sup[0] = 1.0;
             rhs[0] = slope[0] * 2.0;
@@ -251,15 +247,28 @@ impl MarkerCurve {
             diag[2] = 1.0;
             rhs[2] = slope[1] * 2.0;
         } else {
-            let d = dx[0] + dx[1];
-            diag[0] = dx[1];
-            sup[0] = d;
-            rhs[0] = (slope[0] * ((dx[0] + 2.0 * d) * dx[1]) + slope[1] * (dx[0] * dx[0])) / d;
-            let (p, q) = (dx[m - 3], dx[m - 2]);
-            let d = p + q;
-            sub[m - 2] = d;
-            diag[m - 1] = p;
-            rhs[m - 1] = (slope[m - 3] * (q * q) + slope[m - 2] * ((2.0 * d + q) * p)) / d;
+            if let Some(t) = start {
+                diag[0] = 1.0;
+                sup[0] = 0.0;
+                rhs[0] = t;
+            } else {
+                let d = dx[0] + dx[1];
+                diag[0] = dx[1];
+                sup[0] = d;
+                rhs[0] = (slope[0] * ((dx[0] + 2.0 * d) * dx[1]) + slope[1] * (dx[0] * dx[0])) / d;
+            }
+            if natural_end {
+                // p'' = 0 at the last marker: s_{m-2} + 2 s_{m-1} = 3 slope.
+                sub[m - 2] = 1.0;
+                diag[m - 1] = 2.0;
+                rhs[m - 1] = slope[m - 2] * 3.0;
+            } else {
+                let (p, q) = (dx[m - 3], dx[m - 2]);
+                let d = p + q;
+                sub[m - 2] = d;
+                diag[m - 1] = p;
+                rhs[m - 1] = (slope[m - 3] * (q * q) + slope[m - 2] * ((2.0 * d + q) * p)) / d;
+            }
         }
         solve_tridiagonal(&mut sub, &mut diag, &mut sup, &mut rhs)?;
         let s = rhs;
@@ -516,7 +525,8 @@ mod tests {
     fn clamped_start_follows_the_given_tangent() {
         let pts = circle(0.2, &[0.0, 0.3, 0.6, 0.9]);
         let free = MarkerCurve::fit(&pts).unwrap();
-        let clamped = MarkerCurve::fit_clamped_start(&pts, &Vector3::new(2.0, 0.0, 0.0)).unwrap();
+        let clamped =
+            MarkerCurve::fit_with(&pts, Some(&Vector3::new(2.0, 0.0, 0.0)), false).unwrap();
         assert_relative_eq!(clamped.start_tangent(), Vector3::x(), epsilon = 1e-15);
         assert!((free.start_tangent() - Vector3::x()).norm() > 1e-5);
         // Both interpolate; the clamped one is closer to the circle near the start.
@@ -525,13 +535,29 @@ mod tests {
         let ef = (free.point_at_arclength(s) - exact).norm();
         let ec = (clamped.point_at_arclength(s) - exact).norm();
         assert!(ec < ef, "clamped {ec} vs free {ef}");
-        let three = MarkerCurve::fit_clamped_start(&pts[..3], &Vector3::x()).unwrap();
+        let three = MarkerCurve::fit_with(&pts[..3], Some(&Vector3::x()), false).unwrap();
         for (s, p) in three.marker_arclengths().iter().zip(&pts) {
             assert_relative_eq!(
                 three.point_at_arclength(*s).coords,
                 p.coords,
                 epsilon = 1e-12
             );
+        }
+    }
+
+    #[test]
+    fn natural_end_has_zero_curvature_at_the_tip() {
+        let pts = circle(0.2, &[0.0, 0.3, 0.6, 0.9, 1.2]);
+        for m in [3, 5] {
+            for start in [None, Some(Vector3::x())] {
+                let c = MarkerCurve::fit_with(&pts[..m], start.as_ref(), true).unwrap();
+                let last = c.segments.last().unwrap();
+                let acc = last.c * 2.0 + last.d * (6.0 * last.h);
+                assert!(acc.norm() < 1e-9, "{acc}");
+                for (s, p) in c.marker_arclengths().iter().zip(&pts) {
+                    assert_relative_eq!(c.point_at_arclength(*s).coords, p.coords, epsilon = 1e-12);
+                }
+            }
         }
     }
 

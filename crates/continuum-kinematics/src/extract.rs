@@ -3,8 +3,10 @@
 //! 1. A cubic spline in chord length through the base origin and markers
 //!    1.. M-1 ([`MarkerCurve`]): marker 0 is taken to sit at the (clamped)
 //!    base, so the chain starts where forward kinematics starts it; the curve
-//!    leaves the base along the base frame's x axis (clamped start, the
-//!    default) and ends with the not-a-knot condition.
+//!    leaves the base along the base frame's x axis (clamped start) and has
+//!    zero curvature at the tip (natural end): the defaults, for an arm
+//!    clamped at its base and moved by a force at its tip; either end can be
+//!    switched to not-a-knot.
 //! 2. N + 1 points equally spaced in arc length along it.
 //! 3. Minimal-twist frames: each link's frame is the previous one turned by
 //!    the rotation of least angle that maps the previous tangent onto the
@@ -39,6 +41,7 @@ pub struct SampleJoints {
 pub struct JointExtractor {
     chain: Chain,
     clamp_base_tangent: bool,
+    natural_tip: bool,
 }
 
 impl JointExtractor {
@@ -52,6 +55,7 @@ impl JointExtractor {
         Ok(Self {
             chain: Chain::new(n_links, rest_length, base)?,
             clamp_base_tangent: true,
+            natural_tip: true,
         })
     }
 
@@ -61,6 +65,20 @@ impl JointExtractor {
     pub fn with_clamped_base_tangent(mut self, clamp: bool) -> Self {
         self.clamp_base_tangent = clamp;
         self
+    }
+
+    /// Whether the marker curve has zero curvature at the tip (the default:
+    /// a tip moved by a hand or free carries no bending moment, and the
+    /// not-a-knot end would pass the last markers' noise to the tip link) or
+    /// the not-a-knot end (for a tip loaded by a moment).
+    pub fn with_natural_tip(mut self, natural: bool) -> Self {
+        self.natural_tip = natural;
+        self
+    }
+
+    /// See [`JointExtractor::with_natural_tip`].
+    pub fn natural_tip(&self) -> bool {
+        self.natural_tip
     }
 
     /// See [`JointExtractor::with_clamped_base_tangent`].
@@ -93,7 +111,7 @@ impl JointExtractor {
         let origin = Point3::from(self.chain.base.translation.vector);
         let x = self.chain.base.rotation * Vector3::x();
         let tangent = self.clamp_base_tangent.then_some(&x);
-        let curve = base_curve(&origin, tangent, markers, scratch)?;
+        let curve = base_curve(&origin, tangent, self.natural_tip, markers, scratch)?;
         Ok(self.extract_from_curve(&curve, scratch))
     }
 

@@ -81,7 +81,7 @@ impl Recordings {
         samples
             .par_iter()
             .map_init(Vec::new, |scratch, &(demo, sample, m)| {
-                base_curve(origin, None, m, scratch).map_err(|e| KinematicsError::InSample {
+                base_curve(origin, None, false, m, scratch).map_err(|e| KinematicsError::InSample {
                     demo,
                     sample,
                     source: Box::new(e),
@@ -94,12 +94,13 @@ impl Recordings {
 /// The curve of one sample with marker 0 replaced by the base `origin`
 /// (marker 0 of a clamped arm is the base, seen through noise): checks the
 /// recorded markers ([`check_markers`]), then fits [`MarkerCurve`] through
-/// `origin, markers[1], ..., markers[M-1]`, leaving the origin along
-/// `start_tangent` when one is given ([`MarkerCurve::fit_clamped_start`]).
+/// `origin, markers[1], ..., markers[M-1]` with the end conditions of
+/// [`MarkerCurve::fit_with`] (`None, false`: not-a-knot at both ends).
 /// `scratch` holds the points.
 pub fn base_curve(
     origin: &Point3<f64>,
     start_tangent: Option<&Vector3<f64>>,
+    natural_end: bool,
     markers: &[Point3<f64>],
     scratch: &mut Vec<Point3<f64>>,
 ) -> Result<MarkerCurve, KinematicsError> {
@@ -107,10 +108,7 @@ pub fn base_curve(
     scratch.clear();
     scratch.push(*origin);
     scratch.extend_from_slice(markers.get(1..).unwrap_or_default());
-    match start_tangent {
-        Some(t) => MarkerCurve::fit_clamped_start(scratch, t),
-        None => MarkerCurve::fit(scratch),
-    }
+    MarkerCurve::fit_with(scratch, start_tangent, natural_end)
 }
 
 /// The median of the values (mean of the two middle ones for an even count).
@@ -203,7 +201,7 @@ pub struct RecordingJoints {
 /// Everything `stiffness joints` computes, in one parallel pass: the base
 /// ([`estimate_base`]), the rest length (`rest_length`, or
 /// [`estimate_rest_length`] when `None`), and the joint variables of every
-/// sample ([`JointExtractor`], clamped base tangent). The free curves of
+/// sample ([`JointExtractor`] with its default end conditions). The free curves of
 /// the estimators are fitted once in parallel, then each sample's clamped
 /// curve for the extraction.
 ///
@@ -232,7 +230,7 @@ pub fn extract_recordings(
         .par_iter()
         .zip(&curves)
         .map_init(Vec::new, |scratch, (&(demo, sample, m), free)| {
-            if extractor.clamps_base_tangent() {
+            if extractor.clamps_base_tangent() || extractor.natural_tip() {
                 extractor
                     .extract_with(m, scratch)
                     .map_err(|e| KinematicsError::InSample {

@@ -68,9 +68,9 @@ proptest! {
         let joints = smooth_joints(n, l0, ky, kz, stretch);
         let chain = Chain::new(n, l0, base).unwrap();
         let markers = chain.forward(&joints).unwrap().points();
-        // Link 0 of a generic chain already turns away from the base x axis:
-        // no clamped base tangent.
-        let ex = JointExtractor::new(n, l0, base).unwrap().with_clamped_base_tangent(false);
+        // Link 0 of a generic chain already turns away from the base x axis,
+        // and its tip is bent: no clamped base tangent, no natural tip.
+        let ex = JointExtractor::new(n, l0, base).unwrap().with_clamped_base_tangent(false).with_natural_tip(false);
         let got = ex.extract(&markers).unwrap();
         let (ang, dl) = max_diff(&joints, &got.joints);
         prop_assert!(ang.iter().all(|&e| e < 1e-4), "angles off by {ang:?}");
@@ -89,7 +89,7 @@ proptest! {
         let markers: Vec<Point3<f64>> = pts.iter().step_by(2).copied().collect();
         let ex = JointExtractor::new(n, l0, Isometry3::identity())
             .unwrap()
-            .with_clamped_base_tangent(false);
+            .with_clamped_base_tangent(false).with_natural_tip(false);
         let got = ex.extract(&markers).unwrap();
         let (ang, dl) = max_diff(&joints, &got.joints);
         prop_assert!(ang.iter().all(|&e| e < 3e-3), "angles off by {ang:?}");
@@ -114,9 +114,19 @@ proptest! {
             let e = (rebuilt.point_at_arclength(*s) - m).norm();
             prop_assert!(e < 1e-4, "marker off by {e}");
         }
-        // The arc lengths of the markers follow the arm.
-        for (j, s) in got.marker_arclengths.iter().enumerate() {
-            prop_assert!((s - len * j as f64 / 7.0).abs() < 1e-4);
+        // The arc lengths of the markers follow the arm: to 1e-4 m with the
+        // end conditions that fit a generic chain (bent tip, turned link 0),
+        // to 2 mm with the defaults (clamped base, natural tip).
+        let free = JointExtractor::new(50, l0, base)
+            .unwrap()
+            .with_clamped_base_tangent(false)
+            .with_natural_tip(false)
+            .extract(&markers)
+            .unwrap();
+        for (j, (s, f)) in got.marker_arclengths.iter().zip(&free.marker_arclengths).enumerate() {
+            let want = len * j as f64 / 7.0;
+            prop_assert!((f - want).abs() < 1e-4, "free: {f} vs {want}");
+            prop_assert!((s - want).abs() < 2e-3, "defaults: {s} vs {want}");
         }
     }
 
