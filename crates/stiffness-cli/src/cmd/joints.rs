@@ -138,3 +138,78 @@ pub fn run(args: &JointsArgs, _ctx: &Context) -> Result<(), CliError> {
         "joints_seconds": seconds,
     }))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dir(name: &str) -> PathBuf {
+        let d =
+            std::env::temp_dir().join(format!("stiffness-joints-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn args(d: &std::path::Path, demos: &str, links: usize) -> JointsArgs {
+        std::fs::write(d.join("DEMOS.csv"), demos).unwrap();
+        JointsArgs {
+            demos: d.join("DEMOS.csv"),
+            links,
+            out: d.join("JOINTS.csv"),
+            rest_length: None,
+        }
+    }
+
+    const CTX: Context = Context { threads: 1 };
+
+    #[test]
+    fn writes_one_row_per_demo_sample_and_link() {
+        let d = dir("ok");
+        let text = "demo,time,marker,x,y,z\n\
+                    5,2.0,0,0,0,0\n5,2.0,1,0.1,0.01,0\n5,2.0,2,0.2,0.03,0\n5,2.0,3,0.3,0.06,0.01\n\
+                    5,1.0,3,0.3,0,0\n5,1.0,2,0.2,0,0\n5,1.0,1,0.1,0,0\n5,1.0,0,0,0,0\n\
+                    5,1.5,0,0,0,0\n5,1.5,1,0.1,0.005,0\n5,1.5,2,0.2,0.015,0\n5,1.5,3,0.3,0.03,0\n";
+        let a = args(&d, text, 4);
+        run(&a, &CTX).unwrap();
+        let out = std::fs::read_to_string(&a.out).unwrap();
+        let mut lines = out.lines();
+        assert_eq!(
+            lines.next(),
+            Some("demo,time,t,link,s,theta_x,theta_y,theta_z,dl")
+        );
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), 3 * 4);
+        assert_eq!(rows[0][..5], [5.0, 1.0, 0.0, 0.0, 0.0]);
+        assert_eq!(rows[4][..3], [5.0, 1.5, 0.5]);
+        assert_eq!(rows[11][..5], [5.0, 2.0, 1.0, 3.0, 1.0]);
+        // Gentle bends: small, finite joint variables; s runs 0, 1/3, 2/3, 1.
+        for r in &rows {
+            assert!(
+                r[5..].iter().all(|v| v.is_finite() && v.abs() < 0.5),
+                "{r:?}"
+            );
+        }
+        assert_eq!(rows[1][4], 1.0 / 3.0);
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn bad_input_is_an_input_error_and_writes_nothing() {
+        let d = dir("bad");
+        let ok = "demo,time,marker,x,y,z\n1,0,0,0,0,0\n1,0,1,0.1,0,0\n1,0,2,0.2,0,0\n\
+                  1,1,0,0,0,0\n1,1,1,0.1,0,0\n1,1,2,0.2,0.01,0\n";
+        let a = args(&d, ok, 0);
+        assert!(matches!(run(&a, &CTX), Err(CliError::Input(m)) if m.contains("--links")));
+        let same = "demo,time,marker,x,y,z\n1,0,0,0,0,0\n1,0,1,0.1,0,0\n1,0,2,0.1,0,0\n\
+                    1,1,0,0,0,0\n1,1,1,0.1,0,0\n1,1,2,0.2,0.01,0\n";
+        let a = args(&d, same, 3);
+        assert!(matches!(run(&a, &CTX), Err(CliError::Input(m)) if m.contains("coincide")));
+        let mut a = args(&d, ok, 3);
+        a.rest_length = Some(f64::NAN);
+        assert!(matches!(run(&a, &CTX), Err(CliError::Input(_))));
+        assert!(!a.out.exists());
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+}
