@@ -1,16 +1,19 @@
-//! A smooth curve through the markers of one sample: a not-a-knot cubic
-//! spline in the chord-length parameter, with its arc length.
+//! A smooth curve through the markers of one sample: an interpolating cubic
+//! spline in the chord-length parameter, with its arc length. End
+//! conditions: not-a-knot, a given start tangent (clamped base) or zero
+//! curvature at the end (natural tip), see [`MarkerCurve::fit_with`].
 //!
 //! Where naive versions go wrong:
 //! - parameterising by marker index instead of chord length makes the spline
 //!   overshoot when markers are unevenly spaced (stretching, occlusion);
-//! - a natural spline forces zero curvature at both ends, but a clamped arm
-//!   bends most at its base: not-a-knot keeps the end curvature;
+//! - a natural spline at both ends forces zero curvature at the base, where a
+//!   clamped arm bends most: the base gets its tangent (or not-a-knot), only
+//!   the tip, which carries no bending moment, is natural;
 //! - the not-a-knot system is not diagonally dominant, so it is solved by
 //!   tridiagonal elimination with partial pivoting (LAPACK `dgtsv`);
 //! - the chord length of the markers underestimates the arc length of a bent
-//!   arm: arc length is integrated along the spline (5-point Gauss-Legendre
-//!   on 4 sub-intervals per segment, 3-point Gauss-Legendre each) and
+//!   arm: arc length is integrated along the spline (on 4 sub-intervals per
+//!   segment, 3-point Gauss-Legendre each) and
 //!   inverted on the cubic Hermite interpolant of that table (arc length and
 //!   speed at the sub-interval ends).
 
