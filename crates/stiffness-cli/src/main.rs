@@ -8,9 +8,7 @@
 
 mod cmd;
 mod error;
-#[allow(dead_code)] // until every command uses them; removed at integration
 mod output;
-#[allow(dead_code)] // until every command uses them; removed at integration
 mod table;
 
 use std::process::ExitCode;
