@@ -173,7 +173,7 @@ pub struct ReproduceArgs {
     /// Output: one row per (time, marker), columns time, marker, x, y, z.
     #[arg(long, value_name = "TRAJ.csv")]
     pub out: PathBuf,
-    /// Initial offset of the joint variables: NAME=VALUE[,NAME=VALUE...][@S0:S1]
+    /// Initial offset of the joint variables: `NAME=VALUE[,NAME=VALUE...][@S0:S1]`
     /// with NAME in theta_x, theta_y, theta_z (rad), dl (m), optionally only on
     /// the links with S0 <= s <= S1, e.g. "theta_y=0.2@0.5:1".
     #[arg(long, default_value = "", value_name = "SPEC")]
