@@ -93,15 +93,21 @@ pub fn report_input(
         arm_snapshots.push(ArmSnapshot {
             t: m.grid_t[i],
             points: pts,
-            stiffness: stiff.clone(),
+            stiffness: stiff,
         });
-        if let Some(pts) = learned.reproduction.points.get(i) {
-            reproduction.push(ArmSnapshot {
-                t: m.grid_t[i],
-                points: pts.clone(),
-                stiffness: stiff,
-            });
-        }
+    }
+    // The reproduction is drawn at every grid time (a smooth path, not a polyline
+    // through the few snapshot times).
+    for (i, pts) in learned.reproduction.points.iter().enumerate() {
+        let Some(&t) = m.grid_t.get(i) else { break };
+        let stiff: Vec<f64> = (0..pts.len())
+            .map(|p| learned.kp_t_norm[i * ns + p.saturating_sub(1).min(ns - 1)])
+            .collect();
+        reproduction.push(ArmSnapshot {
+            t,
+            points: pts.clone(),
+            stiffness: stiff,
+        });
     }
     let demos = rec
         .demos
