@@ -249,31 +249,15 @@ pub fn reproduce(model: &Model, perturb: &Perturbation) -> Result<Trajectory, Le
             integrate(&model.grid_t, model.duration_s, &zr, &vr, &kp, &kv, z0)
         })
         .collect();
-    let chain = chain_of(model);
-    let mut traj = Trajectory {
-        t: model.grid_t.clone(),
-        time_s: model.grid_t.iter().map(|t| t * model.duration_s).collect(),
-        joints: Vec::with_capacity(nt),
-        points: Vec::with_capacity(nt),
-        markers: Vec::with_capacity(nt),
-    };
-    for i in 0..nt {
-        let joints: Vec<[f64; 4]> = per_link
-            .iter()
-            .map(|zs| to_physical(model, &zs[i]))
-            .collect();
-        if joints.iter().flatten().any(|v| !v.is_finite()) {
-            return Err(LearnError::stage(
-                "reproduction",
-                format!("the arm diverged at t = {}", model.grid_t[i]),
-            ));
-        }
-        let (pts, mk) = shape_points(model, &chain, &joints)?;
-        traj.joints.push(joints);
-        traj.points.push(pts);
-        traj.markers.push(mk);
-    }
-    Ok(traj)
+    let poses: Vec<Vec<[f64; 4]>> = (0..nt)
+        .map(|i| {
+            per_link
+                .iter()
+                .map(|zs| to_physical(model, &zs[i]))
+                .collect()
+        })
+        .collect();
+    trajectory_of(model, poses, "arm")
 }
 
 /// The static pose at normalised time `t` (nearest grid time) integrated along
@@ -328,12 +312,23 @@ fn static_pose_at(
 pub fn reproduce_static(model: &Model, perturb: &Perturbation) -> Result<Trajectory, LearnError> {
     model.check()?;
     let zhat = standardised_mean(model);
-    let chain = chain_of(model);
     let nt = model.grid_t.len();
     let poses: Vec<Vec<[f64; 4]>> = (0..nt)
         .into_par_iter()
         .map(|i| static_pose_at(model, &zhat, i, &perturb.offsets))
         .collect();
+    trajectory_of(model, poses, "pose")
+}
+
+/// The arm at every grid time from its joint variables per (time, link):
+/// an error naming the time if any value diverged, else the shape points.
+fn trajectory_of(
+    model: &Model,
+    poses: Vec<Vec<[f64; 4]>>,
+    what: &str,
+) -> Result<Trajectory, LearnError> {
+    let chain = chain_of(model);
+    let nt = poses.len();
     let mut traj = Trajectory {
         t: model.grid_t.clone(),
         time_s: model.grid_t.iter().map(|t| t * model.duration_s).collect(),
@@ -341,11 +336,11 @@ pub fn reproduce_static(model: &Model, perturb: &Perturbation) -> Result<Traject
         points: Vec::with_capacity(nt),
         markers: Vec::with_capacity(nt),
     };
-    for (i, joints) in poses.into_iter().enumerate() {
+    for (joints, &t) in poses.into_iter().zip(&model.grid_t) {
         if joints.iter().flatten().any(|v| !v.is_finite()) {
             return Err(LearnError::stage(
                 "reproduction",
-                format!("the pose diverged at t = {}", model.grid_t[i]),
+                format!("the {what} diverged at t = {t}"),
             ));
         }
         let (pts, mk) = shape_points(model, &chain, &joints)?;
