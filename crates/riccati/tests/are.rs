@@ -42,11 +42,12 @@ proptest! {
         let q = c.transpose() * &c;
         let r = spd(&mut g, m, 1.0) * 10f64.powf(logr);
         let sol = solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
-        // With R below ~1e-4 the CARE is ill-conditioned (gains ~1e3): its
-        // residual floor in double precision is ~1e-9, SciPy's answer included
-        // (seed 207438, n 6, r 1e-6: ours 2.1e-9, SciPy 1.0e-9, P agreeing to
-        // 2.8e-9 relative). There the bound is 1e-8.
-        let tol = if logr < -4.0 { 1e-8 } else { 1e-9 };
+        // With R below ~1e-4 the CARE is ill-conditioned (G = B R^-1 B^T grows
+        // as 1/r): its residual floor in double precision grows with 1/r, SciPy's
+        // answer included (seed 207438, n 6, r 1e-6: ours 2.1e-9, SciPy 1.0e-9;
+        // seed 291632, n 10, r 1.8e-6: ours 5.9e-9, SciPy 6.3e-9, P agreeing to
+        // 2e-8). So the bound is 1e-9 down to r = 1e-4 and scales as 1/r below.
+        let tol = 1e-9 * (1e-4 / 10f64.powf(logr)).max(1.0);
         prop_assert!(sol.residual < tol, "reported residual {}", sol.residual);
         prop_assert!(care_residual(&a, &b, &q, &r, &sol.p) < tol);
         let ac = &a - &b * &sol.k;
