@@ -43,13 +43,11 @@ pub struct EmConfig {
     pub n_init: usize,
     /// Random seed of the k-means++ seeding.
     pub seed: u64,
-    /// Worker threads (>= 1); 1 runs on the calling thread only.
-    pub threads: usize,
 }
 
 impl Default for EmConfig {
     /// K = 1, 100 iterations, tol 1e-3, reg 1e-6, k-means start, one start,
-    /// seed 0, one thread (the CLI's defaults).
+    /// seed 0 (the CLI's defaults).
     fn default() -> Self {
         Self {
             components: 1,
@@ -59,7 +57,6 @@ impl Default for EmConfig {
             init: Init::KMeans,
             n_init: 1,
             seed: 0,
-            threads: 1,
         }
     }
 }
@@ -105,9 +102,6 @@ fn check_config(n: usize, d: usize, cfg: &EmConfig) -> Result<(), GmmError> {
     }
     if cfg.n_init == 0 {
         return bad("n_init must be at least 1".into());
-    }
-    if cfg.threads == 0 {
-        return bad("threads must be at least 1".into());
     }
     match &cfg.init {
         Init::KMeans => {}
@@ -283,7 +277,7 @@ impl Stepper {
 }
 
 fn fit_blocked(data: &Blocked, cfg: &EmConfig) -> Result<FitResult, GmmError> {
-    let seq = cfg.threads == 1;
+    let seq = rayon::current_num_threads() == 1;
     match &cfg.init {
         Init::Given(m) => run_em(data, m.clone(), cfg, seq),
         Init::Time { column } => {
@@ -325,20 +319,12 @@ fn fit_blocked(data: &Blocked, cfg: &EmConfig) -> Result<FitResult, GmmError> {
 /// is singular and the result is [`GmmError::SingularCovariance`].
 ///
 /// Every configuration value and every data value is checked before any
-/// work. With the same seed and thread count the result is bit-identical
+/// work. EM runs on rayon's current thread pool (one thread: on the calling
+/// thread only). With the same seed the result is bit-identical
 /// (the reductions run in a fixed chunk order; in fact it does not depend
 /// on the thread count at all).
 pub fn fit(data: MatRef<'_, f64>, cfg: &EmConfig) -> Result<FitResult, GmmError> {
     check_config(data.nrows(), data.ncols(), cfg)?;
     let blocked = Blocked::new(data)?;
-    if cfg.threads == 1 {
-        return fit_blocked(&blocked, cfg);
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(cfg.threads)
-        .build()
-        .map_err(|e| {
-            GmmError::InvalidConfig(format!("cannot start {} threads: {e}", cfg.threads))
-        })?;
-    pool.install(|| fit_blocked(&blocked, cfg))
+    fit_blocked(&blocked, cfg)
 }

@@ -168,8 +168,11 @@ fn same_seed_same_bits_for_any_thread_count() {
     c.seed = 42;
     let a = fit(x.as_ref(), &c).unwrap();
     let b = fit(x.as_ref(), &c).unwrap();
-    c.threads = 2;
-    let t = fit(x.as_ref(), &c).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let t = pool.install(|| fit(x.as_ref(), &c)).unwrap();
     for r in [&b, &t] {
         assert_eq!(
             a.avg_log_likelihood.to_bits(),
@@ -309,7 +312,6 @@ fn bad_configuration_and_data_are_errors() {
         |c: &mut EmConfig| c.tol = -1e-3,
         |c: &mut EmConfig| c.max_iter = 0,
         |c: &mut EmConfig| c.n_init = 0,
-        |c: &mut EmConfig| c.threads = 0,
         |c: &mut EmConfig| c.init = Init::Time { column: 2 },
     ] {
         let mut c = ok.clone();

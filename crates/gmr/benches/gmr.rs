@@ -56,12 +56,15 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("gmr_batch");
     g.sample_size(10).measurement_time(Duration::from_secs(5));
     g.throughput(Throughput::Elements(1_000_000));
-    g.bench_function("predict_batch 1e6 threads=1", |b| {
-        b.iter(|| black_box(cond.predict_batch(&queries, 1).unwrap()))
-    });
-    g.bench_function("predict_batch 1e6 threads=2", |b| {
-        b.iter(|| black_box(cond.predict_batch(&queries, 2).unwrap()))
-    });
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        g.bench_function(format!("predict_batch 1e6 threads={threads}"), |b| {
+            b.iter(|| black_box(pool.install(|| cond.predict_batch(&queries)).unwrap()))
+        });
+    }
     g.finish();
 }
 

@@ -39,20 +39,15 @@ impl Conditioner {
     /// Predicts every query of `queries` (row-major n x I, values in the
     /// order of [`Conditioner::inputs`]).
     ///
-    /// `threads`: `1` runs on the calling thread only; `0` uses rayon's
-    /// current pool; `n > 1` uses the current pool when it has `n` threads
-    /// and otherwise a pool of `n` threads started for this call. The result
-    /// is the same, bit for bit, whatever `threads`.
+    /// Runs on rayon's current thread pool (the caller sizes it, e.g. with
+    /// `ThreadPool::install`); a pool of one thread runs on the calling thread
+    /// only. The result is the same, bit for bit, whatever the pool's size.
     ///
     /// An empty `queries` gives an empty prediction. Errors: a length that
     /// is not a multiple of I, and the errors of
     /// [`Conditioner::predict_into`] for the first failing query (its index
     /// is in the error).
-    pub fn predict_batch(
-        &self,
-        queries: &[f64],
-        threads: usize,
-    ) -> Result<BatchPrediction, GmrError> {
+    pub fn predict_batch(&self, queries: &[f64]) -> Result<BatchPrediction, GmrError> {
         let (ni, no) = (self.n_inputs(), self.n_outputs());
         if !queries.len().is_multiple_of(ni) {
             return Err(GmrError::LengthMismatch {
@@ -88,7 +83,7 @@ impl Conditioner {
             return Ok(out);
         }
         let (means, covs) = (&mut out.means, &mut out.covs);
-        if threads == 1 {
+        if rayon::current_num_threads() == 1 {
             for (c, (m, s)) in means
                 .chunks_mut(CHUNK * no)
                 .zip(covs.chunks_mut(CHUNK * no * no))
@@ -98,30 +93,16 @@ impl Conditioner {
             }
             return Ok(out);
         }
-        let mut par = move || -> Result<(), GmrError> {
-            // Collected in chunk order, so the error reported is always the
-            // first failing query's, whatever the scheduling.
-            means
-                .par_chunks_mut(CHUNK * no)
-                .zip(covs.par_chunks_mut(CHUNK * no * no))
-                .enumerate()
-                .map(|(c, (m, s))| run_chunk(c, m, s))
-                .collect::<Vec<_>>()
-                .into_iter()
-                .collect::<Result<(), GmrError>>()
-        };
-        if threads == 0 || rayon::current_num_threads() == threads {
-            par()?;
-        } else {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .map_err(|e| GmrError::ThreadPool {
-                    threads,
-                    reason: e.to_string(),
-                })?;
-            pool.install(par)?;
-        }
+        // Collected in chunk order, so the error reported is always the
+        // first failing query's, whatever the scheduling.
+        means
+            .par_chunks_mut(CHUNK * no)
+            .zip(covs.par_chunks_mut(CHUNK * no * no))
+            .enumerate()
+            .map(|(c, (m, s))| run_chunk(c, m, s))
+            .collect::<Vec<_>>()
+            .into_iter()
+            .collect::<Result<(), GmrError>>()?;
         Ok(out)
     }
 }

@@ -65,12 +65,4 @@ pub enum GmrError {
         /// Query (row) index, 0 for a single query.
         query: usize,
     },
-    /// The thread pool for a parallel batch could not be started.
-    #[error("cannot start {threads} worker threads: {reason}")]
-    ThreadPool {
-        /// Threads requested.
-        threads: usize,
-        /// The reason given by rayon.
-        reason: String,
-    },
 }

@@ -80,11 +80,11 @@ fn query_errors() {
         GmrError::NotRepresentable { query: 0 }
     );
     assert!(matches!(
-        c.predict_batch(&[1.0, 2.0, 3.0], 1),
+        c.predict_batch(&[1.0, 2.0, 3.0]),
         Err(GmrError::LengthMismatch { got: 3, .. })
     ));
     let e = c
-        .predict_batch(&[0.0, 0.0, 1.0, 1.0, 1e300, 1e300, f64::NAN, 0.0], 2)
+        .predict_batch(&[0.0, 0.0, 1.0, 1.0, 1e300, 1e300, f64::NAN, 0.0])
         .unwrap_err();
     assert_eq!(e, GmrError::NotRepresentable { query: 2 });
 }
@@ -92,7 +92,7 @@ fn query_errors() {
 #[test]
 fn empty_batch_and_zero_weight_component() {
     let c = Conditioner::new(&gmm3(), &[0]).unwrap();
-    let b = c.predict_batch(&[], 1).unwrap();
+    let b = c.predict_batch(&[]).unwrap();
     assert_eq!((b.n, b.means.len(), b.covs.len()), (0, 0, 0));
     // A zero weight component never contributes, even right at its mean.
     let g = GaussianMixture::new(

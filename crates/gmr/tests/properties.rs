@@ -121,7 +121,9 @@ proptest! {
         let ni = inputs.len();
         let n = xs.len() / ni;
         let xs = &xs[..n * ni];
-        let b1 = cond.predict_batch(xs, 1).unwrap();
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let three = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
+        let b1 = one.install(|| cond.predict_batch(xs)).unwrap();
         prop_assert_eq!(b1.n, n);
         let mut ws = Workspace::default();
         let (mut m, mut c) = (vec![0.0; cond.n_outputs()], vec![0.0; cond.n_outputs().pow(2)]);
@@ -130,7 +132,7 @@ proptest! {
             prop_assert_eq!(b1.mean(q).unwrap(), &m[..]);
             prop_assert_eq!(b1.cov(q).unwrap(), &c[..]);
         }
-        prop_assert_eq!(&cond.predict_batch(xs, 3).unwrap(), &b1);
-        prop_assert_eq!(&cond.predict_batch(xs, 0).unwrap(), &b1);
+        prop_assert_eq!(&three.install(|| cond.predict_batch(xs)).unwrap(), &b1);
+        prop_assert_eq!(&cond.predict_batch(xs).unwrap(), &b1);
     }
 }

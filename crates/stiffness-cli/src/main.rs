@@ -64,14 +64,9 @@ enum SurfaceCommand {
     Fit(cmd::surface::FitArgs),
 }
 
-/// Settings shared by every command.
-#[derive(Debug, Clone, Copy)]
-pub struct Context {
-    /// Number of worker threads in use (>= 1).
-    pub threads: usize,
-}
-
-fn configure_threads(requested: Option<usize>) -> Result<Context, CliError> {
+/// Sizes rayon's global pool for the whole process: the libraries run on the
+/// current pool (one thread: strictly on the calling thread).
+fn configure_threads(requested: Option<usize>) -> Result<(), CliError> {
     let threads = match requested {
         Some(0) => return Err(CliError::input("--threads must be at least 1")),
         Some(n) => n,
@@ -84,21 +79,21 @@ fn configure_threads(requested: Option<usize>) -> Result<Context, CliError> {
     // faer is built without its rayon feature: its kernels run sequentially and
     // the crates parallelise over data with rayon themselves.
     faer::set_global_parallelism(faer::Par::Seq);
-    Ok(Context { threads })
+    Ok(())
 }
 
 fn run(cli: Cli) -> Result<(), CliError> {
-    let ctx = configure_threads(cli.threads)?;
+    configure_threads(cli.threads)?;
     match cli.command {
-        Command::Gmm(GmmCommand::Fit(a)) => cmd::gmm::fit(&a, &ctx),
-        Command::Gmm(GmmCommand::Loglik(a)) => cmd::gmm::loglik(&a, &ctx),
-        Command::Gmr(a) => cmd::gmr::run(&a, &ctx),
-        Command::Riccati(a) => cmd::riccati::run(&a, &ctx),
-        Command::Surface(SurfaceCommand::Fit(a)) => cmd::surface::fit(&a, &ctx),
-        Command::Joints(a) => cmd::joints::run(&a, &ctx),
-        Command::Learn(a) => cmd::learn::learn(&a, &ctx),
-        Command::Demo(a) => cmd::learn::demo(&a, &ctx),
-        Command::Reproduce(a) => cmd::learn::reproduce(&a, &ctx),
+        Command::Gmm(GmmCommand::Fit(a)) => cmd::gmm::fit(&a),
+        Command::Gmm(GmmCommand::Loglik(a)) => cmd::gmm::loglik(&a),
+        Command::Gmr(a) => cmd::gmr::run(&a),
+        Command::Riccati(a) => cmd::riccati::run(&a),
+        Command::Surface(SurfaceCommand::Fit(a)) => cmd::surface::fit(&a),
+        Command::Joints(a) => cmd::joints::run(&a),
+        Command::Learn(a) => cmd::learn::learn(&a),
+        Command::Demo(a) => cmd::learn::demo(&a),
+        Command::Reproduce(a) => cmd::learn::reproduce(&a),
     }
 }
 

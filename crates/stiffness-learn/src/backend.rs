@@ -207,7 +207,6 @@ pub(crate) fn fit_gmm(
     tol: f64,
     reg: f64,
     seed: u64,
-    threads: usize,
 ) -> Result<GmmFit, LearnError> {
     let x = faer::Mat::from_fn(n, d, |i, j| data[i * d + j]);
     let cfg = gmm_em::EmConfig {
@@ -218,7 +217,6 @@ pub(crate) fn fit_gmm(
         init: gmm_em::Init::Time { column: 0 },
         n_init: 1,
         seed,
-        threads,
     };
     let fit = gmm_em::fit(x.as_ref(), &cfg).map_err(|e| LearnError::stage("GMM", e))?;
     Ok(GmmFit {
@@ -239,7 +237,7 @@ pub(crate) fn gmr_batch(
     let gmm = m.to_mixture()?;
     let cond = gmr::Conditioner::new(&gmm, inputs).map_err(|e| LearnError::stage("GMR", e))?;
     let p = cond
-        .predict_batch(queries, 0)
+        .predict_batch(queries)
         .map_err(|e| LearnError::stage("GMR", e))?;
     Ok((p.means, p.covs))
 }

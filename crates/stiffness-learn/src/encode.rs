@@ -84,13 +84,12 @@ pub(crate) fn encode(
     tol: f64,
     reg: f64,
     seed: u64,
-    threads: usize,
 ) -> Result<Encoded, LearnError> {
     let d = COLUMNS.len();
     let n = rows.len() / d;
     let std = Standardisation::from_rows(&rows, d);
     std.apply(&mut rows);
-    let fit = backend::fit_gmm(&rows, n, d, components, max_iter, tol, reg, seed, threads)?;
+    let fit = backend::fit_gmm(&rows, n, d, components, max_iter, tol, reg, seed)?;
     Ok(Encoded {
         std,
         gmm: fit.model,

@@ -193,7 +193,6 @@ pub fn learn(
         settings.tol,
         settings.reg,
         settings.seed,
-        settings.threads,
     )?;
     st.gmm = clock.elapsed().as_secs_f64();
 

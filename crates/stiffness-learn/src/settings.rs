@@ -79,8 +79,6 @@ pub struct LearnSettings {
     pub norm: NormKind,
     /// Seed (only used by a non-deterministic GMM initialisation; default 0).
     pub seed: u64,
-    /// Worker threads for the per-demo, per-s and per-t loops (>= 1).
-    pub threads: usize,
     /// Rest length of the arm in metres, estimated from the data when `None`.
     pub rest_length: Option<f64>,
     /// Normalised time where the exploration ends, for the contrast figure (default 0.45).
@@ -108,7 +106,6 @@ impl Default for LearnSettings {
             train_s: 10,
             norm: NormKind::Spectral,
             seed: 0,
-            threads: 1,
             rest_length: None,
             explore_end: 0.45,
             max_iter: 100,
@@ -136,9 +133,6 @@ impl LearnSettings {
         }
         if !(self.r.is_finite() && self.r > 0.0) {
             return bad(format!("r must be a positive number (got {})", self.r));
-        }
-        if self.threads == 0 {
-            return bad("threads must be at least 1".into());
         }
         if let Some(l) = self.rest_length
             && !(l.is_finite() && l > 0.0)

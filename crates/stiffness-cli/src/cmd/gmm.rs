@@ -7,10 +7,10 @@ use clap::Args;
 use gmm_em::{EmConfig, GaussianMixture, GmmError, Init};
 use serde_json::json;
 
+use crate::CliError;
 use crate::cmd::model_io::{read_gmm, write_gmm};
 use crate::output::print_summary;
 use crate::table::read_table;
-use crate::{CliError, Context};
 
 /// Arguments of `stiffness gmm fit`.
 #[derive(Debug, Args)]
@@ -89,12 +89,7 @@ fn gmm_error(e: GmmError) -> CliError {
 }
 
 /// Checks everything `gmm fit` can check before work, returning the config.
-fn fit_config(
-    args: &FitArgs,
-    rows: usize,
-    cols: usize,
-    ctx: &Context,
-) -> Result<EmConfig, CliError> {
+fn fit_config(args: &FitArgs, rows: usize, cols: usize) -> Result<EmConfig, CliError> {
     check_model_path(&args.out)?;
     if args.components == 0 {
         return Err(CliError::input("--components must be at least 1"));
@@ -155,7 +150,6 @@ fn fit_config(
         init,
         n_init: args.n_init,
         seed: args.seed,
-        threads: ctx.threads,
     })
 }
 
@@ -170,9 +164,9 @@ fn finite(name: &str, v: f64) -> Result<f64, CliError> {
 }
 
 /// Runs `gmm fit`.
-pub fn fit(args: &FitArgs, ctx: &Context) -> Result<(), CliError> {
+pub fn fit(args: &FitArgs) -> Result<(), CliError> {
     let table = read_table(&args.data)?;
-    let cfg = fit_config(args, table.rows, table.cols, ctx)?;
+    let cfg = fit_config(args, table.rows, table.cols)?;
     let data = table.to_mat();
     let start = Instant::now();
     let res = gmm_em::fit(data.as_ref(), &cfg).map_err(gmm_error)?;
@@ -207,7 +201,7 @@ fn loglik_of(model: &GaussianMixture, args: &LoglikArgs) -> Result<(usize, f64),
 }
 
 /// Runs `gmm loglik`.
-pub fn loglik(args: &LoglikArgs, _ctx: &Context) -> Result<(), CliError> {
+pub fn loglik(args: &LoglikArgs) -> Result<(), CliError> {
     let (model, _) = read_gmm(&args.model)?;
     let (n, ll) = loglik_of(&model, args)?;
     print_summary(&json!({"n": n, "avg_log_likelihood": ll}))

@@ -9,9 +9,9 @@ use clap::Args;
 use gmr::{Conditioner, GmrError};
 use serde_json::json;
 
+use crate::CliError;
 use crate::output::{print_summary, write_csv};
 use crate::table::read_table;
-use crate::{CliError, Context};
 
 /// Arguments of `stiffness gmr`.
 #[derive(Debug, Args)]
@@ -33,7 +33,7 @@ pub struct GmrArgs {
 /// Runs `gmr`: validates every input (model, `--inputs`, query table) before
 /// any work, predicts all queries, writes P.csv atomically and prints
 /// `{"queries": n, "predict_seconds": x}`.
-pub fn run(args: &GmrArgs, ctx: &Context) -> Result<(), CliError> {
+pub fn run(args: &GmrArgs) -> Result<(), CliError> {
     let (gmm, _columns) = crate::cmd::model_io::read_gmm(&args.model)?;
     let inputs = parse_inputs(&args.inputs, gmm.dim())?;
     let cond = Conditioner::new(&gmm, &inputs).map_err(|e| match e {
@@ -47,7 +47,7 @@ pub fn run(args: &GmrArgs, ctx: &Context) -> Result<(), CliError> {
 
     let start = Instant::now();
     let pred = cond
-        .predict_batch(&table.data, ctx.threads)
+        .predict_batch(&table.data)
         .map_err(|e| query_error(&table.source, &table.lines, e))?;
     let seconds = start.elapsed().as_secs_f64();
 

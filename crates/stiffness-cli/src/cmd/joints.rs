@@ -19,8 +19,8 @@ use rayon::prelude::*;
 use serde_json::json;
 
 use super::demos_csv::read_demos;
+use crate::CliError;
 use crate::output::{print_summary, write_csv};
-use crate::{CliError, Context};
 
 /// Arguments of `stiffness joints`.
 #[derive(Debug, Args)]
@@ -46,7 +46,7 @@ const COLUMNS: [&str; 9] = [
 ];
 
 /// Runs `joints`.
-pub fn run(args: &JointsArgs, _ctx: &Context) -> Result<(), CliError> {
+pub fn run(args: &JointsArgs) -> Result<(), CliError> {
     if args.links == 0 {
         return Err(CliError::input("--links must be at least 1"));
     }
@@ -160,8 +160,6 @@ mod tests {
         }
     }
 
-    const CTX: Context = Context { threads: 1 };
-
     #[test]
     fn writes_one_row_per_demo_sample_and_link() {
         let d = dir("ok");
@@ -170,7 +168,7 @@ mod tests {
                     5,1.0,3,0.3,0,0\n5,1.0,2,0.2,0,0\n5,1.0,1,0.1,0,0\n5,1.0,0,0,0,0\n\
                     5,1.5,0,0,0,0\n5,1.5,1,0.1,0.005,0\n5,1.5,2,0.2,0.015,0\n5,1.5,3,0.3,0.03,0\n";
         let a = args(&d, text, 4);
-        run(&a, &CTX).unwrap();
+        run(&a).unwrap();
         let out = std::fs::read_to_string(&a.out).unwrap();
         let mut lines = out.lines();
         assert_eq!(
@@ -201,14 +199,14 @@ mod tests {
         let ok = "demo,time,marker,x,y,z\n1,0,0,0,0,0\n1,0,1,0.1,0,0\n1,0,2,0.2,0,0\n\
                   1,1,0,0,0,0\n1,1,1,0.1,0,0\n1,1,2,0.2,0.01,0\n";
         let a = args(&d, ok, 0);
-        assert!(matches!(run(&a, &CTX), Err(CliError::Input(m)) if m.contains("--links")));
+        assert!(matches!(run(&a), Err(CliError::Input(m)) if m.contains("--links")));
         let same = "demo,time,marker,x,y,z\n1,0,0,0,0,0\n1,0,1,0.1,0,0\n1,0,2,0.1,0,0\n\
                     1,1,0,0,0,0\n1,1,1,0.1,0,0\n1,1,2,0.2,0.01,0\n";
         let a = args(&d, same, 3);
-        assert!(matches!(run(&a, &CTX), Err(CliError::Input(m)) if m.contains("coincide")));
+        assert!(matches!(run(&a), Err(CliError::Input(m)) if m.contains("coincide")));
         let mut a = args(&d, ok, 3);
         a.rest_length = Some(f64::NAN);
-        assert!(matches!(run(&a, &CTX), Err(CliError::Input(_))));
+        assert!(matches!(run(&a), Err(CliError::Input(_))));
         assert!(!a.out.exists());
         std::fs::remove_dir_all(&d).unwrap();
     }

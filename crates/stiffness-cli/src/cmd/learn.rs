@@ -15,9 +15,9 @@ use stiffness_learn::{
     synthetic,
 };
 
+use crate::CliError;
 use crate::cmd::demos_csv::parse_demos;
 use crate::output::{format_csv, print_summary, write_atomic};
-use crate::{CliError, Context};
 
 /// Smoother of the joint-variable surfaces.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -183,7 +183,7 @@ pub struct ReproduceArgs {
     pub system: SystemArg,
 }
 
-fn settings_from(m: &MethodOptions, seed: u64, ctx: &Context) -> LearnSettings {
+fn settings_from(m: &MethodOptions, seed: u64) -> LearnSettings {
     let smoother = match (m.smoother, m.degree) {
         (SmootherArg::Polynomial, d) | (SmootherArg::Auto, d @ Some(_)) => {
             SmootherKind::Polynomial {
@@ -213,7 +213,6 @@ fn settings_from(m: &MethodOptions, seed: u64, ctx: &Context) -> LearnSettings {
             NormArg::MaxEig => NormKind::MaxEig,
         },
         seed,
-        threads: ctx.threads,
         rest_length: m.rest_length,
         explore_end: m.explore_end,
         max_iter: m.max_iter,
@@ -386,8 +385,8 @@ fn summary_of(l: &Learned, settings: &LearnSettings) -> Value {
 }
 
 /// Runs `learn`.
-pub fn learn(args: &LearnArgs, ctx: &Context) -> Result<(), CliError> {
-    let settings = settings_from(&args.method, args.seed, ctx);
+pub fn learn(args: &LearnArgs) -> Result<(), CliError> {
+    let settings = settings_from(&args.method, args.seed);
     settings.validate().map_err(learn_error)?;
     // Reader warnings wait until the whole input is validated, so that for bad
     // input the `error:` line is the first line on standard error.
@@ -401,8 +400,8 @@ pub fn learn(args: &LearnArgs, ctx: &Context) -> Result<(), CliError> {
 }
 
 /// Runs `demo`.
-pub fn demo(args: &DemoArgs, ctx: &Context) -> Result<(), CliError> {
-    let mut settings = settings_from(&args.method, args.seed, ctx);
+pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
+    let mut settings = settings_from(&args.method, args.seed);
     settings.validate().map_err(learn_error)?;
     let cfg = synthetic::SyntheticConfig {
         demos: args.n_demos,
@@ -458,7 +457,7 @@ fn read_model(path: &Path) -> Result<Model, CliError> {
 }
 
 /// Runs `reproduce`.
-pub fn reproduce(args: &ReproduceArgs, _ctx: &Context) -> Result<(), CliError> {
+pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
     let perturb: Perturbation = args.perturb.parse().map_err(learn_error)?;
     let model = read_model(&args.model)?;
     let clock = Instant::now();

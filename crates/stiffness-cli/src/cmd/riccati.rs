@@ -12,8 +12,8 @@ use clap::Args;
 use faer::Mat;
 use serde_json::{Map, Value, json};
 
+use crate::CliError;
 use crate::output::{print_summary, write_atomic};
-use crate::{CliError, Context};
 
 /// Arguments of `stiffness riccati`.
 #[derive(Debug, Args)]
@@ -39,7 +39,7 @@ const KINDS: [(&str, &[&str], &[&str]); 4] = [
 ];
 
 /// Runs `riccati`.
-pub fn run(args: &RiccatiArgs, _ctx: &Context) -> Result<(), CliError> {
+pub fn run(args: &RiccatiArgs) -> Result<(), CliError> {
     let place = args.problem.display().to_string();
     let text = std::fs::read_to_string(&args.problem)
         .map_err(|e| CliError::input(format!("cannot read {place}: {e}")))?;

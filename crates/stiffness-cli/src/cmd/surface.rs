@@ -6,9 +6,9 @@ use std::time::Instant;
 use clap::Args;
 use surface_fit::{Basis, PolynomialSmoother, Surface, SurfaceError};
 
+use crate::CliError;
 use crate::output::{print_summary, write_csv};
 use crate::table::{Table, read_table};
-use crate::{CliError, Context};
 
 /// Largest degree the command accepts.
 const MAX_DEGREE: usize = surface_fit::legendre::MAX_DEGREE;
@@ -37,7 +37,7 @@ pub struct FitArgs {
 /// prints `{"terms", "rmse", "fit_seconds"}`. Evaluation points outside the
 /// data's bounding box are extrapolated, with one warning on stderr that
 /// counts them.
-pub fn fit(args: &FitArgs, _ctx: &Context) -> Result<(), CliError> {
+pub fn fit(args: &FitArgs) -> Result<(), CliError> {
     if args.degree == 0 || args.degree > MAX_DEGREE {
         return Err(CliError::input(format!(
             "--degree {}: must be between 1 and {MAX_DEGREE}",
