@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use faer::Mat;
-use riccati::double_integrator::{self, Horizon, min_intervention_gains};
+use riccati::double_integrator::{self, GainSettings, Horizon, Terminal, min_intervention_gains};
 use riccati::{finite_discrete, solve_care, solve_dare};
 
 /// Pseudo-random number in [-0.5, 0.5) from an index (recipe shared with the
@@ -165,13 +165,36 @@ fn finite(c: &mut Criterion) {
     let sigmas: Vec<Mat<f64>> = (0..200)
         .map(|t| kms(d, 0.3 + 0.4 * (t as f64 / 30.0).sin()))
         .collect();
-    for (name, h) in [
-        ("gains_d4_T200_infinite_closed_form", Horizon::Infinite),
-        ("gains_d4_T200_finite_discrete", Horizon::FiniteDiscrete),
-        ("gains_d4_T200_finite_continuous", Horizon::FiniteContinuous),
+    for (name, horizon, terminal) in [
+        (
+            "gains_d4_T200_infinite_closed_form",
+            Horizon::Infinite,
+            Terminal::Zero,
+        ),
+        (
+            "gains_d4_T200_finite_discrete",
+            Horizon::FiniteDiscrete,
+            Terminal::Zero,
+        ),
+        (
+            "gains_d4_T200_finite_discrete_stationary",
+            Horizon::FiniteDiscrete,
+            Terminal::Stationary,
+        ),
+        (
+            "gains_d4_T200_finite_continuous",
+            Horizon::FiniteContinuous,
+            Terminal::Zero,
+        ),
     ] {
+        let settings = GainSettings {
+            dt: 0.005,
+            r: 1e-2,
+            horizon,
+            terminal,
+        };
         g.bench_function(name, |bch| {
-            bch.iter(|| min_intervention_gains(black_box(&sigmas), 0.005, 1e-2, h).unwrap())
+            bch.iter(|| min_intervention_gains(black_box(&sigmas), &settings).unwrap())
         });
     }
     g.finish();

@@ -3,22 +3,56 @@
 //!
 //! With `Q_t = blockdiag(Σ_t⁻¹, 0)` and `R = r I`, the gain `K_t = [Kp_t, Kv_t]`
 //! splits into the stiffness Kp_t and the damping Kv_t (both d x d).
+//! [`min_intervention_gains`] takes the covariances and one [`GainSettings`]
+//! (step, control weight, [`Horizon`], [`Terminal`]):
 //!
 //! * [`Horizon::FiniteDiscrete`]: the exactly discretised system with step dt,
-//!   backward recursion from zero terminal cost; `K_t` uses `P_{t+1}`, so the
-//!   last gain `K_{T−1}` only sees `Q_{T−1}` one step ahead.
+//!   backward recursion from the terminal cost `P_T`; `K_t` uses `P_{t+1}`, so
+//!   the last gain `K_{T−1}` only sees `P_T`.
 //! * [`Horizon::FiniteContinuous`]: the Riccati ODE, Q linear between the
-//!   samples, zero terminal cost at `(T−1)dt`; K at the sample times, so
-//!   `K_{T−1} = 0`.
+//!   samples, from the terminal cost at `(T−1)dt`; K at the sample times, so
+//!   `K_{T−1}` is the terminal cost's gain.
 //! * [`Horizon::Infinite`]: eq. (7), the continuous CARE with `Q_t` alone at
 //!   each t, by its closed form `Kp = sqrtm(Σ⁻¹/r)`, `Kv = sqrtm(2 Kp)`
 //!   (from the CARE's blocks: `P₁₂² = r Σ⁻¹`, `P₂₂² = 2r P₁₂`, `K = [P₁₂, P₂₂]/r`).
+//!   The terminal cost does not apply.
+//!
+//! The terminal cost of both finite horizons ([`Terminal`]):
+//!
+//! * [`Terminal::Zero`]: `P_T = 0` (the paper's example): the gains fall to 0
+//!   at the end of the horizon (`K_{T−1} = 0`), the arm is released.
+//! * [`Terminal::Stationary`]: `P_T` is the stabilising solution of the
+//!   algebraic Riccati equation for the last weight `Q_{T−1}`: the DARE of the
+//!   discretised system for [`Horizon::FiniteDiscrete`] (solved by
+//!   [`solve_dare`](crate::solve_dare)), the CARE for
+//!   [`Horizon::FiniteContinuous`] (its closed form `P₁₂ = r Kp`, `P₂₂ = r Kv`,
+//!   `P₁₁ = r Kp Kv`). `P_T` is then a fixed point of the recursion for
+//!   `Q_{T−1}`, so the last gains equal the infinite-horizon gains there (the
+//!   discrete ones for the recursion, which approach the closed form as
+//!   dt → 0), and a constant Q gives constant gains along the whole horizon.
+//!
+//! ```
+//! use faer::mat;
+//! use riccati::double_integrator::{GainSettings, Horizon, Terminal, min_intervention_gains};
+//!
+//! let sigmas = vec![mat![[0.25]]; 50];
+//! let zero = GainSettings { dt: 0.01, r: 1.0, horizon: Horizon::FiniteContinuous, terminal: Terminal::Zero };
+//! let stat = GainSettings { terminal: Terminal::Stationary, ..zero };
+//! let (gz, gs) = (min_intervention_gains(&sigmas, &zero)?, min_intervention_gains(&sigmas, &stat)?);
+//! assert_eq!(gz.kp[49][(0, 0)], 0.0);                    // released at the end
+//! assert!((gs.kp[49][(0, 0)] - 2.0).abs() < 1e-12);      // sqrt(1 / (r sigma))
+//! assert!((gs.kp[0][(0, 0)] - 2.0).abs() < 1e-9);        // constant Q: constant gains
+//! # Ok::<(), riccati::RiccatiError>(())
+//! ```
 
 use faer::{Mat, MatMut, MatRef};
 
+use std::fmt;
+use std::str::FromStr;
+
 use crate::finite::{DiscreteStep, RiccatiOde};
 use crate::kernels::{Chol, symmetrize};
-use crate::{RiccatiError, validate};
+use crate::{RiccatiError, solve_dare, validate};
 
 /// `A = [[0, I], [0, 0]]` (2d x 2d) and `B = [[0], [I]]` (2d x d).
 /// `d = 0` gives empty matrices.
@@ -57,14 +91,142 @@ pub fn discrete(d: usize, dt: f64) -> Result<(Mat<f64>, Mat<f64>), RiccatiError>
 }
 
 /// Which LQR gives the gains.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+///
+/// Names (for [`FromStr`] and [`Display`](fmt::Display)): `finite` (also
+/// `finite-discrete`), `finite-continuous`, `infinite`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Horizon {
-    /// Discrete backward recursion over the T samples, zero terminal cost.
+    /// Discrete backward recursion over the T samples from the terminal cost
+    /// (the default).
+    #[default]
     FiniteDiscrete,
-    /// Continuous Riccati ODE over `[0, (T−1)dt]`, zero terminal cost.
+    /// Continuous Riccati ODE over `[0, (T−1)dt]` from the terminal cost.
     FiniteContinuous,
     /// The algebraic equation at each t with `Q_t` alone (eq. 7), closed form.
     Infinite,
+}
+
+impl Horizon {
+    /// Every horizon, in the order of the names.
+    pub const ALL: [Horizon; 3] = [
+        Horizon::FiniteDiscrete,
+        Horizon::FiniteContinuous,
+        Horizon::Infinite,
+    ];
+
+    /// The name: `finite`, `finite-continuous` or `infinite`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Horizon::FiniteDiscrete => "finite",
+            Horizon::FiniteContinuous => "finite-continuous",
+            Horizon::Infinite => "infinite",
+        }
+    }
+}
+
+impl fmt::Display for Horizon {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Horizon {
+    type Err = UnknownName;
+
+    fn from_str(text: &str) -> Result<Self, UnknownName> {
+        match text {
+            "finite-discrete" => Ok(Horizon::FiniteDiscrete),
+            _ => Horizon::ALL
+                .into_iter()
+                .find(|h| h.name() == text)
+                .ok_or_else(|| UnknownName {
+                    what: "horizon",
+                    got: text.to_string(),
+                    expected: "finite, finite-continuous or infinite",
+                }),
+        }
+    }
+}
+
+/// The terminal cost `P_T` of a finite horizon (see the module docs).
+///
+/// Names: `stationary`, `zero`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Terminal {
+    /// The stabilising solution of the algebraic Riccati equation for the last
+    /// weight: the last gains equal the infinite-horizon gains there (the
+    /// default).
+    #[default]
+    Stationary,
+    /// Zero terminal cost: the gains fall to 0 at the end (the paper's example).
+    Zero,
+}
+
+impl Terminal {
+    /// Both terminal costs, in the order of the names.
+    pub const ALL: [Terminal; 2] = [Terminal::Stationary, Terminal::Zero];
+
+    /// The name: `stationary` or `zero`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Terminal::Stationary => "stationary",
+            Terminal::Zero => "zero",
+        }
+    }
+}
+
+impl fmt::Display for Terminal {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Terminal {
+    type Err = UnknownName;
+
+    fn from_str(text: &str) -> Result<Self, UnknownName> {
+        Terminal::ALL
+            .into_iter()
+            .find(|t| t.name() == text)
+            .ok_or_else(|| UnknownName {
+                what: "terminal cost",
+                got: text.to_string(),
+                expected: "stationary or zero",
+            })
+    }
+}
+
+/// A name that is not one of a [`Horizon`]'s or [`Terminal`]'s.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnknownName {
+    what: &'static str,
+    got: String,
+    expected: &'static str,
+}
+
+impl fmt::Display for UnknownName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "unknown {} '{}' (expected {})",
+            self.what, self.got, self.expected
+        )
+    }
+}
+
+impl std::error::Error for UnknownName {}
+
+/// Everything [`min_intervention_gains`] needs besides the covariances.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GainSettings {
+    /// Sample step (> 0): seconds along time, or the arm-index spacing.
+    pub dt: f64,
+    /// Control weight r of `R = r I` (> 0).
+    pub r: f64,
+    /// Which LQR.
+    pub horizon: Horizon,
+    /// Terminal cost of a finite horizon (ignored by [`Horizon::Infinite`]).
+    pub terminal: Terminal,
 }
 
 /// Stiffness and damping gains along the horizon.
@@ -77,19 +239,25 @@ pub struct Gains {
 }
 
 /// Minimal-intervention gains from the covariances `sigmas` (T of them, d x d,
-/// symmetric positive definite), sample step `dt > 0` and control weight
-/// `r > 0`: `Q_t = blockdiag(Σ_t⁻¹, 0)`, `R = r I` (see the module docs for
+/// symmetric positive definite): `Q_t = blockdiag(Σ_t⁻¹, 0)`, `R = r I`, with
+/// the step, horizon and terminal cost of `settings` (see the module docs for
 /// which t each gain refers to).
 ///
 /// # Errors
 /// Empty `sigmas`, a Σ_t that is not d x d, finite, symmetric and positive
-/// definite (named `sigmas[t]`), `dt` or `r` not finite and > 0.
+/// definite (named `sigmas[t]`), `dt` or `r` not finite and > 0, or (only for
+/// [`Terminal::Stationary`] with [`Horizon::FiniteDiscrete`]) a DARE that
+/// [`solve_dare`] cannot solve.
 pub fn min_intervention_gains(
     sigmas: &[Mat<f64>],
-    dt: f64,
-    r: f64,
-    horizon: Horizon,
+    settings: &GainSettings,
 ) -> Result<Gains, RiccatiError> {
+    let GainSettings {
+        dt,
+        r,
+        horizon,
+        terminal,
+    } = *settings;
     let Some(first) = sigmas.first() else {
         return Err(RiccatiError::Empty {
             name: "sigmas".into(),
@@ -102,6 +270,7 @@ pub fn min_intervention_gains(
     let mut kp: Vec<Mat<f64>> = (0..t_len).map(|_| Mat::zeros(d, d)).collect();
     let mut kv: Vec<Mat<f64>> = (0..t_len).map(|_| Mat::zeros(d, d)).collect();
     let mut chol = Chol::new(d);
+    let stationary = terminal == Terminal::Stationary;
     match horizon {
         Horizon::Infinite => {
             let mut eig = Jacobi::new(d);
@@ -126,6 +295,9 @@ pub fn min_intervention_gains(
                 };
                 check_sigma(t, s.as_ref(), d, &mut chol)?;
                 weight(&mut chol, q.as_mut(), d);
+                if stationary && t + 1 == t_len {
+                    p_next = solve_dare(a.as_ref(), b.as_ref(), q.as_ref(), rm.as_ref())?.p;
+                }
                 ws.step(q.as_ref(), p_next.as_ref(), p.as_mut(), k.as_mut())?;
                 kp_t.copy_from(k.as_ref().subcols(0, d));
                 kv_t.copy_from(k.as_ref().subcols(d, d));
@@ -133,13 +305,12 @@ pub fn min_intervention_gains(
             }
         }
         Horizon::FiniteContinuous => {
-            let (a, b) = continuous(d);
+            let (a, _) = continuous(d);
             let n = 2 * d;
             let mut g = Mat::<f64>::zeros(n, n);
             for i in d..n {
                 g[(i, i)] = 1.0 / r;
             }
-            let _ = &b;
             let mut ode = RiccatiOde::new(a.as_ref(), g);
             let mut q_late = Mat::<f64>::zeros(n, n);
             let mut q_early = Mat::<f64>::zeros(n, n);
@@ -154,6 +325,8 @@ pub fn min_intervention_gains(
                 weight(&mut chol, q_early.as_mut(), d);
                 if t + 1 < t_len {
                     ode.interval(p.as_mut(), q_late.as_ref(), q_early.as_ref(), dt)?;
+                } else if stationary {
+                    stationary_care(t, s.as_ref(), r, p.as_mut())?;
                 }
                 // K = R⁻¹BᵀP = [P₂₁, P₂₂] / r
                 for j in 0..d {
@@ -167,6 +340,32 @@ pub fn min_intervention_gains(
         }
     }
     Ok(Gains { kp, kv })
+}
+
+/// The stabilising CARE solution of the double integrator for `Q = blockdiag(Σ⁻¹, 0)`,
+/// `R = r I`, into `p` (2d x 2d): `P₁₂ = P₂₁ = r Kp`, `P₂₂ = r Kv`, `P₁₁ = r Kp Kv`
+/// with the closed-form `Kp`, `Kv` (which commute, so `P₁₁` is symmetric).
+fn stationary_care(
+    t: usize,
+    s: MatRef<'_, f64>,
+    r: f64,
+    mut p: MatMut<'_, f64>,
+) -> Result<(), RiccatiError> {
+    let d = s.nrows();
+    let mut kp = Mat::<f64>::zeros(d, d);
+    let mut kv = Mat::<f64>::zeros(d, d);
+    Jacobi::new(d).closed_form(t, s, r, kp.as_mut(), kv.as_mut())?;
+    let p11 = &kp * &kv;
+    for j in 0..d {
+        for i in 0..d {
+            p[(i, j)] = r * p11[(i, j)];
+            p[(i, d + j)] = r * kp[(i, j)];
+            p[(d + i, j)] = r * kp[(i, j)];
+            p[(d + i, d + j)] = r * kv[(i, j)];
+        }
+    }
+    symmetrize(p);
+    Ok(())
 }
 
 /// Σ_t must be d x d, finite, symmetric and positive definite; leaves its

@@ -7,7 +7,9 @@
 //!
 //! * **Eq. (5)**, the acceleration command `u_t = Kp_t (x̂_t − x_t) − Kv_t ẋ_t`:
 //!   [`double_integrator::min_intervention_gains`] returns the `Kp_t`, `Kv_t`,
-//!   the two blocks of the LQR gain `K_t = [Kp_t, Kv_t]` of a double integrator.
+//!   the two blocks of the LQR gain `K_t = [Kp_t, Kv_t]` of a double integrator,
+//!   over a finite horizon from a zero or a stationary terminal cost
+//!   ([`double_integrator::Terminal`]) or over an infinite one.
 //! * **Eq. (6)**, the finite-horizon cost with time-varying `Q_t`:
 //!   [`finite_discrete`] (backward Riccati recursion) and [`finite_continuous`]
 //!   (Riccati ODE `−Ṗ = AᵀP + PA − PBR⁻¹BᵀP + Q(t)` integrated backwards).
@@ -34,9 +36,10 @@
 //! assert!((sol.k[(0, 1)] - 2.0).abs() < 1e-12);
 //! assert!(sol.residual < 1e-12);
 //!
+//! use double_integrator::{GainSettings, Horizon, Terminal};
 //! let sigma = vec![mat![[0.25]]; 3];
-//! let g = double_integrator::min_intervention_gains(
-//!     &sigma, 0.01, 1.0, double_integrator::Horizon::Infinite).unwrap();
+//! let settings = GainSettings { dt: 0.01, r: 1.0, horizon: Horizon::Infinite, terminal: Terminal::Zero };
+//! let g = double_integrator::min_intervention_gains(&sigma, &settings).unwrap();
 //! assert!((g.kp[0][(0, 0)] - 2.0).abs() < 1e-12);
 //! ```
 

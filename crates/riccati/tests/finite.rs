@@ -8,7 +8,7 @@ use common::*;
 use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, mat};
 use proptest::prelude::*;
-use riccati::double_integrator::{self, Horizon, min_intervention_gains};
+use riccati::double_integrator::{self, GainSettings, Horizon, Terminal, min_intervention_gains};
 use riccati::{RiccatiError, finite_continuous, finite_discrete, solve_care, solve_dare};
 
 /// The recursion of CONTRACT.md with plain faer operators.
@@ -246,7 +246,7 @@ fn min_intervention_matches_the_general_solvers() {
             let sigmas: Vec<Mat<f64>> = (0..25).map(|_| spd(&mut g, d, 2.0)).collect();
             let dt = 0.01;
             // Infinite: closed form vs CARE.
-            let inf = min_intervention_gains(&sigmas, dt, r, Horizon::Infinite).unwrap();
+            let inf = min_intervention_gains(&sigmas, &zero(dt, r, Horizon::Infinite)).unwrap();
             let (ac, bc) = double_integrator::continuous(d);
             let rm = Mat::<f64>::identity(d, d) * r;
             for (t, s) in sigmas.iter().enumerate() {
@@ -267,7 +267,8 @@ fn min_intervention_matches_the_general_solvers() {
             }
             let qs: Vec<Mat<f64>> = sigmas.iter().map(blockdiag_inv).collect();
             // Finite discrete.
-            let fd = min_intervention_gains(&sigmas, dt, r, Horizon::FiniteDiscrete).unwrap();
+            let fd =
+                min_intervention_gains(&sigmas, &zero(dt, r, Horizon::FiniteDiscrete)).unwrap();
             let (ad, bd) = double_integrator::discrete(d, dt).unwrap();
             let sol = finite_discrete(ad.as_ref(), bd.as_ref(), rm.as_ref(), &qs, None).unwrap();
             for t in 0..sigmas.len() {
@@ -281,7 +282,8 @@ fn min_intervention_matches_the_general_solvers() {
                 assert!(rel_diff(&k, &sol.k_seq[t]) < 1e-12);
             }
             // Finite continuous.
-            let fc = min_intervention_gains(&sigmas, dt, r, Horizon::FiniteContinuous).unwrap();
+            let fc =
+                min_intervention_gains(&sigmas, &zero(dt, r, Horizon::FiniteContinuous)).unwrap();
             let sol =
                 finite_continuous(ac.as_ref(), bc.as_ref(), rm.as_ref(), &qs, dt, None).unwrap();
             for t in 0..sigmas.len() - 1 {
@@ -319,13 +321,149 @@ fn min_intervention_errors_name_t() {
         Horizon::FiniteDiscrete,
         Horizon::FiniteContinuous,
     ] {
-        let e = min_intervention_gains(&[good.clone(), bad.clone(), good.clone()], 0.1, 1.0, h)
-            .unwrap_err();
+        let e = min_intervention_gains(
+            &[good.clone(), bad.clone(), good.clone()],
+            &zero(0.1, 1.0, h),
+        )
+        .unwrap_err();
         assert_eq!(e.to_string(), "sigmas[1] is not positive definite");
-        assert!(min_intervention_gains(&[], 0.1, 1.0, h).is_err());
-        assert!(min_intervention_gains(std::slice::from_ref(&good), 0.1, 0.0, h).is_err());
-        assert!(min_intervention_gains(std::slice::from_ref(&good), -0.1, 1.0, h).is_err());
-        let e = min_intervention_gains(&[good.clone(), mat![[1.0]]], 0.1, 1.0, h).unwrap_err();
+        assert!(min_intervention_gains(&[], &zero(0.1, 1.0, h)).is_err());
+        assert!(min_intervention_gains(std::slice::from_ref(&good), &zero(0.1, 0.0, h)).is_err());
+        assert!(min_intervention_gains(std::slice::from_ref(&good), &zero(-0.1, 1.0, h)).is_err());
+        let e =
+            min_intervention_gains(&[good.clone(), mat![[1.0]]], &zero(0.1, 1.0, h)).unwrap_err();
         assert!(e.to_string().starts_with("sigmas[1] is 1x1"));
     }
+}
+
+/// Settings with a zero terminal cost.
+fn zero(dt: f64, r: f64, horizon: Horizon) -> GainSettings {
+    GainSettings {
+        dt,
+        r,
+        horizon,
+        terminal: Terminal::Zero,
+    }
+}
+
+/// `[Kp, Kv]` of step t as one d x 2d gain.
+fn gain_at(g: &double_integrator::Gains, t: usize) -> Mat<f64> {
+    let d = g.kp[t].nrows();
+    Mat::from_fn(d, 2 * d, |i, j| {
+        if j < d {
+            g.kp[t][(i, j)]
+        } else {
+            g.kv[t][(i, j - d)]
+        }
+    })
+}
+
+#[test]
+fn zero_terminal_cost_releases_the_last_gain() {
+    let mut g = rng(21);
+    for d in 1..=4 {
+        let sigmas: Vec<Mat<f64>> = (0..12).map(|_| spd(&mut g, d, 2.0)).collect();
+        for h in [Horizon::FiniteDiscrete, Horizon::FiniteContinuous] {
+            let z = min_intervention_gains(&sigmas, &zero(0.02, 1e-2, h)).unwrap();
+            assert_eq!(gain_at(&z, 11).norm_max(), 0.0, "{h}");
+            assert!(gain_at(&z, 10).norm_max() > 0.0, "{h}");
+        }
+    }
+}
+
+#[test]
+fn stationary_terminal_gives_the_infinite_horizon_gains_at_the_end() {
+    let mut g = rng(22);
+    for d in 1..=4 {
+        for &r in &[1e-4, 1e-2, 1.0] {
+            let sigmas: Vec<Mat<f64>> = (0..30).map(|_| spd(&mut g, d, 2.0)).collect();
+            let last = sigmas.len() - 1;
+            let dt = 0.02;
+            let stat = |horizon| GainSettings {
+                terminal: Terminal::Stationary,
+                ..zero(dt, r, horizon)
+            };
+            // Continuous ODE: the CARE's gain, i.e. the closed form of eq. (7).
+            let inf = min_intervention_gains(&sigmas, &zero(dt, r, Horizon::Infinite)).unwrap();
+            let fc = min_intervention_gains(&sigmas, &stat(Horizon::FiniteContinuous)).unwrap();
+            let e = rel_diff(&gain_at(&fc, last), &gain_at(&inf, last));
+            assert!(e < 1e-9, "continuous d {d} r {r}: {e}");
+            // Discrete recursion: the gain of the DARE of the discretised system
+            // for the last Q (checked against a separate DARE solve) ...
+            let fd = min_intervention_gains(&sigmas, &stat(Horizon::FiniteDiscrete)).unwrap();
+            let (a, b) = double_integrator::discrete(d, dt).unwrap();
+            let rm = Mat::<f64>::identity(d, d) * r;
+            let q = blockdiag_inv(&sigmas[last]);
+            let dare = solve_dare(a.as_ref(), b.as_ref(), q.as_ref(), rm.as_ref()).unwrap();
+            let e = rel_diff(&gain_at(&fd, last), &dare.k);
+            assert!(e < 1e-9, "discrete d {d} r {r}: {e}");
+            // ... which is also where a long zero-terminal recursion with that Q
+            // converges far from its end (no DARE solver involved).
+            let long = vec![sigmas[last].clone(); 4000];
+            let z = min_intervention_gains(&long, &zero(dt, r, Horizon::FiniteDiscrete)).unwrap();
+            let e = rel_diff(&gain_at(&fd, last), &gain_at(&z, 0));
+            assert!(e < 1e-6, "discrete vs long recursion d {d} r {r}: {e}");
+        }
+    }
+}
+
+#[test]
+fn stationary_terminal_with_constant_weight_gives_constant_gains() {
+    let mut g = rng(23);
+    for d in 1..=4 {
+        let sigma = spd(&mut g, d, 2.0);
+        let sigmas = vec![sigma; 400];
+        for h in [Horizon::FiniteDiscrete, Horizon::FiniteContinuous] {
+            let s = GainSettings {
+                terminal: Terminal::Stationary,
+                ..zero(0.01, 1e-2, h)
+            };
+            let gains = min_intervention_gains(&sigmas, &s).unwrap();
+            let end = gain_at(&gains, 399);
+            for t in [0, 100, 250, 398] {
+                let e = rel_diff(&gain_at(&gains, t), &end);
+                assert!(e < 1e-9, "{h} d {d} t {t}: {e}");
+            }
+        }
+    }
+}
+
+#[test]
+fn infinite_horizon_ignores_the_terminal_cost() {
+    let mut g = rng(24);
+    let sigmas: Vec<Mat<f64>> = (0..5).map(|_| spd(&mut g, 3, 2.0)).collect();
+    let z = min_intervention_gains(&sigmas, &zero(0.1, 1e-2, Horizon::Infinite)).unwrap();
+    let s = min_intervention_gains(
+        &sigmas,
+        &GainSettings {
+            terminal: Terminal::Stationary,
+            ..zero(0.1, 1e-2, Horizon::Infinite)
+        },
+    )
+    .unwrap();
+    for t in 0..5 {
+        assert_eq!(gain_at(&z, t), gain_at(&s, t));
+    }
+}
+
+#[test]
+fn horizon_and_terminal_names_round_trip() {
+    for h in Horizon::ALL {
+        assert_eq!(h.to_string().parse::<Horizon>().unwrap(), h);
+    }
+    assert_eq!(
+        "finite-discrete".parse::<Horizon>().unwrap(),
+        Horizon::FiniteDiscrete
+    );
+    assert_eq!(Horizon::FiniteDiscrete.to_string(), "finite");
+    for t in Terminal::ALL {
+        assert_eq!(t.to_string().parse::<Terminal>().unwrap(), t);
+    }
+    let e = "sometimes".parse::<Terminal>().unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "unknown terminal cost 'sometimes' (expected stationary or zero)"
+    );
+    assert!("Finite".parse::<Horizon>().is_err());
+    assert_eq!(Terminal::default(), Terminal::Stationary);
 }
