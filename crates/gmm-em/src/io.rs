@@ -111,6 +111,28 @@ fn from_raw(raw: RawModel) -> Result<ModelFile, GmmError> {
     })
 }
 
+/// A mixture serialises as the model file schema (`{"format": "gmm",
+/// "version": 1, "weights", "means", "covariances"}`, no column names), so a
+/// mixture inside another serialised structure keeps gmm-em's own schema.
+impl Serialize for GaussianMixture {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        to_raw(self, None)
+            .map_err(serde::ser::Error::custom)?
+            .serialize(serializer)
+    }
+}
+
+/// Reading checks the format, the version and every parameter as
+/// [`GaussianMixture::new`] does; column names, if present, are dropped.
+impl<'de> Deserialize<'de> for GaussianMixture {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let raw = RawModel::deserialize(deserializer)?;
+        from_raw(raw)
+            .map(|file| file.model)
+            .map_err(serde::de::Error::custom)
+    }
+}
+
 /// Serialises a model (and optional column names, one per dimension) as JSON.
 ///
 /// Numbers are written in the shortest form that reads back to the same `f64`.
@@ -176,6 +198,41 @@ mod tests {
         let c = from_cbor(&to_cbor(&m, None).unwrap()).unwrap();
         assert!(same(&m, &c.model));
         assert!(c.columns.is_none());
+    }
+
+    #[test]
+    fn a_mixture_inside_another_structure_keeps_the_schema_and_is_checked() {
+        #[derive(Serialize, Deserialize)]
+        struct Outer {
+            name: String,
+            gmm: GaussianMixture,
+        }
+        let m = sample();
+        let text = serde_json::to_string(&Outer {
+            name: "x".into(),
+            gmm: m.clone(),
+        })
+        .unwrap();
+        assert!(text.contains(r#""gmm":{"format":"gmm","version":1,"weights":[0.25,0.75]"#));
+        let back: Outer = serde_json::from_str(&text).unwrap();
+        assert!(same(&m, &back.gmm));
+        let mut bytes = Vec::new();
+        ciborium::into_writer(
+            &Outer {
+                name: "y".into(),
+                gmm: m.clone(),
+            },
+            &mut bytes,
+        )
+        .unwrap();
+        let back: Outer = ciborium::from_reader(bytes.as_slice()).unwrap();
+        assert!(same(&m, &back.gmm));
+        let bad = text.replace("[0.25,0.75]", "[0.25,0.7]");
+        let e = serde_json::from_str::<Outer>(&bad)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("weights sum"), "{e}");
     }
 
     #[test]
