@@ -64,6 +64,7 @@ pub use polynomial::{Basis, PolynomialSmoother, PolynomialSurface};
 pub use pspline::{GUARD_RIDGE, Lambda, MAX_SEGMENTS, PSplineSmoother};
 pub use psurface::{ColumnPenalty, PSplineSurface};
 pub use surface::{GridValues, Smoother, Surface};
+pub use ts_grid::Grid;
 
 /// Any fitted surface of this crate, in a serialisable form
 /// (`{"kind": "polynomial", ...}` or `{"kind": "pspline", ...}`).

@@ -2,33 +2,44 @@
 //! grid evaluation result.
 
 use faer::MatRef;
+use ts_grid::Grid;
 
 use crate::SurfaceError;
 
-/// Values and partial derivatives of every value column on a tensor grid.
-///
-/// All three vectors are row-major `[i_t][j_s][value]`:
-/// entry `(i * ns + j) * n_values + k` belongs to `ts[i]`, `ss[j]`, column `k`.
+/// Values and partial derivatives of every value column on a tensor grid:
+/// one [`Grid`] per value column, each `ts.len() x ss.len()` (row `i` at
+/// `ts[i]`, column `j` at `ss[j]`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct GridValues {
-    /// Number of t grid values.
-    pub nt: usize,
-    /// Number of s grid values.
-    pub ns: usize,
-    /// Number of value columns.
-    pub n_values: usize,
-    /// Surface values.
-    pub values: Vec<f64>,
-    /// Partial derivatives along t.
-    pub d_dt: Vec<f64>,
-    /// Partial derivatives along s.
-    pub d_ds: Vec<f64>,
+    values: Vec<Grid<f64>>,
+    d_dt: Vec<Grid<f64>>,
+    d_ds: Vec<Grid<f64>>,
 }
 
 impl GridValues {
-    /// Index of `(i_t, j_s, value)` in the vectors.
-    pub fn index(&self, i: usize, j: usize, k: usize) -> usize {
-        (i * self.ns + j) * self.n_values + k
+    /// Number of value columns.
+    pub fn n_values(&self) -> usize {
+        self.values.len()
+    }
+
+    /// `(nt, ns)`: the number of t and s grid values.
+    pub fn shape(&self) -> (usize, usize) {
+        self.values.first().map_or((0, 0), Grid::shape)
+    }
+
+    /// Surface values of column `k`, or `None` if there is no such column.
+    pub fn values(&self, k: usize) -> Option<&Grid<f64>> {
+        self.values.get(k)
+    }
+
+    /// Partial derivatives along t of column `k`.
+    pub fn d_dt(&self, k: usize) -> Option<&Grid<f64>> {
+        self.d_dt.get(k)
+    }
+
+    /// Partial derivatives along s of column `k`.
+    pub fn d_ds(&self, k: usize) -> Option<&Grid<f64>> {
+        self.d_ds.get(k)
     }
 }
 
@@ -117,27 +128,39 @@ pub(crate) fn eval_grid_pointwise<S: Surface + ?Sized>(
     ss: &[f64],
 ) -> Result<GridValues, SurfaceError> {
     let m = surface.n_values();
-    let len = ts.len() * ss.len() * m;
-    let mut g = GridValues {
-        nt: ts.len(),
-        ns: ss.len(),
-        n_values: m,
-        values: vec![0.0; len],
-        d_dt: vec![0.0; len],
-        d_ds: vec![0.0; len],
-    };
     if m == 0 {
-        return Ok(g);
+        return Ok(GridValues {
+            values: Vec::new(),
+            d_dt: Vec::new(),
+            d_ds: Vec::new(),
+        });
     }
-    let chunks = g
-        .values
-        .chunks_exact_mut(m)
-        .zip(g.d_dt.chunks_exact_mut(m).zip(g.d_ds.chunks_exact_mut(m)));
-    for (idx, (v, (dt, ds))) in chunks.enumerate() {
-        let (i, j) = (idx / ss.len(), idx % ss.len());
-        surface.eval_with_derivatives(ts[i], ss[j], v, dt, ds)?;
+    let cells = ts.len() * ss.len();
+    let columns = || vec![Vec::with_capacity(cells); m];
+    let (mut values, mut d_dt, mut d_ds) = (columns(), columns(), columns());
+    let (mut v, mut dt, mut ds) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+    for &t in ts {
+        for &s in ss {
+            surface.eval_with_derivatives(t, s, &mut v, &mut dt, &mut ds)?;
+            for k in 0..m {
+                values[k].push(v[k]);
+                d_dt[k].push(dt[k]);
+                d_ds[k].push(ds[k]);
+            }
+        }
     }
-    Ok(g)
+    let grids = |cols: Vec<Vec<f64>>| -> Result<Vec<Grid<f64>>, SurfaceError> {
+        cols.into_iter()
+            .map(|c| {
+                Grid::new(ts.len(), ss.len(), c).map_err(|e| SurfaceError::Numerical(e.to_string()))
+            })
+            .collect()
+    };
+    Ok(GridValues {
+        values: grids(values)?,
+        d_dt: grids(d_dt)?,
+        d_ds: grids(d_ds)?,
+    })
 }
 
 /// Scattered form of gridded data: t, s and the `(nt * ns) x m` values.

@@ -159,8 +159,10 @@ fn grid_fit_equals_scattered_fit_on_the_flattened_grid() {
             a.eval_grid(&ts, &ss).unwrap(),
             b.eval_grid(&ts, &ss).unwrap(),
         );
-        for (x, z) in ga.values.iter().zip(&gb.values) {
-            assert!((x - z).abs() < 1e-7, "{x} vs {z}");
+        for k in 0..2 {
+            for (x, z) in ga.values(k).unwrap().iter().zip(gb.values(k).unwrap()) {
+                assert!((x - z).abs() < 1e-7, "{x} vs {z}");
+            }
         }
     }
 }
@@ -188,14 +190,15 @@ fn eval_grid_matches_pointwise_evaluation() {
         .unwrap();
     let (gt, gs) = ([0.05, 0.5, 0.93], [0.1, 0.7]);
     let g = fit.eval_grid(&gt, &gs).unwrap();
-    assert_eq!((g.nt, g.ns, g.n_values), (3, 2, 3));
+    assert_eq!((g.shape(), g.n_values()), ((3, 2), 3));
+    assert!(g.values(3).is_none());
     let (mut v, mut dt, mut ds) = ([0.0; 3], [0.0; 3], [0.0; 3]);
     fit.eval_with_derivatives(0.93, 0.7, &mut v, &mut dt, &mut ds)
         .unwrap();
     for k in 0..3 {
-        assert_eq!(g.values[g.index(2, 1, k)], v[k]);
-        assert_eq!(g.d_dt[g.index(2, 1, k)], dt[k]);
-        assert_eq!(g.d_ds[g.index(2, 1, k)], ds[k]);
+        assert_eq!(*g.values(k).unwrap().at(2, 1), v[k]);
+        assert_eq!(*g.d_dt(k).unwrap().at(2, 1), dt[k]);
+        assert_eq!(*g.d_ds(k).unwrap().at(2, 1), ds[k]);
     }
 }
 
