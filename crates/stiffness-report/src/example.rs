@@ -3,7 +3,9 @@
 
 use std::f64::consts::PI;
 
-use crate::input::{ArmSnapshot, DemoMarkers, Ellipse2, Grid, JointVariable, ReportInput};
+use ts_grid::Grid;
+
+use crate::input::{ArmSnapshot, DemoMarkers, Ellipse2, JointVariable, ReportInput, Row};
 
 /// Arm length of the example, metres.
 const ARM_LENGTH: f64 = 0.4;
@@ -56,17 +58,8 @@ fn uniform(n: usize) -> Vec<f64> {
     (0..n).map(|i| i as f64 / den).collect()
 }
 
-fn grid(grid_t: &[f64], grid_s: &[f64], f: impl Fn(f64, f64) -> f64) -> Grid {
-    let values = grid_t
-        .iter()
-        .flat_map(|&t| grid_s.iter().map(move |&s| (t, s)))
-        .map(|(t, s)| f(t, s))
-        .collect();
-    Grid {
-        nt: grid_t.len(),
-        ns: grid_s.len(),
-        values,
-    }
+fn grid(grid_t: &[f64], grid_s: &[f64], f: impl Fn(f64, f64) -> f64) -> Grid<f64> {
+    Grid::from_fn(grid_t.len(), grid_s.len(), |i, j| f(grid_t[i], grid_s[j]))
 }
 
 impl ReportInput {
@@ -168,23 +161,24 @@ impl ReportInput {
 
         Self {
             title: "Learned stiffness of a continuum arm (synthetic example)".to_string(),
-            summary: serde_json::json!({
-                "demos": n_demos,
-                "markers": 5,
-                "links": ns.saturating_sub(1),
-                "components": k,
-                "fit_rmse": 0.0016,
-                "reproduction_rmse": 0.0042,
-                "learn_seconds": 0.83,
-            }),
-            settings: serde_json::json!({
-                "links": ns.saturating_sub(1),
-                "components": k,
-                "smoother": "p-spline",
-                "horizon": "finite",
-                "r": 1e-4,
-                "init": "time",
-            }),
+            summary: vec![
+                Row::new("demos", n_demos),
+                Row::new("markers", 5),
+                Row::new("links", ns.saturating_sub(1)),
+                Row::new("components", k),
+                Row::new("fit_rmse", 0.0016),
+                Row::new("reproduction_rmse", 0.0042),
+                Row::new("learn_seconds", 0.83),
+            ],
+            settings: vec![
+                Row::new("links", ns.saturating_sub(1)),
+                Row::new("components", k),
+                Row::new("smoother", "p-spline"),
+                Row::new("lqr.horizon", "finite"),
+                Row::new("lqr.terminal", "stationary"),
+                Row::new("lqr.r", 1e-4),
+                Row::new("gmm.init", "time"),
+            ],
             grid_t,
             grid_s,
             duration_s: 6.0,

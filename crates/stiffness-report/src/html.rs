@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 
 use crate::figures::FigureSpec;
-use crate::input::ReportInput;
+use crate::input::{ReportInput, Row};
 use crate::validate::Notes;
 
 /// Escape text for HTML content and attribute values.
@@ -25,25 +25,6 @@ pub(crate) fn escape(s: &str) -> String {
 /// Longest text shown for one value in a table.
 const MAX_CELL: usize = 160;
 
-/// Flatten a JSON value into (key, text) rows: nested objects give dotted keys,
-/// arrays and scalars are shown as compact JSON (cut at [`MAX_CELL`] characters).
-pub(crate) fn flatten(prefix: &str, value: &serde_json::Value, out: &mut Vec<(String, String)>) {
-    match value {
-        serde_json::Value::Object(map) if !map.is_empty() => {
-            for (k, v) in map {
-                let key = if prefix.is_empty() {
-                    k.clone()
-                } else {
-                    format!("{prefix}.{k}")
-                };
-                flatten(&key, v, out);
-            }
-        }
-        serde_json::Value::String(s) => out.push((prefix.to_string(), cut(s))),
-        other => out.push((prefix.to_string(), cut(&other.to_string()))),
-    }
-}
-
 fn cut(s: &str) -> String {
     if s.chars().count() <= MAX_CELL {
         s.to_string()
@@ -54,11 +35,9 @@ fn cut(s: &str) -> String {
     }
 }
 
-fn table(out: &mut String, caption: &str, value: &serde_json::Value) {
-    let mut rows = Vec::new();
-    flatten("", value, &mut rows);
+fn table(out: &mut String, caption: &str, rows: &[Row]) {
     let _ = writeln!(out, "<h3>{}</h3>", escape(caption));
-    if value.is_null() || rows.is_empty() {
+    if rows.is_empty() {
         let _ = writeln!(out, "<p class=\"note\">None given.</p>");
         return;
     }
@@ -66,17 +45,17 @@ fn table(out: &mut String, caption: &str, value: &serde_json::Value) {
         out,
         "<table>\n<thead><tr><th>name</th><th>value</th></tr></thead>\n<tbody>"
     );
-    for (k, v) in rows {
-        let key = if k.is_empty() {
-            "(value)".to_string()
+    for row in rows {
+        let key = if row.name.is_empty() {
+            "(value)"
         } else {
-            k
+            row.name.as_str()
         };
         let _ = writeln!(
             out,
             "<tr><td>{}</td><td>{}</td></tr>",
-            escape(&key),
-            escape(&v)
+            escape(key),
+            escape(&cut(&row.value))
         );
     }
     let _ = writeln!(out, "</tbody>\n</table>");
@@ -178,13 +157,15 @@ mod tests {
     }
 
     #[test]
-    fn flatten_nests_and_cuts() {
-        let v = serde_json::json!({"a": 1, "b": {"c": "x", "d": [1, 2]}, "e": "y".repeat(500)});
-        let mut rows = Vec::new();
-        flatten("", &v, &mut rows);
-        assert_eq!(rows[0], ("a".to_string(), "1".to_string()));
-        assert_eq!(rows[1], ("b.c".to_string(), "x".to_string()));
-        assert_eq!(rows[2], ("b.d".to_string(), "[1,2]".to_string()));
-        assert_eq!(rows[3].1.chars().count(), MAX_CELL + 1);
+    fn long_values_are_cut_and_everything_is_escaped() {
+        let mut out = String::new();
+        let rows = [Row::new("a<b", "y".repeat(500)), Row::new("", 3)];
+        table(&mut out, "T", &rows);
+        assert!(out.contains("<td>a&lt;b</td>"));
+        assert!(out.contains(&format!("<td>{}…</td>", "y".repeat(MAX_CELL))));
+        assert!(out.contains("<td>(value)</td><td>3</td>"));
+        let mut empty = String::new();
+        table(&mut empty, "T", &[]);
+        assert!(empty.contains("None given."));
     }
 }

@@ -1,20 +1,30 @@
 //! What the report is made from: plain numbers, no dependency on the pipeline.
 //!
-//! `stiffness-learn` (or anyone else) fills a [`ReportInput`]; this crate turns
-//! it into figures and one HTML page. All grids are row-major over
-//! (t index, s index): `values[i_t * ns + j_s]`.
+//! A caller (the `stiffness` command line, from a model learned by
+//! `stiffness-learn`, or anyone else) fills a [`ReportInput`]; this crate turns
+//! it into figures and one HTML page. Every field over the (t, s) grid is a
+//! [`Grid<f64>`] with `grid_t.len()` rows and `grid_s.len()` columns.
 
 use serde::{Deserialize, Serialize};
+use ts_grid::Grid;
 
-/// A scalar field sampled on the regular (t, s) grid of the report.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Grid {
-    /// Number of t samples (rows).
-    pub nt: usize,
-    /// Number of s samples (columns).
-    pub ns: usize,
-    /// `nt * ns` values, row-major: `values[i_t * ns + j_s]`.
-    pub values: Vec<f64>,
+/// One labelled value of a table on the page (the summary, the settings).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Row {
+    /// What the value is, e.g. `fit_rmse` or `smoother.kind`.
+    pub name: String,
+    /// The value as it is shown (the caller formats it; long values are cut).
+    pub value: String,
+}
+
+impl Row {
+    /// A row from anything printable.
+    pub fn new(name: impl Into<String>, value: impl std::fmt::Display) -> Self {
+        Self {
+            name: name.into(),
+            value: value.to_string(),
+        }
+    }
 }
 
 /// One joint variable (theta_x, theta_y, theta_z or dL) over the grid.
@@ -25,11 +35,11 @@ pub struct JointVariable {
     /// Unit, e.g. "rad" or "m".
     pub unit: String,
     /// GMR mean over the grid.
-    pub mean: Grid,
+    pub mean: Grid<f64>,
     /// GMR standard deviation (square root of the conditional variance) over the grid.
-    pub std: Grid,
-    /// Each demonstration's smoothed surface over the same grid (one Grid per demo).
-    pub demos: Vec<Grid>,
+    pub std: Grid<f64>,
+    /// Each demonstration's smoothed surface over the same grid (one grid per demo).
+    pub demos: Vec<Grid<f64>>,
 }
 
 /// A Gaussian component projected on the (t, s) plane, for drawing its ellipse.
@@ -70,10 +80,10 @@ pub struct DemoMarkers {
 pub struct ReportInput {
     /// Page title.
     pub title: String,
-    /// The summary numbers (summary.json), shown as a table.
-    pub summary: serde_json::Value,
+    /// The summary numbers of the run, shown as a table (empty: "None given.").
+    pub summary: Vec<Row>,
     /// Settings used (links, components, smoother, horizon, r, ...), shown as a table.
-    pub settings: serde_json::Value,
+    pub settings: Vec<Row>,
     /// The t values of the grid (normalised, increasing).
     pub grid_t: Vec<f64>,
     /// The s values of the grid (0 = base, 1 = tip, increasing).
@@ -87,9 +97,9 @@ pub struct ReportInput {
     /// GMM components projected on (t, s).
     pub components: Vec<Ellipse2>,
     /// Spectral norm of Kp of the time-directed system (1/s²), over the grid.
-    pub kp_t_norm: Grid,
+    pub kp_t_norm: Grid<f64>,
     /// Spectral norm of Kp of the arm-index-directed system, over the grid.
-    pub kp_s_norm: Grid,
+    pub kp_s_norm: Grid<f64>,
     /// Unit label of kp_s_norm (e.g. "1/s²" or "per unit s²").
     pub kp_s_unit: String,
     /// Mean arm shape (from the GMR mean) at several times, coloured by kp_t_norm.

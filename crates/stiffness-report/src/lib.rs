@@ -48,7 +48,7 @@
 //! assert!(report.files.iter().all(|(path, svg)| path.starts_with("figures/") && !svg.is_empty()));
 //!
 //! let mut bad = input.clone();
-//! bad.kp_t_norm.values.pop();
+//! bad.kp_t_norm = stiffness_report::Grid::from_fn(20, 7, |_, _| 1.0); // 7 columns for 8 s values
 //! assert!(render(&bad).is_err());
 //! # Ok::<(), stiffness_report::ReportError>(())
 //! ```
@@ -63,7 +63,8 @@ mod plot;
 mod validate;
 
 pub use error::ReportError;
-pub use input::{ArmSnapshot, DemoMarkers, Ellipse2, Grid, JointVariable, ReportInput};
+pub use input::{ArmSnapshot, DemoMarkers, Ellipse2, JointVariable, ReportInput, Row};
+pub use ts_grid::Grid;
 pub use validate::{MAX_AXIS_MAGNITUDE, MAX_DURATION_S, MAX_GRID_CELLS, MAX_JOINTS};
 
 /// The file stems of the figures, in page order: figure `name` is written to

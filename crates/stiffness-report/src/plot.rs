@@ -4,6 +4,7 @@
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use ts_grid::Grid;
 
 use crate::colormap::{ColorScale, LEVELS, finite_range, widen};
 
@@ -228,10 +229,15 @@ fn merge_blocks(
     done
 }
 
-/// Rectangles covering the `nx x ny` level grid (`values` row-major over (x, y)),
+/// Rectangles covering the `nx x ny` level grid of `values` (x index = row),
 /// merging along whichever axis gives fewer rectangles.
-pub(crate) fn heat_blocks(nx: usize, ny: usize, values: &[f64], scale: &ColorScale) -> Vec<Block> {
-    let level = |i: usize, j: usize| values.get(i * ny + j).map_or(0, |v| scale.level(*v));
+pub(crate) fn heat_blocks(
+    nx: usize,
+    ny: usize,
+    values: &Grid<f64>,
+    scale: &ColorScale,
+) -> Vec<Block> {
+    let level = |i: usize, j: usize| values.get(i, j).map_or(0, |v| scale.level(*v));
     let along_x: Vec<Block> = merge_blocks(nx, ny, level)
         .into_iter()
         .map(|(i0, i1, j0, j1, level)| Block {
@@ -259,7 +265,7 @@ pub(crate) fn heat_blocks(nx: usize, ny: usize, values: &[f64], scale: &ColorSca
     }
 }
 
-/// Draw the heat map of `values` (row-major over (x index, y index), `nx * ny` long)
+/// Draw the heat map of `values` (x index = row, y index = column)
 /// on cells bounded by `x_edges` (`nx + 1`) and `y_edges` (`ny + 1`). Neighbouring
 /// cells of the same colour level are merged into one rectangle ([`heat_blocks`]),
 /// which keeps the SVG small for smooth fields.
@@ -267,7 +273,7 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     chart: &mut ChartContext<'_, DB, Xy>,
     x_edges: &[f64],
     y_edges: &[f64],
-    values: &[f64],
+    values: &Grid<f64>,
     scale: &ColorScale,
 ) -> Drawn {
     let nx = x_edges.len().saturating_sub(1);
@@ -389,13 +395,14 @@ mod tests {
 
     /// Every cell is covered by exactly one block, of its own level.
     fn assert_exact_cover(nx: usize, ny: usize, values: &[f64], scale: &ColorScale) -> usize {
-        let blocks = heat_blocks(nx, ny, values, scale);
-        let mut hits = vec![0; nx * ny];
+        let values = Grid::new(nx, ny, values.to_vec()).expect("nx * ny values");
+        let blocks = heat_blocks(nx, ny, &values, scale);
+        let mut hits = Grid::from_fn(nx, ny, |_, _| 0);
         for b in &blocks {
             for i in b.i0..b.i1 {
                 for j in b.j0..b.j1 {
-                    hits[i * ny + j] += 1;
-                    assert_eq!(b.level, scale.level(values[i * ny + j]));
+                    *hits.get_mut(i, j).expect("in the grid") += 1;
+                    assert_eq!(b.level, scale.level(values[(i, j)]));
                 }
             }
         }

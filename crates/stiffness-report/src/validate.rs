@@ -8,7 +8,9 @@
 //! drawing, and each such field gets a note on the page.
 
 use crate::error::ReportError;
-use crate::input::{ArmSnapshot, Ellipse2, Grid, ReportInput};
+use ts_grid::Grid;
+
+use crate::input::{ArmSnapshot, Ellipse2, ReportInput};
 
 /// The largest grid the report accepts (`nt * ns`): beyond it the heat maps would
 /// make the page needlessly large.
@@ -85,7 +87,6 @@ pub(crate) fn validate(input: &ReportInput) -> Result<Notes, ReportError> {
         check_grid_shape(&format!("{base}.std"), &joint.std, nt, ns)?;
         let bad = joint
             .std
-            .values
             .iter()
             .filter(|v| !(v.is_finite() && **v >= 0.0))
             .count();
@@ -93,7 +94,7 @@ pub(crate) fn validate(input: &ReportInput) -> Result<Notes, ReportError> {
         for (d, demo) in joint.demos.iter().enumerate() {
             let field = format!("{base}.demos[{d}]");
             check_grid_shape(&field, demo, nt, ns)?;
-            let bad = demo.values.iter().filter(|v| !v.is_finite()).count();
+            let bad = demo.iter().filter(|v| !v.is_finite()).count();
             notes.skipped(&field, bad, "non-finite values");
         }
     }
@@ -115,9 +116,9 @@ pub(crate) fn validate(input: &ReportInput) -> Result<Notes, ReportError> {
     ] {
         check_grid_shape(name, grid, nt, ns)?;
         check_finite(name, grid)?;
-        if let Some(i) = grid.values.iter().position(|v| *v < 0.0) {
+        if let Some(((i, j), _)) = grid.indexed().find(|(_, v)| **v < 0.0) {
             return Err(ReportError::invalid(
-                format!("{name}.values[{i}]"),
+                format!("{name}[{i}, {j}]"),
                 "a spectral norm cannot be negative",
             ));
         }
@@ -162,38 +163,30 @@ fn check_axis(field: &str, axis: &[f64]) -> Result<(), ReportError> {
     Ok(())
 }
 
-fn check_grid_shape(field: &str, grid: &Grid, nt: usize, ns: usize) -> Result<(), ReportError> {
-    if grid.nt != nt || grid.ns != ns {
+fn check_grid_shape(
+    field: &str,
+    grid: &Grid<f64>,
+    nt: usize,
+    ns: usize,
+) -> Result<(), ReportError> {
+    if grid.shape() != (nt, ns) {
         return Err(ReportError::invalid(
             field,
             format!(
                 "grid is {} x {} but grid_t x grid_s is {nt} x {ns}",
-                grid.nt, grid.ns
-            ),
-        ));
-    }
-    if grid.values.len() != nt * ns {
-        return Err(ReportError::invalid(
-            format!("{field}.values"),
-            format!(
-                "{} values, expected nt * ns = {}",
-                grid.values.len(),
-                nt * ns
+                grid.nt(),
+                grid.ns()
             ),
         ));
     }
     Ok(())
 }
 
-fn check_finite(field: &str, grid: &Grid) -> Result<(), ReportError> {
-    if let Some(i) = grid.values.iter().position(|v| !v.is_finite()) {
-        let (it, js) = (i / grid.ns.max(1), i % grid.ns.max(1));
+fn check_finite(field: &str, grid: &Grid<f64>) -> Result<(), ReportError> {
+    if let Some(((i, j), v)) = grid.indexed().find(|(_, v)| !v.is_finite()) {
         return Err(ReportError::invalid(
-            format!("{field}.values[{i}]"),
-            format!(
-                "not a finite number (t index {it}, s index {js}): {}",
-                grid.values.get(i).copied().unwrap_or(f64::NAN)
-            ),
+            format!("{field}[{i}, {j}]"),
+            format!("not a finite number (t index {i}, s index {j}): {v}"),
         ));
     }
     Ok(())

@@ -2,10 +2,19 @@
 //! in optional data is skipped with a note on the page.
 
 use proptest::prelude::*;
-use stiffness_report::{FIGURE_NAMES, ReportError, ReportInput, render};
+use stiffness_report::{FIGURE_NAMES, Grid, ReportError, ReportInput, render};
 
 fn small() -> ReportInput {
     ReportInput::example(12, 6, 3)
+}
+
+/// Sets the value at (i, j) of a grid.
+fn set(grid: &mut Grid<f64>, i: usize, j: usize, value: f64) {
+    *grid.get_mut(i, j).expect("inside the grid") = value;
+}
+
+fn ones(nt: usize, ns: usize) -> Grid<f64> {
+    Grid::from_fn(nt, ns, |_, _| 1.0)
 }
 
 /// The `field` of the Invalid error `render` returns for `input`.
@@ -28,19 +37,19 @@ fn the_example_is_valid() {
 #[test]
 fn mis_sized_grids_name_the_field() {
     let mut i = small();
-    i.kp_t_norm.values.pop();
-    assert_eq!(invalid_field(&i), "kp_t_norm.values");
+    i.kp_t_norm = ones(12, 5);
+    assert_eq!(invalid_field(&i), "kp_t_norm");
 
     let mut i = small();
-    i.kp_s_norm.nt += 1;
+    i.kp_s_norm = ones(13, 6);
     assert_eq!(invalid_field(&i), "kp_s_norm");
 
     let mut i = small();
-    i.joints[2].std.values.push(1.0);
-    assert_eq!(invalid_field(&i), "joints[2].std.values");
+    i.joints[2].std = ones(6, 12);
+    assert_eq!(invalid_field(&i), "joints[2].std");
 
     let mut i = small();
-    i.joints[1].demos[2].ns = 1;
+    i.joints[1].demos[2] = ones(12, 1);
     assert_eq!(invalid_field(&i), "joints[1].demos[2]");
 
     let mut i = small();
@@ -51,16 +60,16 @@ fn mis_sized_grids_name_the_field() {
 #[test]
 fn non_finite_required_values_are_errors() {
     let mut i = small();
-    i.joints[3].mean.values[7] = f64::NAN;
-    assert_eq!(invalid_field(&i), "joints[3].mean.values[7]");
+    set(&mut i.joints[3].mean, 1, 1, f64::NAN);
+    assert_eq!(invalid_field(&i), "joints[3].mean[1, 1]");
 
     let mut i = small();
-    i.kp_s_norm.values[0] = f64::INFINITY;
-    assert_eq!(invalid_field(&i), "kp_s_norm.values[0]");
+    set(&mut i.kp_s_norm, 0, 0, f64::INFINITY);
+    assert_eq!(invalid_field(&i), "kp_s_norm[0, 0]");
 
     let mut i = small();
-    i.kp_t_norm.values[5] = -1.0;
-    assert_eq!(invalid_field(&i), "kp_t_norm.values[5]");
+    set(&mut i.kp_t_norm, 0, 5, -1.0);
+    assert_eq!(invalid_field(&i), "kp_t_norm[0, 5]");
 
     let mut i = small();
     i.grid_t[4] = f64::NAN;
@@ -117,8 +126,8 @@ fn structural_problems_are_errors() {
 #[test]
 fn nan_in_optional_data_is_skipped_with_a_note() {
     let mut i = small();
-    i.joints[0].std.values[3] = f64::NAN;
-    i.joints[1].demos[0].values[4] = f64::INFINITY;
+    set(&mut i.joints[0].std, 0, 3, f64::NAN);
+    set(&mut i.joints[1].demos[0], 0, 4, f64::INFINITY);
     i.demos[0].markers[5][2][1] = f64::NAN;
     i.demos[1].t[0] = f64::NAN;
     i.components[0].cov[0][0] = f64::NAN;
@@ -146,10 +155,10 @@ fn nan_in_optional_data_is_skipped_with_a_note() {
 #[test]
 fn errors_display_the_field() {
     let mut i = small();
-    i.kp_t_norm.values.pop();
+    i.kp_t_norm = ones(12, 5);
     let msg = render(&i).expect_err("mis-sized").to_string();
     assert!(
-        msg.contains("kp_t_norm.values") && msg.contains("expected nt * ns = 72"),
+        msg.contains("kp_t_norm") && msg.contains("grid is 12 x 5 but grid_t x grid_s is 12 x 6"),
         "{msg}"
     );
 }
@@ -183,10 +192,10 @@ proptest! {
         input.duration_s = duration;
         let mut it = values.iter().copied().cycle();
         if !values.is_empty() {
-            for v in input.kp_t_norm.values.iter_mut() { *v = it.next().unwrap_or(0.0).abs(); }
+            for v in input.kp_t_norm.iter_mut() { *v = it.next().unwrap_or(0.0).abs(); }
             for j in input.joints.iter_mut() {
-                for v in j.std.values.iter_mut() { *v = it.next().unwrap_or(0.0); }
-                for v in j.mean.values.iter_mut().step_by(3) { *v = it.next().unwrap_or(0.0); }
+                for v in j.std.iter_mut() { *v = it.next().unwrap_or(0.0); }
+                for v in j.mean.iter_mut().step_by(3) { *v = it.next().unwrap_or(0.0); }
             }
             for d in input.demos.iter_mut() {
                 for p in d.markers.iter_mut().flatten().step_by(7) { p[0] = it.next().unwrap_or(0.0); }
@@ -194,8 +203,8 @@ proptest! {
             for c in input.components.iter_mut() { c.cov[0][1] = it.next().unwrap_or(0.0); }
         }
         match cut {
-            1 => { input.kp_s_norm.values.truncate(nt * ns / 2); }
-            2 => { if let Some(j) = input.joints.first_mut() { j.mean.values.pop(); } }
+            1 => { input.kp_s_norm = ones(nt, ns / 2); }
+            2 => { if let Some(j) = input.joints.first_mut() { j.mean = ones(nt.saturating_sub(1), ns); } }
             3 => { if let Some(s) = input.reproduction.first_mut() { s.points.truncate(1); } }
             _ => {}
         }
@@ -210,10 +219,10 @@ proptest! {
 fn extreme_magnitudes_render_without_panic() {
     for big in [1e308, -1e308, 1e-300, f64::MAX, f64::MIN_POSITIVE] {
         let mut i = small();
-        i.joints[0].mean.values[0] = big;
-        i.joints[0].mean.values[1] = -big;
-        i.joints[1].std.values[2] = big.abs();
-        i.kp_t_norm.values[3] = big.abs();
+        set(&mut i.joints[0].mean, 0, 0, big);
+        set(&mut i.joints[0].mean, 0, 1, -big);
+        set(&mut i.joints[1].std, 0, 2, big.abs());
+        set(&mut i.kp_t_norm, 0, 3, big.abs());
         i.demos[0].markers[1][1] = [big, -big, big];
         i.components[0].cov = [[big.abs(), 0.0], [0.0, big.abs()]];
         i.arm_snapshots[0].points[1] = [big, 0.0, -big];

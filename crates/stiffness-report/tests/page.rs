@@ -1,6 +1,6 @@
 //! The HTML page: every figure inline, the tables, escaping, size.
 
-use stiffness_report::{FIGURE_NAMES, ReportInput, render};
+use stiffness_report::{FIGURE_NAMES, ReportInput, Row, render};
 
 #[test]
 fn html_has_every_figure_inline_and_identical_to_the_files() {
@@ -35,8 +35,12 @@ fn html_has_every_figure_inline_and_identical_to_the_files() {
 #[test]
 fn summary_and_settings_become_tables() {
     let mut input = ReportInput::example(10, 5, 2);
-    input.summary = serde_json::json!({"fit_rmse": 0.0016, "nested": {"k": 3}, "tag": "<b>"});
-    input.settings = serde_json::Value::Null;
+    input.summary = vec![
+        Row::new("fit_rmse", 0.0016),
+        Row::new("nested.k", 3),
+        Row::new("tag", "<b>"),
+    ];
+    input.settings = Vec::new();
     let report = render(&input).expect("renders");
     assert!(report.html.contains("<td>fit_rmse</td><td>0.0016</td>"));
     assert!(report.html.contains("<td>nested.k</td><td>3</td>"));

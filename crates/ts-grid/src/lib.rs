@@ -312,6 +312,11 @@ impl<T> Grid<T> {
             .map(move |(k, v)| ((k / ns, k % ns), v))
     }
 
+    /// Every value, mutably, in row-major order (the shape cannot change).
+    pub fn iter_mut(&mut self) -> std::slice::IterMut<'_, T> {
+        self.values.iter_mut()
+    }
+
     /// The values, row-major.
     pub fn as_slice(&self) -> &[T] {
         &self.values
@@ -409,6 +414,11 @@ mod tests {
         }
         assert_eq!(g.get(4, 0), None);
         assert_eq!(g.get(0, 3), None);
+        let mut h = g.clone();
+        *h.get_mut(3, 2).unwrap() = 0;
+        h.iter_mut().for_each(|v| *v += 1);
+        assert_eq!((h[(3, 2)], h[(3, 1)]), (1, 32));
+        assert!(h.get_mut(4, 0).is_none());
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! A heat map over the (t, s) grid with its colour bar, shared by the figures of
 //! joint-variable surfaces and stiffness maps.
 
+use ts_grid::Grid;
+
 use plotters::prelude::*;
 
 use crate::colormap::ColorScale;
@@ -22,8 +24,8 @@ const CAPTION_HEIGHT: u32 = CAPTION * 100 / 124 + 10;
 pub(crate) struct HeatSpec<'s> {
     /// Caption above the panel.
     pub title: &'s str,
-    /// `nt * ns` values, row-major over (t, s).
-    pub values: &'s [f64],
+    /// The values over (t, s).
+    pub values: &'s Grid<f64>,
     /// The colour scale.
     pub scale: ColorScale,
     /// Description of the colour bar (quantity and unit).

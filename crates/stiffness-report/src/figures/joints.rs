@@ -34,8 +34,8 @@ pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
             let bar = format!("{} ({})", joint.name, joint.unit);
             let spec = HeatSpec {
                 title: &title,
-                values: &joint.mean.values,
-                scale: ColorScale::linear(&joint.mean.values),
+                values: &joint.mean,
+                scale: ColorScale::linear(joint.mean.iter()),
                 bar_label: &bar,
                 seconds: None,
             };

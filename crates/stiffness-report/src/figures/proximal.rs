@@ -28,20 +28,12 @@ pub(crate) fn half_mean(input: &ReportInput, keep: impl Fn(f64) -> bool) -> Opti
     if cols.is_empty() {
         return None;
     }
-    let ns = input.kp_t_norm.ns;
     Some(
-        (0..input.kp_t_norm.nt)
+        (0..input.kp_t_norm.nt())
             .map(|i| {
                 let sum: f64 = cols
                     .iter()
-                    .map(|&j| {
-                        input
-                            .kp_t_norm
-                            .values
-                            .get(i * ns + j)
-                            .copied()
-                            .unwrap_or(0.0)
-                    })
+                    .map(|&j| input.kp_t_norm.get(i, j).copied().unwrap_or(0.0))
                     .sum();
                 sum / cols.len() as f64
             })
@@ -141,10 +133,7 @@ mod tests {
     fn half_means_average_the_right_columns() {
         let mut input = ReportInput::example(3, 4, 2);
         // s = 0, 1/3 | 2/3, 1; make kp = 10 * j + i.
-        let ns = 4;
-        input.kp_t_norm.values = (0..3 * ns)
-            .map(|k| (10 * (k % ns) + k / ns) as f64)
-            .collect();
+        input.kp_t_norm = ts_grid::Grid::from_fn(3, 4, |i, j| (10 * j + i) as f64);
         let p = half_mean(&input, |s| s < SPLIT).expect("proximal columns");
         let d = half_mean(&input, |s| s >= SPLIT).expect("distal columns");
         assert_eq!(p, vec![5.0, 6.0, 7.0]);

@@ -42,8 +42,8 @@ pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
         for ((title, grid, bar), area) in maps.into_iter().zip([&left, &right]) {
             let spec = HeatSpec {
                 title,
-                values: &grid.values,
-                scale: ColorScale::auto(&grid.values, LOG_RATIO),
+                values: grid,
+                scale: ColorScale::auto(grid.iter(), LOG_RATIO),
                 bar_label: bar,
                 seconds: Some(input.duration_s),
             };

@@ -3,7 +3,9 @@
 
 use plotters::prelude::*;
 
-use crate::input::{Grid, ReportInput};
+use ts_grid::Grid;
+
+use crate::input::ReportInput;
 use crate::plot::{
     Area, Drawn, FONT, LABEL, TICK, clip_runs, fmt_num, keep_near, nearest_index, padded_range,
     svg_figure,
@@ -63,22 +65,17 @@ pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
 struct Panel<'a> {
     title: &'a str,
     ylabel: &'a str,
-    mean: &'a Grid,
-    std: &'a Grid,
-    demos: &'a [Grid],
+    mean: &'a Grid<f64>,
+    std: &'a Grid<f64>,
+    demos: &'a [Grid<f64>],
     js: usize,
     legend: bool,
 }
 
 /// Values of `grid` at s index `js`, over t.
-fn column(grid: &Grid, js: usize) -> Vec<f64> {
-    (0..grid.nt)
-        .map(|i| {
-            grid.values
-                .get(i * grid.ns + js)
-                .copied()
-                .unwrap_or(f64::NAN)
-        })
+fn column(grid: &Grid<f64>, js: usize) -> Vec<f64> {
+    (0..grid.nt())
+        .map(|i| grid.get(i, js).copied().unwrap_or(f64::NAN))
         .collect()
 }
 
