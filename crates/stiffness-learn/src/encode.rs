@@ -1,14 +1,17 @@
 //! Stage 3: rows [t, s, theta_x, theta_y, theta_z, dL] of all demos on the
-//! training grid, standardised column by column, encoded by a GMM (EM with the
-//! deterministic time-based initialisation).
+//! training grid, standardised column by column, encoded by a GMM (EM, by
+//! default from the deterministic time-based initialisation).
 
 use serde::{Deserialize, Serialize};
 
-use crate::LearnError;
-use crate::backend::{self, MixtureParams};
+use crate::error::Stage;
+use crate::{GmmInit, GmmSettings, LearnError};
 
 /// Column names of the GMM's space.
 pub const COLUMNS: [&str; 6] = ["t", "s", "theta_x", "theta_y", "theta_z", "dl"];
+
+/// One training row: t, s, theta_x, theta_y, theta_z, dL.
+pub(crate) type Row = [f64; 6];
 
 /// Per-column centre and scale: standardised = (x - centre) / scale.
 ///
@@ -17,29 +20,24 @@ pub const COLUMNS: [&str; 6] = ["t", "s", "theta_x", "theta_y", "theta_z", "dl"]
 /// so that it stays a constant rather than a division by zero.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Standardisation {
-    /// Column means.
-    pub centre: Vec<f64>,
-    /// Column standard deviations (1 for a constant column).
-    pub scale: Vec<f64>,
+    centre: [f64; 6],
+    scale: [f64; 6],
 }
 
 impl Standardisation {
-    /// From row-major `n x d` data.
-    pub fn from_rows(data: &[f64], d: usize) -> Self {
-        let n = data.len().checked_div(d).unwrap_or(0);
-        let mut centre = vec![0.0; d];
-        let mut scale = vec![1.0; d];
+    /// From the rows (each column's mean and standard deviation).
+    pub(crate) fn from_rows(rows: &[Row]) -> Self {
+        let n = rows.len();
+        let mut centre = [0.0; 6];
+        let mut scale = [1.0; 6];
         if n == 0 {
             return Self { centre, scale };
         }
         for (j, c) in centre.iter_mut().enumerate() {
-            *c = (0..n).map(|i| data[i * d + j]).sum::<f64>() / n as f64;
+            *c = rows.iter().map(|r| r[j]).sum::<f64>() / n as f64;
         }
         for (j, s) in scale.iter_mut().enumerate() {
-            let var = (0..n)
-                .map(|i| (data[i * d + j] - centre[j]).powi(2))
-                .sum::<f64>()
-                / n as f64;
+            let var = rows.iter().map(|r| (r[j] - centre[j]).powi(2)).sum::<f64>() / n as f64;
             let sd = var.sqrt();
             let mag = centre[j].abs().max(1e-300);
             if sd.is_finite() && sd > 1e-12 * mag && sd > 1e-300 {
@@ -49,14 +47,29 @@ impl Standardisation {
         Self { centre, scale }
     }
 
-    /// Standardises row-major data in place.
-    pub fn apply(&self, data: &mut [f64]) {
-        let d = self.centre.len();
-        for row in data.chunks_exact_mut(d.max(1)) {
+    /// Column means, in [`COLUMNS`] order.
+    pub fn centre(&self) -> &[f64; 6] {
+        &self.centre
+    }
+
+    /// Column standard deviations (1 for a constant column), in [`COLUMNS`] order.
+    pub fn scale(&self) -> &[f64; 6] {
+        &self.scale
+    }
+
+    /// Standardises rows in place.
+    pub(crate) fn apply(&self, rows: &mut [Row]) {
+        for row in rows {
             for (j, x) in row.iter_mut().enumerate() {
                 *x = (*x - self.centre[j]) / self.scale[j];
             }
         }
+    }
+
+    /// Whether every number is finite and every scale positive.
+    pub(crate) fn is_valid(&self) -> bool {
+        self.centre.iter().all(|c| c.is_finite())
+            && self.scale.iter().all(|s| s.is_finite() && *s > 0.0)
     }
 }
 
@@ -70,26 +83,39 @@ pub fn effective_components(requested: usize, rows: usize, grid_t: usize) -> usi
 /// Result of stage 3.
 pub(crate) struct Encoded {
     pub std: Standardisation,
-    pub gmm: MixtureParams,
+    pub gmm: gmm_em::GaussianMixture,
     pub iterations: usize,
     pub converged: bool,
     pub avg_log_likelihood: f64,
 }
 
-/// Builds the rows, standardises them and fits the mixture.
+/// Standardises the rows and fits the mixture with `k` components (the
+/// caller caps it with [`effective_components`]).
 pub(crate) fn encode(
-    mut rows: Vec<f64>,
-    components: usize,
-    max_iter: usize,
-    tol: f64,
-    reg: f64,
-    seed: u64,
+    mut rows: Vec<Row>,
+    k: usize,
+    gmm: &GmmSettings,
 ) -> Result<Encoded, LearnError> {
-    let d = COLUMNS.len();
-    let n = rows.len() / d;
-    let std = Standardisation::from_rows(&rows, d);
+    let std = Standardisation::from_rows(&rows);
     std.apply(&mut rows);
-    let fit = backend::fit_gmm(&rows, n, d, components, max_iter, tol, reg, seed)?;
+    let x = faer::Mat::from_fn(rows.len(), COLUMNS.len(), |i, j| rows[i][j]);
+    let cfg = gmm_em::EmConfig {
+        components: k,
+        max_iter: gmm.max_iter,
+        tol: gmm.tol,
+        reg: gmm.reg,
+        init: match gmm.init {
+            GmmInit::Time => gmm_em::Init::Time { column: 0 },
+            GmmInit::KMeans => gmm_em::Init::KMeans,
+        },
+        n_init: 1,
+        seed: gmm.seed,
+    };
+    let fit = gmm_em::fit(x.as_ref(), &cfg).map_err(|source| LearnError::Gmm {
+        stage: Stage::Gmm,
+        context: format!("{} rows, {k} components", rows.len()),
+        source,
+    })?;
     Ok(Encoded {
         std,
         gmm: fit.model,
@@ -105,19 +131,23 @@ mod tests {
 
     #[test]
     fn standardised_columns_have_zero_mean_unit_std() {
-        let mut data: Vec<f64> = (0..50)
-            .flat_map(|i| [i as f64, 3.0, 1e-3 * (i as f64).sin()])
+        let mut data: Vec<Row> = (0..50)
+            .map(|i| {
+                let x = i as f64;
+                [x, 3.0, 1e-3 * x.sin(), -x, 2.0 * x, 0.5]
+            })
             .collect();
-        let s = Standardisation::from_rows(&data, 3);
-        assert_eq!(s.scale[1], 1.0, "a constant column keeps scale 1");
+        let s = Standardisation::from_rows(&data);
+        assert_eq!(s.scale()[1], 1.0, "a constant column keeps scale 1");
+        assert!(s.is_valid());
         s.apply(&mut data);
-        for j in [0, 2] {
-            let col: Vec<f64> = data.chunks(3).map(|r| r[j]).collect();
+        for j in [0, 2, 3, 4] {
+            let col: Vec<f64> = data.iter().map(|r| r[j]).collect();
             let m = col.iter().sum::<f64>() / 50.0;
             let v = col.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / 50.0;
             assert!(m.abs() < 1e-12 && (v - 1.0).abs() < 1e-12);
         }
-        assert!(data.chunks(3).all(|r| r[1] == 0.0));
+        assert!(data.iter().all(|r| r[1] == 0.0 && r[5] == 0.0));
     }
 
     #[test]

@@ -1,104 +1,182 @@
 //! Stage 5: minimal-intervention gains (eq. 5-7) of the two dynamical systems,
 //! and the scalars the stiffness maps show.
+//!
+//! The covariances and gains are `Matrix4` grids; each sequence (one s column
+//! along t, one t row along s) is converted to faer once for riccati and back.
 
 use nalgebra::Matrix4;
 use rayon::prelude::*;
+use riccati::double_integrator::{GainSettings, min_intervention_gains};
+use serde::{Deserialize, Serialize};
+use ts_grid::Grid;
 
-use crate::backend;
-use crate::{HorizonKind, LearnError, NormKind};
+use crate::error::Stage;
+use crate::{LearnError, LqrSettings, NormKind};
 
-/// Kp and Kv of one system over the grid, `[(i_t * ns + j_s)]`, row-major 4 x 4,
-/// in standardised joint variables.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct GainMaps {
-    pub kp: Vec<[f64; 16]>,
-    pub kv: Vec<[f64; 16]>,
+/// Kp and Kv of one dynamical system over the grid (4 x 4, in standardised
+/// joint variables theta_x, theta_y, theta_z, dL), and the step of its
+/// independent variable.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GainField {
+    #[serde(with = "crate::model::matrices")]
+    kp: Grid<Matrix4<f64>>,
+    #[serde(with = "crate::model::matrices")]
+    kv: Grid<Matrix4<f64>>,
+    step: f64,
 }
 
-fn cov16(cov: &[f64], idx: usize) -> [f64; 16] {
-    let mut o = [0.0; 16];
-    o.copy_from_slice(&cov[idx * 16..idx * 16 + 16]);
-    o
+impl GainField {
+    /// Stiffness Kp at every grid point.
+    pub fn kp(&self) -> &Grid<Matrix4<f64>> {
+        &self.kp
+    }
+
+    /// Damping Kv at every grid point.
+    pub fn kv(&self) -> &Grid<Matrix4<f64>> {
+        &self.kv
+    }
+
+    /// Step of the system's independent variable: seconds along t, arm index along s.
+    pub fn step(&self) -> f64 {
+        self.step
+    }
+
+    /// The scalar `kind` of Kp at every grid point.
+    pub fn kp_scalar(&self, kind: NormKind) -> Grid<f64> {
+        self.kp.map(|k| matrix_scalar(k, kind))
+    }
+
+    /// The largest scalar `kind` of Kp (0 for an empty grid).
+    pub fn max_kp_scalar(&self, kind: NormKind) -> f64 {
+        self.kp
+            .iter()
+            .map(|k| matrix_scalar(k, kind))
+            .fold(0.0, f64::max)
+    }
+
+    /// Whether the shape is `shape`, every entry finite and the step positive.
+    pub(crate) fn is_consistent(&self, shape: (usize, usize)) -> bool {
+        self.kp.shape() == shape
+            && self.kv.shape() == shape
+            && self.step.is_finite()
+            && self.step > 0.0
+            && self
+                .kp
+                .iter()
+                .chain(self.kv.iter())
+                .all(|m| m.iter().all(|v| v.is_finite()))
+    }
+}
+
+/// Kp and Kv along one sequence.
+type GainSeq = (Vec<Matrix4<f64>>, Vec<Matrix4<f64>>);
+
+/// The gains of one sequence of covariances.
+fn sequence(
+    sigmas: impl Iterator<Item = Matrix4<f64>>,
+    step: f64,
+    lqr: &LqrSettings,
+) -> Result<GainSeq, riccati::RiccatiError> {
+    let mats: Vec<faer::Mat<f64>> = sigmas
+        .map(|s| faer::Mat::from_fn(4, 4, |i, j| s[(i, j)]))
+        .collect();
+    let settings = GainSettings {
+        dt: step,
+        r: lqr.r,
+        horizon: lqr.horizon,
+        terminal: lqr.terminal,
+    };
+    let g = min_intervention_gains(&mats, &settings)?;
+    let back = |m: &faer::Mat<f64>| Matrix4::from_fn(|i, j| m[(i, j)]);
+    Ok((
+        g.kp.iter().map(back).collect(),
+        g.kv.iter().map(back).collect(),
+    ))
+}
+
+fn riccati_error(
+    stage: Stage,
+    context: String,
+) -> impl FnOnce(riccati::RiccatiError) -> LearnError {
+    move |source| LearnError::Riccati {
+        stage,
+        context,
+        source,
+    }
+}
+
+fn grid_error(stage: Stage) -> impl Fn(ts_grid::GridError) -> LearnError {
+    move |e| LearnError::NonFinite {
+        stage,
+        what: format!("gains do not fill the grid: {e}"),
+    }
 }
 
 /// Time-directed system: for each s, the gains along t with step `dt` seconds.
 pub(crate) fn along_t(
-    cov: &[f64],
-    nt: usize,
-    ns: usize,
+    cov: &Grid<Matrix4<f64>>,
     dt: f64,
-    r: f64,
-    horizon: HorizonKind,
-) -> Result<GainMaps, LearnError> {
-    let cols: Result<Vec<_>, LearnError> = (0..ns)
+    lqr: &LqrSettings,
+) -> Result<GainField, LearnError> {
+    let cols = (0..cov.ns())
         .into_par_iter()
         .map(|j| {
-            let sig: Vec<[f64; 16]> = (0..nt).map(|i| cov16(cov, i * ns + j)).collect();
-            backend::gains(&sig, dt, r, horizon)
-                .map_err(|e| LearnError::stage("gains along t", format!("s index {j}: {e}")))
+            sequence(cov.col(j).copied(), dt, lqr)
+                .map_err(riccati_error(Stage::GainsAlongT, format!("s index {j}")))
         })
-        .collect();
-    let cols = cols?;
-    let mut kp = vec![[0.0; 16]; nt * ns];
-    let mut kv = vec![[0.0; 16]; nt * ns];
-    for (j, (p, v)) in cols.into_iter().enumerate() {
-        for i in 0..nt {
-            kp[i * ns + j] = p[i];
-            kv[i * ns + j] = v[i];
-        }
-    }
-    Ok(GainMaps { kp, kv })
+        .collect::<Result<Vec<_>, LearnError>>()?;
+    let (kp, kv): (Vec<_>, Vec<_>) = cols.into_iter().unzip();
+    Ok(GainField {
+        kp: Grid::from_cols(kp).map_err(grid_error(Stage::GainsAlongT))?,
+        kv: Grid::from_cols(kv).map_err(grid_error(Stage::GainsAlongT))?,
+        step: dt,
+    })
 }
 
 /// Arm-index-directed system: for each t, the gains along s with step `ds`.
 pub(crate) fn along_s(
-    cov: &[f64],
-    nt: usize,
-    ns: usize,
+    cov: &Grid<Matrix4<f64>>,
     ds: f64,
-    r: f64,
-    horizon: HorizonKind,
-) -> Result<GainMaps, LearnError> {
-    let rows: Result<Vec<_>, LearnError> = (0..nt)
+    lqr: &LqrSettings,
+) -> Result<GainField, LearnError> {
+    let rows = (0..cov.nt())
         .into_par_iter()
         .map(|i| {
-            let sig: Vec<[f64; 16]> = (0..ns).map(|j| cov16(cov, i * ns + j)).collect();
-            backend::gains(&sig, ds, r, horizon)
-                .map_err(|e| LearnError::stage("gains along s", format!("t index {i}: {e}")))
+            sequence(cov.row(i).iter().copied(), ds, lqr)
+                .map_err(riccati_error(Stage::GainsAlongS, format!("t index {i}")))
         })
-        .collect();
-    let mut kp = Vec::with_capacity(nt * ns);
-    let mut kv = Vec::with_capacity(nt * ns);
-    for (p, v) in rows? {
-        kp.extend(p);
-        kv.extend(v);
-    }
-    Ok(GainMaps { kp, kv })
+        .collect::<Result<Vec<_>, LearnError>>()?;
+    let (kp, kv): (Vec<_>, Vec<_>) = rows.into_iter().unzip();
+    Ok(GainField {
+        kp: Grid::from_rows(kp).map_err(grid_error(Stage::GainsAlongS))?,
+        kv: Grid::from_rows(kv).map_err(grid_error(Stage::GainsAlongS))?,
+        step: ds,
+    })
 }
 
 /// The scalar of a 4 x 4 gain matrix chosen by `kind`.
-pub fn matrix_scalar(m: &[f64; 16], kind: NormKind) -> f64 {
-    let a = Matrix4::from_row_slice(m);
+pub fn matrix_scalar(m: &Matrix4<f64>, kind: NormKind) -> f64 {
     match kind {
-        NormKind::Spectral => a.singular_values().max(),
-        NormKind::Trace => a.trace(),
-        NormKind::DetRoot => a.determinant().max(0.0).powf(0.25),
+        NormKind::Spectral => m.singular_values().max(),
+        NormKind::Trace => m.trace(),
+        NormKind::DetRoot => m.determinant().max(0.0).powf(0.25),
         NormKind::MaxEig => {
-            let s = (a + a.transpose()) * 0.5;
+            let s = (m + m.transpose()) * 0.5;
             s.symmetric_eigenvalues().max()
         }
     }
 }
 
-/// Mean of `values` (grid `nt x ns`) over the window `t in [t0, t1]`, `s in [s0, s1]`.
+/// Mean of `values` over the window `t in [t0, t1]`, `s in [s0, s1]` of the
+/// grid with axes `grid_t`, `grid_s` (ends included, with 1e-12 slack);
+/// `None` when the window holds no grid point.
 pub fn window_mean(
-    values: &[f64],
+    values: &Grid<f64>,
     grid_t: &[f64],
     grid_s: &[f64],
     t: (f64, f64),
     s: (f64, f64),
 ) -> Option<f64> {
-    let ns = grid_s.len();
     let mut sum = 0.0;
     let mut n = 0usize;
     for (i, &ti) in grid_t.iter().enumerate() {
@@ -109,7 +187,7 @@ pub fn window_mean(
             if sj < s.0 - 1e-12 || sj > s.1 + 1e-12 {
                 continue;
             }
-            if let Some(v) = values.get(i * ns + j) {
+            if let Some(v) = values.get(i, j) {
                 sum += v;
                 n += 1;
             }
@@ -122,7 +200,7 @@ pub fn window_mean(
 /// (t <= explore_end, s in `s`); `None` when a window is empty or the
 /// exploration mean is zero.
 pub fn contrast(
-    values: &[f64],
+    values: &Grid<f64>,
     grid_t: &[f64],
     grid_s: &[f64],
     explore_end: f64,
@@ -136,13 +214,19 @@ pub fn contrast(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Vector4;
+    use riccati::double_integrator::{Horizon, Terminal};
 
-    fn diag(d: [f64; 4]) -> [f64; 16] {
-        let mut m = [0.0; 16];
-        for (i, v) in d.iter().enumerate() {
-            m[i * 5] = *v;
+    fn diag(d: [f64; 4]) -> Matrix4<f64> {
+        Matrix4::from_diagonal(&Vector4::from(d))
+    }
+
+    fn lqr(r: f64, horizon: Horizon, terminal: Terminal) -> LqrSettings {
+        LqrSettings {
+            horizon,
+            r,
+            terminal,
         }
-        m
     }
 
     #[test]
@@ -159,45 +243,82 @@ mod tests {
         // Sigma = diag(var): Kp = sqrt(1 / (r var)), Kv = sqrt(2 Kp).
         let var = [0.5, 0.1, 2.0, 0.01];
         let r = 1e-2;
-        let sig = diag(var);
-        let cov: Vec<f64> = sig.iter().copied().chain(sig.iter().copied()).collect();
-        let g = along_t(&cov, 2, 1, 0.01, r, HorizonKind::Infinite).unwrap();
-        for (i, v) in var.iter().enumerate() {
-            let kp = (1.0 / (r * v)).sqrt();
-            assert!((g.kp[0][i * 5] - kp).abs() < 1e-9 * kp);
-            assert!((g.kv[0][i * 5] - (2.0 * kp).sqrt()).abs() < 1e-9 * kp);
+        let cov = Grid::from_fn(2, 1, |_, _| diag(var));
+        for terminal in [Terminal::Zero, Terminal::Stationary] {
+            let g = along_t(&cov, 0.01, &lqr(r, Horizon::Infinite, terminal)).unwrap();
+            for (i, v) in var.iter().enumerate() {
+                let kp = (1.0 / (r * v)).sqrt();
+                assert!((g.kp().at(0, 0)[(i, i)] - kp).abs() < 1e-9 * kp);
+                assert!((g.kv().at(1, 0)[(i, i)] - (2.0 * kp).sqrt()).abs() < 1e-9 * kp);
+            }
         }
     }
 
     #[test]
     fn finite_horizon_is_stiffer_where_variance_is_small() {
         let nt = 60;
-        let mut cov = Vec::new();
-        for i in 0..nt {
-            let v = if i < 30 { 1.0 } else { 0.01 };
-            cov.extend(diag([v; 4]));
-        }
-        let g = along_t(&cov, nt, 1, 0.05, 1e-3, HorizonKind::Finite).unwrap();
-        let n: Vec<f64> =
-            g.kp.iter()
-                .map(|k| matrix_scalar(k, NormKind::Spectral))
-                .collect();
+        let cov = Grid::from_fn(nt, 1, |i, _| diag([if i < 30 { 1.0 } else { 0.01 }; 4]));
+        let zero = along_t(
+            &cov,
+            0.05,
+            &lqr(1e-3, Horizon::FiniteDiscrete, Terminal::Zero),
+        )
+        .unwrap();
+        let n: Vec<f64> = zero.kp_scalar(NormKind::Spectral).col(0).copied().collect();
         assert!(n[45] > 3.0 * n[10], "{} vs {}", n[45], n[10]);
         assert_eq!(
             n[nt - 1],
             0.0,
             "zero terminal cost: no gain at the last step"
         );
+        // The stationary terminal cost keeps the final phase's stiffness to the end.
+        let stat = along_t(
+            &cov,
+            0.05,
+            &lqr(1e-3, Horizon::FiniteDiscrete, Terminal::Stationary),
+        )
+        .unwrap();
+        let m: Vec<f64> = stat.kp_scalar(NormKind::Spectral).col(0).copied().collect();
+        assert!(
+            (m[nt - 1] - m[45]).abs() < 1e-6 * m[45],
+            "{} vs {}",
+            m[nt - 1],
+            m[45]
+        );
+    }
+
+    #[test]
+    fn both_directions_see_the_same_covariances() {
+        // A grid whose covariance depends on s only: along t every column is
+        // constant, along s every row is the same sequence.
+        let cov = Grid::from_fn(5, 4, |_, j| diag([1.0 + j as f64; 4]));
+        let l = lqr(1e-2, Horizon::FiniteDiscrete, Terminal::Stationary);
+        let t = along_t(&cov, 0.1, &l).unwrap();
+        let s = along_s(&cov, 1.0 / 3.0, &l).unwrap();
+        assert_eq!((t.kp().shape(), s.kp().shape()), ((5, 4), (5, 4)));
+        for j in 0..4 {
+            let first = t.kp().at(0, j);
+            assert!(
+                t.kp()
+                    .col(j)
+                    .all(|k| (k - first).norm() < 1e-8 * first.norm())
+            );
+        }
+        for i in 1..5 {
+            assert_eq!(s.kp().row(i), s.kp().row(0));
+        }
+        assert!(t.is_consistent((5, 4)) && !t.is_consistent((4, 5)));
     }
 
     #[test]
     fn contrast_of_a_step() {
         let grid_t: Vec<f64> = (0..11).map(|i| i as f64 / 10.0).collect();
         let grid_s = vec![0.25, 0.75];
-        let v: Vec<f64> = grid_t
-            .iter()
-            .flat_map(|&t| if t >= 0.8 { [1.0, 6.0] } else { [1.0, 2.0] })
-            .collect();
+        let v = Grid::from_fn(11, 2, |i, j| match (grid_t[i] >= 0.8, j) {
+            (_, 0) => 1.0,
+            (true, _) => 6.0,
+            (false, _) => 2.0,
+        });
         assert!((contrast(&v, &grid_t, &grid_s, 0.45, (0.5, 1.0)).unwrap() - 3.0).abs() < 1e-12);
         assert!((contrast(&v, &grid_t, &grid_s, 0.45, (0.0, 0.5)).unwrap() - 1.0).abs() < 1e-12);
         assert!(contrast(&v, &grid_t, &grid_s, 0.45, (2.0, 3.0)).is_none());

@@ -1,73 +1,112 @@
-//! Learning the stiffness of a soft continuum arm from demonstrations
-//! (PAPER.md, sections 3-4): from recorded marker positions along the arm to
-//! the stiffness every part of the arm should have at every moment of the task.
+//! Learning the stiffness of a soft continuum arm from demonstrations: from
+//! recorded marker positions along the arm to the stiffness every part of the
+//! arm should have at every moment of the task: the method of the paper
+//! "Learning the stiffness of a continuous soft manipulator from multiple
+//! demonstrations" (STIFF-FLOP project), stated in docs/method.md of the
+//! repository; equation numbers below are the paper's. docs/stiffness-learn.md
+//! has the details, the defaults and the model file's schema.
 //!
 //! The pipeline ([`learn`]), with no file I/O:
 //!
-//! 1. **Joint variables.** Each demo's time is rescaled to t in [0, 1]; every
-//!    sample's markers become the joint variables (theta_x, theta_y, theta_z,
-//!    dL) of an N-link chain (section 3), with the rest length and base
-//!    estimated from the data unless given.
+//! 1. **Joint variables.** Each demo's time is rescaled to t in [0, 1]
+//!    ([`normalised_times`]); every sample's markers become the joint variables
+//!    (theta_x, theta_y, theta_z, dL) of an N-link chain, with the rest length
+//!    and base estimated from the data unless given.
 //! 2. **Surfaces.** Per demo, a smooth surface over (t, s) for each joint
-//!    variable (P-splines with GCV by default, or the paper's degree-7
-//!    polynomial), sampled on a regular grid. `fit_rmse` rebuilds the markers
-//!    by forward kinematics from the surfaces.
-//! 3. **GMM** (section 2.1) on rows [t, s, theta_x, theta_y, theta_z, dL] of
-//!    all demos on the grid, each column standardised, EM from the
-//!    deterministic time-based initialisation.
+//!    variable ([`SmootherKind`]: P-splines with GCV by default, or the paper's
+//!    degree-7 polynomial), sampled on the regular grid. `fit_rmse` rebuilds
+//!    the markers by forward kinematics from the surfaces.
+//! 3. **GMM** (section 2.1, `P(ξ) = Σ_k π_k N(ξ | μ_k, Σ_k)`) on rows
+//!    [t, s, theta_x, theta_y, theta_z, dL] of all demos on the grid, each column
+//!    standardised ([`Standardisation`]), EM from the deterministic time-based
+//!    initialisation; K is capped by the data ([`effective_components`]: at most
+//!    one component per 60 training rows and one per two grid times).
 //! 4. **GMR**, eq. (1)-(4): conditioning on (t, s) gives the mean joint
-//!    variables and their covariance Sigma_hat everywhere (exact moment
-//!    matching with the conditional means).
+//!    variables and their covariance Σ̂ everywhere (exact moment matching with
+//!    the conditional means).
 //! 5. **Minimal-intervention gains**, eq. (5)-(7): a double integrator in the
-//!    standardised joint variables with Q = Sigma_hat^-1 and R = r I, along t
-//!    for each s (time-directed system: impedance of each point of the arm)
-//!    and along s for each t (arm-index-directed system: resistance to bending
-//!    and elongation); finite horizon with zero terminal cost (eq. 6) or
-//!    infinite horizon (eq. 7).
-//! 6. **The model** ([`Model`]) in CBOR, format "stiffness-model" version 1.
-//! 7. **Reproduction** ([`reproduce()`], [`static_pose`]): eq. (5) drives every
-//!    link from the mean initial shape; `reproduction_rmse` compares the
-//!    resulting markers with the demos' mean.
+//!    standardised joint variables, `u = Kp (x̂ − x) − Kv ẋ`, with
+//!    `Q = blockdiag(Σ̂⁻¹, 0)` and `R = r I`, along t for each s (time-directed
+//!    system: the impedance of each point of the arm) and along s for each t
+//!    (arm-index-directed system: the resistance to bending and elongation);
+//!    a finite horizon (eq. 6) from a stationary or a zero terminal cost
+//!    ([`Terminal`]), or the infinite horizon (eq. 7).
+//! 6. **The model** ([`Model`]), serialised as "stiffness-model" version
+//!    [`MODEL_VERSION`] ([`Model::to_cbor`]).
+//! 7. **Reproduction** ([`reproduce()`], [`reproduce_static`], [`static_pose`]):
+//!    eq. (5) drives every link from the mean initial shape;
+//!    `reproduction_rmse` compares the resulting markers with the demos' mean.
 //!
 //! [`synthetic`] generates demonstrations of the paper's reaching task.
+//! Everything over the (t, s) grid is a [`Grid`] (rows: t, columns: s); the
+//! 4 x 4 covariances and gains are nalgebra's [`Matrix4`].
 //!
+//! # Settings
+//! [`LearnSettings`] holds one sub-settings struct per stage (smoother, gmm,
+//! lqr, grid); [`LearnSettings::check`] validates it once into the
+//! [`ValidLearnSettings`] that [`learn`] takes. The defaults are the ones that
+//! decide the result; docs/stiffness-learn.md explains each.
+//!
+//! # Threads
+//! The library never builds a thread pool: its parallel loops (demos, grid
+//! columns and rows, links) run on rayon's *current* pool, so the caller
+//! decides (the `stiffness` command line sizes rayon's global pool with
+//! `--threads`; `ThreadPool::install` runs one call on a pool of your own).
+//! Results are bit-identical for any thread count.
+//!
+//! # Example
 //! ```
-//! use stiffness_learn::{learn, LearnSettings, synthetic};
+//! use stiffness_learn::{GmmSettings, GridSettings, LearnSettings, learn, synthetic};
 //! let demos = synthetic::generate(&synthetic::SyntheticConfig {
 //!     demos: 4, markers: 5, rate_hz: 20.0, ..Default::default()
-//! }).unwrap();
-//! let settings = LearnSettings { links: 6, grid_t: 30, components: 6, ..Default::default() };
-//! let learned = learn(&demos.recordings, &settings, &mut |_stage| {}).unwrap();
-//! assert_eq!(learned.kp_t_norm.len(), 30 * 6);
-//! assert!(learned.stats.fit_rmse < 0.02);
-//! let bytes = learned.model.to_cbor().unwrap();
-//! let back = stiffness_learn::Model::from_cbor(&bytes).unwrap();
-//! assert_eq!(back, learned.model);
+//! })?;
+//! let settings = LearnSettings {
+//!     links: 6,
+//!     grid: GridSettings { grid_t: 30, ..GridSettings::default() },
+//!     gmm: GmmSettings { components: 6, ..GmmSettings::default() },
+//!     ..LearnSettings::default()
+//! }
+//! .check()?;
+//! let learned = learn(&demos.recordings, &settings, &mut |_stage| {})?;
+//! assert_eq!(learned.kp_t_norm().shape(), (30, 6));
+//! assert!(learned.stats().fit_rmse < 0.02);
+//! let bytes = learned.model().to_cbor()?;
+//! let back = stiffness_learn::Model::from_cbor(&bytes)?;
+//! assert_eq!(back.to_cbor()?, bytes);
+//! # Ok::<(), stiffness_learn::LearnError>(())
 //! ```
+#![deny(missing_docs)]
 
-mod backend;
 mod encode;
 mod error;
 mod gains;
+mod kinematics;
 mod model;
 mod pipeline;
 mod prepare;
 mod regress;
-mod report;
 mod reproduce;
 mod settings;
 mod smooth;
 pub mod synthetic;
+mod table;
 
-pub use backend::{Demo, MixtureParams, Recordings};
+pub use continuum_kinematics::{Demo, Recordings};
 pub use encode::{COLUMNS, Standardisation, effective_components};
-pub use error::LearnError;
-pub use gains::{contrast, matrix_scalar, window_mean};
-pub use model::{BasePose, GainField, MODEL_FORMAT, MODEL_VERSION, Model};
-pub use pipeline::{LearnStats, Learned, StageSeconds, learn, min_samples, validate};
-pub use prepare::MIN_SAMPLES;
-pub use report::{report_input, stiffness_table};
+pub use error::{LearnError, Stage};
+pub use gains::{GainField, contrast, matrix_scalar, window_mean};
+pub use model::{BasePose, MODEL_FORMAT, MODEL_VERSION, Model};
+pub use nalgebra::{Matrix4, Vector4};
+pub use pipeline::{LearnStats, Learned, StageSeconds, check_recordings, learn};
+pub use prepare::{MIN_SAMPLES, normalised_times};
 pub use reproduce::{
-    JOINT_NAMES, Perturbation, Trajectory, max_scalar, reproduce, reproduce_static, static_pose,
+    ArmPoints, JOINT_NAMES, MeanShape, Perturbation, Trajectory, reproduce, reproduce_static,
+    static_pose,
 };
-pub use settings::{HorizonKind, LearnSettings, NormKind, SmootherKind};
+pub use riccati::double_integrator::{Horizon, Terminal};
+pub use settings::{
+    DEFAULT_EXPLORE_END, GmmInit, GmmSettings, GridSettings, LearnSettings, LqrSettings,
+    MAX_DEGREE, NormKind, PSplineSettings, PolynomialSettings, SmootherKind, ValidLearnSettings,
+};
+pub use table::stiffness_table;
+pub use ts_grid::Grid;

@@ -2,16 +2,17 @@
 
 use std::time::Instant;
 
-use nalgebra::Point3;
+use continuum_kinematics::Chain;
+use nalgebra::{Point3, Vector4};
 use serde::Serialize;
+use ts_grid::Grid;
 
-use crate::backend::{self, ChainSpec, Recordings};
-use crate::encode::{self, COLUMNS};
-use crate::gains::{self, contrast, matrix_scalar};
-use crate::model::{BasePose, GainField, MODEL_FORMAT, MODEL_VERSION, Model};
+use crate::error::Stage;
+use crate::gains::{self, contrast};
+use crate::model::{Model, ModelParts};
 use crate::prepare::{self, markers_at};
 use crate::reproduce::{self, Perturbation, Trajectory};
-use crate::{LearnError, LearnSettings, SmootherKind, regress, smooth};
+use crate::{LearnError, Recordings, ValidLearnSettings, encode, kinematics, regress, smooth};
 
 /// Wall-clock seconds of each stage.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
@@ -76,34 +77,70 @@ pub struct LearnStats {
 /// Everything a learning run produces.
 #[derive(Debug, Clone)]
 pub struct Learned {
-    /// The model (what `reproduce` needs).
-    pub model: Model,
-    /// The figures.
-    pub stats: LearnStats,
-    /// kp_t_norm over the grid `[i_t * ns + j_s]`.
-    pub kp_t_norm: Vec<f64>,
-    /// kp_s_norm over the grid.
-    pub kp_s_norm: Vec<f64>,
-    /// Each demo's smoothed joint variables on the grid, `[(i_t * ns + j_s) * 4 + v]` (rad, m).
-    pub demo_surfaces: Vec<Vec<f64>>,
-    /// Their t-derivatives (per unit normalised time), same layout.
-    pub demo_velocities: Vec<Vec<f64>>,
-    /// The reproduction from the mean initial shape.
-    pub reproduction: Trajectory,
+    model: Model,
+    stats: LearnStats,
+    kp_t_norm: Grid<f64>,
+    kp_s_norm: Grid<f64>,
+    demo_surfaces: Vec<Grid<Vector4<f64>>>,
+    demo_velocities: Vec<Grid<Vector4<f64>>>,
+    reproduction: Trajectory,
 }
 
-/// Fewest samples per demo the smoother needs.
-pub fn min_samples(smoother: SmootherKind) -> usize {
-    match smoother {
-        SmootherKind::Polynomial { degree } => degree + 2,
-        SmootherKind::PSpline { .. } => 6,
+impl Learned {
+    /// The model (what `reproduce` needs).
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The model, without the rest.
+    pub fn into_model(self) -> Model {
+        self.model
+    }
+
+    /// The figures of the run.
+    pub fn stats(&self) -> &LearnStats {
+        &self.stats
+    }
+
+    /// The scalar ([`LearnSettings::norm`](crate::LearnSettings::norm)) of the
+    /// time-directed stiffness Kp over the grid.
+    pub fn kp_t_norm(&self) -> &Grid<f64> {
+        &self.kp_t_norm
+    }
+
+    /// The same for the arm-index-directed system.
+    pub fn kp_s_norm(&self) -> &Grid<f64> {
+        &self.kp_s_norm
+    }
+
+    /// Each demo's smoothed joint variables on the grid (rad, m).
+    pub fn demo_surfaces(&self) -> &[Grid<Vector4<f64>>] {
+        &self.demo_surfaces
+    }
+
+    /// Their t-derivatives (per unit normalised time).
+    pub fn demo_velocities(&self) -> &[Grid<Vector4<f64>>] {
+        &self.demo_velocities
+    }
+
+    /// The reproduction from the mean initial shape.
+    pub fn reproduction(&self) -> &Trajectory {
+        &self.reproduction
     }
 }
 
-/// Checks settings and recordings before any work; returns the warnings.
-pub fn validate(rec: &Recordings, settings: &LearnSettings) -> Result<Vec<String>, LearnError> {
-    settings.validate()?;
-    prepare::validate_recordings(rec, min_samples(settings.smoother))
+/// Checks the recordings against the settings before any work (at least one
+/// demo, three markers, consistent samples, finite numbers, increasing times,
+/// enough samples for the smoother); returns the warnings. [`learn`] runs it
+/// too; call it first to report problems before preparing anything else.
+///
+/// # Errors
+/// [`LearnError::InvalidDemos`] naming the demo and sample.
+pub fn check_recordings(
+    rec: &Recordings,
+    settings: &ValidLearnSettings,
+) -> Result<Vec<String>, LearnError> {
+    prepare::check_recordings(rec, settings.smoother.min_samples())
 }
 
 fn linspace(n: usize) -> Vec<f64> {
@@ -125,14 +162,35 @@ fn pick(n: usize, k: usize) -> Vec<usize> {
     v
 }
 
+/// Mean fraction of the arm's length of each marker over every sample.
+fn mean_marker_fractions(demos: &[prepare::DemoJoints], n_markers: usize) -> Vec<f64> {
+    let mut fr = vec![0.0; n_markers];
+    let mut cnt = 0.0_f64;
+    for d in demos {
+        for f in &d.fracs {
+            for (a, b) in fr.iter_mut().zip(f) {
+                *a += b;
+            }
+            cnt += 1.0;
+        }
+    }
+    fr.iter_mut().for_each(|v| *v /= cnt.max(1.0));
+    fr
+}
+
 /// Learns the stiffness model from the recordings (stages 1-7 of the crate
 /// docs). `progress` is called with the name of each stage as it starts.
+/// Runs on rayon's current thread pool.
+///
+/// # Errors
+/// Bad recordings ([`LearnError::InvalidDemos`], before any work), or a
+/// stage's failure with its cause ([`LearnError::is_input_error`] tells which).
 pub fn learn(
     rec: &Recordings,
-    settings: &LearnSettings,
+    settings: &ValidLearnSettings,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Learned, LearnError> {
-    let warnings = validate(rec, settings)?;
+    let warnings = check_recordings(rec, settings)?;
     let start = Instant::now();
     let mut st = StageSeconds::default();
     let n = settings.links;
@@ -141,59 +199,46 @@ pub fn learn(
     let clock = Instant::now();
     let rest_length = match settings.rest_length {
         Some(l) => l,
-        None => backend::estimate_rest_length(rec)?,
+        None => kinematics::estimate_rest_length(rec)?,
     };
-    let base = backend::estimate_base(rec)?;
-    let chain = ChainSpec {
-        n_links: n,
-        rest_length,
-        base,
-    };
+    let base = kinematics::estimate_base(rec)?;
+    let chain = Chain::new(n, rest_length, base)
+        .map_err(kinematics::kin_error(Stage::JointVariables, "the chain"))?;
     let demos = prepare::extract_all(rec, &chain)?;
     st.joints = clock.elapsed().as_secs_f64();
 
     progress("smoothing");
     let clock = Instant::now();
-    let grid_t = linspace(settings.grid_t);
-    let grid_s: Vec<f64> = (0..n).map(|i| backend::link_s(i, n)).collect();
+    let grid_t = linspace(settings.grid.grid_t);
+    let grid_s: Vec<f64> = (0..n).map(|i| continuum_kinematics::link_s(i, n)).collect();
     let (nt, ns) = (grid_t.len(), grid_s.len());
     let recorded: Vec<&[Vec<Point3<f64>>]> =
         rec.demos.iter().map(|d| d.markers.as_slice()).collect();
-    let surfaces = smooth::smooth_all(
-        &demos,
-        &recorded,
-        &chain,
-        settings.smoother,
-        &grid_t,
-        &grid_s,
-    )?;
+    let job = smooth::SmoothingJob {
+        chain: &chain,
+        smoother: settings.smoother,
+        grid_t: &grid_t,
+        grid_s: &grid_s,
+    };
+    let surfaces = smooth::smooth_all(&job, &demos, &recorded)?;
     let fit_rmse = smooth::fit_rmse(&surfaces);
     st.smoothing = clock.elapsed().as_secs_f64();
 
     progress("GMM");
     let clock = Instant::now();
-    let train = pick(ns, settings.train_s);
-    let mut rows = Vec::with_capacity(surfaces.len() * nt * train.len() * COLUMNS.len());
+    let train = pick(ns, settings.grid.train_s);
+    let mut rows: Vec<encode::Row> = Vec::with_capacity(surfaces.len() * nt * train.len());
     for s in &surfaces {
         for (i, &t) in grid_t.iter().enumerate() {
             for &j in &train {
-                let o = (i * ns + j) * 4;
-                rows.push(t);
-                rows.push(grid_s[j]);
-                rows.extend_from_slice(&s.values[o..o + 4]);
+                let v = s.values.at(i, j);
+                rows.push([t, grid_s[j], v[0], v[1], v[2], v[3]]);
             }
         }
     }
-    let n_rows = rows.len() / COLUMNS.len();
-    let k = encode::effective_components(settings.components, n_rows, nt);
-    let enc = encode::encode(
-        rows,
-        k,
-        settings.max_iter,
-        settings.tol,
-        settings.reg,
-        settings.seed,
-    )?;
+    let n_rows = rows.len();
+    let k = encode::effective_components(settings.gmm.components, n_rows, nt);
+    let enc = encode::encode(rows, k, &settings.gmm)?;
     st.gmm = clock.elapsed().as_secs_f64();
 
     progress("GMR");
@@ -210,64 +255,30 @@ pub fn learn(
     } else {
         1.0
     };
-    let gt = gains::along_t(&reg.cov, nt, ns, dt, settings.r, settings.horizon)?;
-    let gs = gains::along_s(&reg.cov, nt, ns, ds, settings.r, settings.horizon)?;
+    let along_t = gains::along_t(&reg.cov, dt, &settings.lqr)?;
+    let along_s = gains::along_s(&reg.cov, ds, &settings.lqr)?;
     st.gains = clock.elapsed().as_secs_f64();
 
-    let c = &enc.std.centre;
-    let sc = &enc.std.scale;
-    let mean_phys: Vec<f64> = reg
+    let (c, sc) = (enc.std.centre(), enc.std.scale());
+    let mean_phys = reg
         .mean
-        .chunks_exact(4)
-        .flat_map(|m| [0, 1, 2, 3].map(|v| m[v] * sc[v + 2] + c[v + 2]))
-        .collect();
-    let n_markers = rec.n_markers;
-    let mut fr = vec![0.0; n_markers];
-    let mut cnt = 0.0_f64;
-    for d in &demos {
-        for f in &d.fracs {
-            for (a, b) in fr.iter_mut().zip(f) {
-                *a += b;
-            }
-            cnt += 1.0;
-        }
-    }
-    fr.iter_mut().for_each(|v| *v /= cnt.max(1.0));
-    let q = base.rotation.quaternion();
-    let model = Model {
-        format: MODEL_FORMAT.into(),
-        version: MODEL_VERSION,
-        settings: LearnSettings {
-            components: k,
-            ..settings.clone()
-        },
-        links: n,
-        rest_length,
-        base: BasePose {
-            translation: [base.translation.x, base.translation.y, base.translation.z],
-            rotation: [q.w, q.i, q.j, q.k],
-        },
-        markers: n_markers,
-        marker_fractions: fr,
+        .map(|m| Vector4::from_fn(|v, _| m[v] * sc[v + 2] + c[v + 2]));
+    let model = Model::from_parts(ModelParts {
+        settings: settings.clone().with_components(k),
+        chain,
+        markers: rec.n_markers,
+        marker_fractions: mean_marker_fractions(&demos, rec.n_markers),
         duration_s,
         demos: rec.demos.len(),
         grid_t: grid_t.clone(),
         grid_s: grid_s.clone(),
         standardisation: enc.std.clone(),
-        gmm: enc.gmm.clone(),
+        gmm: enc.gmm,
         mean: mean_phys,
         cov: reg.cov,
-        along_t: GainField {
-            kp: gt.kp,
-            kv: gt.kv,
-            step: dt,
-        },
-        along_s: GainField {
-            kp: gs.kp,
-            kv: gs.kv,
-            step: ds,
-        },
-    };
+        along_t,
+        along_s,
+    });
 
     progress("reproduction");
     let clock = Instant::now();
@@ -276,22 +287,12 @@ pub fn learn(
     st.reproduction = clock.elapsed().as_secs_f64();
 
     let norm = settings.norm;
-    let kp_t_norm: Vec<f64> = model
-        .along_t
-        .kp
-        .iter()
-        .map(|k| matrix_scalar(k, norm))
-        .collect();
-    let kp_s_norm: Vec<f64> = model
-        .along_s
-        .kp
-        .iter()
-        .map(|k| matrix_scalar(k, norm))
-        .collect();
-    let ee = settings.explore_end;
+    let kp_t_norm = model.along_t().kp_scalar(norm);
+    let kp_s_norm = model.along_s().kp_scalar(norm);
+    let ee = settings.explore_end();
     let stats = LearnStats {
         demos: rec.demos.len(),
-        markers: n_markers,
+        markers: rec.n_markers,
         links: n,
         components: k,
         fit_rmse,
@@ -310,13 +311,14 @@ pub fn learn(
         learn_seconds: start.elapsed().as_secs_f64(),
         warnings,
     };
+    let (demo_surfaces, demo_velocities) = surfaces.into_iter().map(|s| (s.values, s.d_dt)).unzip();
     Ok(Learned {
         model,
         stats,
         kp_t_norm,
         kp_s_norm,
-        demo_velocities: surfaces.iter().map(|s| s.d_dt.clone()).collect(),
-        demo_surfaces: surfaces.into_iter().map(|s| s.values).collect(),
+        demo_surfaces,
+        demo_velocities,
         reproduction,
     })
 }

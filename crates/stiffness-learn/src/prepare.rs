@@ -1,11 +1,13 @@
 //! Stage 1: checking the recordings, rescaling time to t in [0, 1], and the
 //! joint variables of the N-link chain at every sample.
 
+use continuum_kinematics::Chain;
 use nalgebra::Point3;
 use rayon::prelude::*;
 
-use crate::LearnError;
-use crate::backend::{self, ChainSpec, Joint, Recordings};
+use crate::error::Stage;
+use crate::kinematics::{Extractor, Joint};
+use crate::{LearnError, Recordings};
 
 /// Fewest samples a demonstration must have.
 pub const MIN_SAMPLES: usize = 4;
@@ -23,11 +25,11 @@ pub(crate) struct DemoJoints {
     pub duration: f64,
 }
 
-/// Checks the recordings before any work: at least one demo, at least two
+/// Checks the recordings before any work: at least one demo, at least three
 /// markers, every sample with all markers, finite coordinates, strictly
-/// increasing times, enough samples for the smoother. Returns the warnings
-/// (e.g. a single demonstration).
-pub fn validate_recordings(
+/// increasing times, at least `min_samples` samples (and [`MIN_SAMPLES`]).
+/// Returns the warnings (e.g. a single demonstration).
+pub(crate) fn check_recordings(
     rec: &Recordings,
     min_samples: usize,
 ) -> Result<Vec<String>, LearnError> {
@@ -104,8 +106,9 @@ pub fn validate_recordings(
     Ok(warnings)
 }
 
-/// Normalised times of a demo: (time - first) / (last - first).
-pub(crate) fn normalised_times(times: &[f64]) -> Vec<f64> {
+/// Normalised times of a demo: (time - first) / (last - first), clamped to
+/// [0, 1] (what the pipeline calls t).
+pub fn normalised_times(times: &[f64]) -> Vec<f64> {
     let t0 = times.first().copied().unwrap_or(0.0);
     let t1 = times.last().copied().unwrap_or(1.0);
     let span = t1 - t0;
@@ -119,25 +122,24 @@ pub(crate) fn normalised_times(times: &[f64]) -> Vec<f64> {
 type JointsAndFractions = (Vec<Joint>, Vec<f64>);
 
 /// Joint variables of every sample of every demo.
-pub(crate) fn extract_all(
-    rec: &Recordings,
-    chain: &ChainSpec,
-) -> Result<Vec<DemoJoints>, LearnError> {
+pub(crate) fn extract_all(rec: &Recordings, chain: &Chain) -> Result<Vec<DemoJoints>, LearnError> {
     rec.demos
         .par_iter()
         .map(|d| {
-            let mut ex = backend::Extractor::new(chain)?;
+            let mut ex = Extractor::new(chain)?;
             let per: Result<Vec<JointsAndFractions>, LearnError> = d
                 .markers
                 .iter()
                 .enumerate()
                 .map(|(k, m)| {
-                    ex.extract(m).map_err(|e| {
-                        LearnError::InvalidDemos(format!(
-                            "demo {}, sample {k} (time {} s): {e}",
+                    ex.extract(m).map_err(|source| LearnError::Kinematics {
+                        stage: Stage::JointVariables,
+                        context: format!(
+                            "demo {}, sample {k} (time {} s)",
                             d.id,
                             d.times.get(k).copied().unwrap_or(f64::NAN)
-                        ))
+                        ),
+                        source,
                     })
                 })
                 .collect();
@@ -181,7 +183,7 @@ pub(crate) fn markers_at(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::backend::Demo;
+    use crate::Demo;
 
     fn demo(id: i64, n: usize, m: usize) -> Demo {
         Demo {
@@ -209,7 +211,7 @@ mod tests {
             demos: vec![demo(1, 10, 3)],
             n_markers: 3,
         };
-        let w = validate_recordings(&rec, 4).unwrap();
+        let w = check_recordings(&rec, 4).unwrap();
         assert_eq!(w.len(), 1);
         assert!(w[0].contains("single demonstration"));
     }
@@ -222,7 +224,7 @@ mod tests {
             demos: vec![demo(1, 10, 3), d],
             n_markers: 3,
         };
-        let e = validate_recordings(&rec, 4).unwrap_err().to_string();
+        let e = check_recordings(&rec, 4).unwrap_err().to_string();
         assert!(e.contains("demo 7") && e.contains("sample 3"), "{e}");
 
         let rec = Recordings {
@@ -230,7 +232,7 @@ mod tests {
             n_markers: 3,
         };
         assert!(
-            validate_recordings(&rec, 4)
+            check_recordings(&rec, 4)
                 .unwrap_err()
                 .to_string()
                 .contains("samples")
@@ -243,7 +245,7 @@ mod tests {
             n_markers: 3,
         };
         assert!(
-            validate_recordings(&rec, 4)
+            check_recordings(&rec, 4)
                 .unwrap_err()
                 .to_string()
                 .contains("increase")
@@ -253,7 +255,7 @@ mod tests {
             demos: vec![],
             n_markers: 3,
         };
-        assert!(validate_recordings(&rec, 4).is_err());
+        assert!(check_recordings(&rec, 4).is_err());
     }
 
     #[test]

@@ -13,13 +13,14 @@
 
 use std::str::FromStr;
 
-use nalgebra::{Isometry3, Matrix4, Point3, Quaternion, Translation3, UnitQuaternion, Vector4};
+use continuum_kinematics::Chain;
+use nalgebra::{Matrix4, Point3, Vector4};
 use rayon::prelude::*;
+use ts_grid::Grid;
 
-use crate::backend::{self, ChainSpec, Joint};
-use crate::gains::matrix_scalar;
-use crate::model::{GainField, Model};
-use crate::{LearnError, NormKind};
+use crate::error::Stage;
+use crate::kinematics::{self, Joint};
+use crate::{LearnError, Model};
 
 /// Names of the joint variables, in order.
 pub const JOINT_NAMES: [&str; 4] = ["theta_x", "theta_y", "theta_z", "dl"];
@@ -108,40 +109,78 @@ pub struct Trajectory {
     pub t: Vec<f64>,
     /// Times in seconds (t times the mean duration).
     pub time_s: Vec<f64>,
-    /// Joint variables `[time][link]` in rad and m.
-    pub joints: Vec<Vec<[f64; 4]>>,
+    /// Joint variables `[time][link]` (theta_x, theta_y, theta_z in rad, dL in m).
+    pub joints: Vec<Vec<Vector4<f64>>>,
     /// Link end points `[time][0..=N]`, base first, metres.
     pub points: Vec<Vec<[f64; 3]>>,
     /// Marker positions `[time][marker]`, metres.
     pub markers: Vec<Vec<[f64; 3]>>,
 }
 
-/// The chain of a model.
-pub(crate) fn chain_of(model: &Model) -> ChainSpec {
-    let r = model.base.rotation;
-    let q = UnitQuaternion::from_quaternion(Quaternion::new(r[0], r[1], r[2], r[3]));
-    let t = model.base.translation;
-    ChainSpec {
-        n_links: model.links,
-        rest_length: model.rest_length,
-        base: Isometry3::from_parts(Translation3::new(t[0], t[1], t[2]), q),
+/// The arm's shape at one instant: link end points (base first) and the
+/// markers at their mean fractions of the arm's length, in metres.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmPoints {
+    /// Link end points, base first (N + 1 of them).
+    pub points: Vec<[f64; 3]>,
+    /// Marker positions (one per marker of the recordings).
+    pub markers: Vec<[f64; 3]>,
+}
+
+/// The mean shape at one grid time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeanShape {
+    /// The grid t index (the grid time nearest the requested t).
+    pub t_index: usize,
+    /// That grid time.
+    pub t: f64,
+    /// The GMR mean joint variables of every link there (rad, m).
+    pub joints: Vec<Vector4<f64>>,
+    /// The shape of those joints.
+    pub shape: ArmPoints,
+}
+
+impl Model {
+    /// The mean arm shape (GMR mean joint variables through forward kinematics)
+    /// at the grid time nearest `t`.
+    ///
+    /// # Errors
+    /// [`LearnError::InvalidRequest`] for a t that is not finite;
+    /// [`LearnError::Kinematics`] if the shape cannot be built (a non-positive
+    /// link length).
+    pub fn arm_shape(&self, t: f64) -> Result<MeanShape, LearnError> {
+        if !t.is_finite() {
+            return Err(LearnError::InvalidRequest(format!("t = {t} is not finite")));
+        }
+        let i = self.nearest_t_index(t);
+        let joints: Vec<Vector4<f64>> = self.mean().row(i).to_vec();
+        let chain = chain_of(self)?;
+        let shape = shape_points(self, &chain, &joints, || {
+            format!("mean shape at t index {i}")
+        })?;
+        Ok(MeanShape {
+            t_index: i,
+            t: self.grid_t()[i],
+            joints,
+            shape,
+        })
     }
 }
 
-fn m4(a: &[f64; 16]) -> Matrix4<f64> {
-    Matrix4::from_row_slice(a)
+/// The validated chain of a model.
+fn chain_of(model: &Model) -> Result<Chain, LearnError> {
+    let c = model.chain();
+    Chain::new(c.n_links, c.rest_length, c.base)
+        .map_err(kinematics::kin_error(Stage::Reproduction, "the chain"))
 }
 
-/// Reference in standardised variables `[(i * ns + j)]` and its derivative
-/// along the chosen axis by finite differences.
-fn standardised_mean(model: &Model) -> Vec<Vector4<f64>> {
-    let c = &model.standardisation.centre;
-    let s = &model.standardisation.scale;
+/// Reference in standardised variables.
+fn standardised_mean(model: &Model) -> Grid<Vector4<f64>> {
+    let c = model.standardisation().centre();
+    let s = model.standardisation().scale();
     model
-        .mean
-        .chunks_exact(4)
+        .mean()
         .map(|m| Vector4::from_fn(|v, _| (m[v] - c[v + 2]) / s[v + 2]))
-        .collect()
 }
 
 fn derivative(values: &[Vector4<f64>], x: &[f64], scale: f64) -> Vec<Vector4<f64>> {
@@ -159,34 +198,40 @@ fn derivative(values: &[Vector4<f64>], x: &[f64], scale: f64) -> Vec<Vector4<f64
         .collect()
 }
 
-/// Integrates `z'' = Kp (zr - z) + Kv (vr - z')` across the nodes `x` (scaled by
-/// `scale` to the gains' units); returns z at every node.
-fn integrate(
-    x: &[f64],
+/// One sequence the controller follows: nodes, reference, gains.
+struct Course<'a> {
+    /// Nodes of the independent variable.
+    x: &'a [f64],
+    /// Factor from `x` to the gains' units.
     scale: f64,
-    zr: &[Vector4<f64>],
-    vr: &[Vector4<f64>],
-    kp: &[Matrix4<f64>],
-    kv: &[Matrix4<f64>],
-    z0: Vector4<f64>,
-) -> Vec<Vector4<f64>> {
-    let n = x.len();
+    /// Reference and its derivative at the nodes.
+    zr: Vec<Vector4<f64>>,
+    vr: Vec<Vector4<f64>>,
+    /// Gains at the nodes.
+    kp: Vec<Matrix4<f64>>,
+    kv: Vec<Matrix4<f64>>,
+}
+
+/// Integrates `z'' = Kp (zr - z) + Kv (vr - z')` across the course's nodes
+/// from `z0`; returns z at every node.
+fn integrate(c: &Course<'_>, z0: Vector4<f64>) -> Vec<Vector4<f64>> {
+    let n = c.x.len();
     let mut z = z0;
-    let mut v = vr.first().copied().unwrap_or_else(Vector4::zeros);
+    let mut v = c.vr.first().copied().unwrap_or_else(Vector4::zeros);
     let mut out = Vec::with_capacity(n);
     out.push(z);
     for i in 0..n.saturating_sub(1) {
-        let h = (x[i + 1] - x[i]) * scale;
-        let wp = kp[i].norm().max(kp[i + 1].norm());
-        let wv = kv[i].norm().max(kv[i + 1].norm());
+        let h = (c.x[i + 1] - c.x[i]) * c.scale;
+        let wp = c.kp[i].norm().max(c.kp[i + 1].norm());
+        let wv = c.kv[i].norm().max(c.kv[i + 1].norm());
         let m = (h * (4.0 * wp.sqrt() + 2.0 * wv)).ceil().clamp(1.0, 1e5) as usize;
         let hs = h / m as f64;
         for k in 0..m {
             let a = (k as f64 + 0.5) / m as f64;
-            let p = kp[i] * (1.0 - a) + kp[i + 1] * a;
-            let d = kv[i] * (1.0 - a) + kv[i + 1] * a;
-            let r = zr[i] * (1.0 - a) + zr[i + 1] * a;
-            let rv = vr[i] * (1.0 - a) + vr[i + 1] * a;
+            let p = c.kp[i] * (1.0 - a) + c.kp[i + 1] * a;
+            let d = c.kv[i] * (1.0 - a) + c.kv[i + 1] * a;
+            let r = c.zr[i] * (1.0 - a) + c.zr[i + 1] * a;
+            let rv = c.vr[i] * (1.0 - a) + c.vr[i + 1] * a;
             v += (p * (r - z) + d * (rv - v)) * hs;
             z += v * hs;
         }
@@ -195,61 +240,69 @@ fn integrate(
     out
 }
 
-fn to_physical(model: &Model, z: &Vector4<f64>) -> [f64; 4] {
-    let c = &model.standardisation.centre;
-    let s = &model.standardisation.scale;
-    [0, 1, 2, 3].map(|v| z[v] * s[v + 2] + c[v + 2])
+fn to_physical(model: &Model, z: &Vector4<f64>) -> Vector4<f64> {
+    let c = model.standardisation().centre();
+    let s = model.standardisation().scale();
+    Vector4::from_fn(|v, _| z[v] * s[v + 2] + c[v + 2])
 }
 
 fn p3(p: &Point3<f64>) -> [f64; 3] {
     [p.x, p.y, p.z]
 }
 
-/// Link end points and marker positions.
-pub(crate) type PointsAndMarkers = (Vec<[f64; 3]>, Vec<[f64; 3]>);
-
 /// Link end points and marker positions of one shape.
-pub(crate) fn shape_points(
+fn shape_points(
     model: &Model,
-    chain: &ChainSpec,
+    chain: &Chain,
     joints: &[Joint],
-) -> Result<PointsAndMarkers, LearnError> {
-    let shape = backend::forward(chain, joints)?;
+    context: impl FnOnce() -> String,
+) -> Result<ArmPoints, LearnError> {
+    let shape = kinematics::forward(chain, joints, Stage::Reproduction, context)?;
     let markers = model
-        .marker_fractions
+        .marker_fractions()
         .iter()
-        .map(|&f| p3(&backend::point_at_fraction(&shape, f)))
+        .map(|&f| p3(&kinematics::point_at_fraction(&shape, f)))
         .collect();
-    Ok((shape.points().iter().map(p3).collect(), markers))
+    Ok(ArmPoints {
+        points: shape.points().iter().map(p3).collect(),
+        markers,
+    })
 }
 
 /// Drives every link with the time-directed controller from the mean initial
 /// shape plus `perturb`, and returns the arm at every grid time.
+///
+/// # Errors
+/// [`LearnError::NonFinite`] if the motion diverges, [`LearnError::Kinematics`]
+/// if a shape cannot be built (e.g. a perturbation that makes a link length
+/// non-positive).
 pub fn reproduce(model: &Model, perturb: &Perturbation) -> Result<Trajectory, LearnError> {
-    model.check()?;
-    let (nt, ns) = (model.grid_t.len(), model.grid_s.len());
     let zhat = standardised_mean(model);
-    let scale = &model.standardisation.scale;
-    let per_link: Vec<Vec<Vector4<f64>>> = (0..ns)
+    let scale = model.standardisation().scale();
+    let gains = model.along_t();
+    let per_link: Vec<Vec<Vector4<f64>>> = (0..zhat.ns())
         .into_par_iter()
         .map(|j| {
-            let zr: Vec<Vector4<f64>> = (0..nt).map(|i| zhat[i * ns + j]).collect();
-            let vr = derivative(&zr, &model.grid_t, model.duration_s);
-            let kp: Vec<Matrix4<f64>> =
-                (0..nt).map(|i| m4(&model.along_t.kp[i * ns + j])).collect();
-            let kv: Vec<Matrix4<f64>> =
-                (0..nt).map(|i| m4(&model.along_t.kv[i * ns + j])).collect();
-            let mut z0 = zr[0];
-            let s = model.grid_s[j];
+            let zr: Vec<Vector4<f64>> = zhat.col(j).copied().collect();
+            let course = Course {
+                x: model.grid_t(),
+                scale: model.duration_s(),
+                vr: derivative(&zr, model.grid_t(), model.duration_s()),
+                zr,
+                kp: gains.kp().col(j).copied().collect(),
+                kv: gains.kv().col(j).copied().collect(),
+            };
+            let mut z0 = course.zr[0];
+            let s = model.grid_s()[j];
             if s >= perturb.s_range.0 - 1e-12 && s <= perturb.s_range.1 + 1e-12 {
                 for v in 0..4 {
                     z0[v] += perturb.offsets[v] / scale[v + 2];
                 }
             }
-            integrate(&model.grid_t, model.duration_s, &zr, &vr, &kp, &kv, z0)
+            integrate(&course, z0)
         })
         .collect();
-    let poses: Vec<Vec<[f64; 4]>> = (0..nt)
+    let poses: Vec<Vec<Vector4<f64>>> = (0..zhat.nt())
         .map(|i| {
             per_link
                 .iter()
@@ -262,19 +315,16 @@ pub fn reproduce(model: &Model, perturb: &Perturbation) -> Result<Trajectory, Le
 
 /// The static pose at normalised time `t` (nearest grid time) integrated along
 /// s from the base by the arm-index-directed system: joint variables per link.
-pub fn static_pose(model: &Model, t: f64) -> Result<Vec<[f64; 4]>, LearnError> {
-    model.check()?;
+///
+/// # Errors
+/// [`LearnError::InvalidRequest`] for a t outside [0, 1].
+pub fn static_pose(model: &Model, t: f64) -> Result<Vec<Vector4<f64>>, LearnError> {
     if !(t.is_finite() && (0.0..=1.0).contains(&t)) {
         return Err(LearnError::InvalidRequest(format!(
             "t = {t} is outside [0, 1]"
         )));
     }
-    let i = model
-        .grid_t
-        .iter()
-        .enumerate()
-        .min_by(|a, b| (a.1 - t).abs().total_cmp(&(b.1 - t).abs()))
-        .map_or(0, |(i, _)| i);
+    let i = model.nearest_t_index(t);
     Ok(static_pose_at(
         model,
         &standardised_mean(model),
@@ -285,35 +335,44 @@ pub fn static_pose(model: &Model, t: f64) -> Result<Vec<[f64; 4]>, LearnError> {
 
 fn static_pose_at(
     model: &Model,
-    zhat: &[Vector4<f64>],
+    zhat: &Grid<Vector4<f64>>,
     i: usize,
     offset: &[f64; 4],
-) -> Vec<[f64; 4]> {
-    let ns = model.grid_s.len();
-    let zr: Vec<Vector4<f64>> = (0..ns).map(|j| zhat[i * ns + j]).collect();
-    let field: &GainField = &model.along_s;
+) -> Vec<Vector4<f64>> {
+    let grid_s = model.grid_s();
+    let ns = grid_s.len();
+    let field = model.along_s();
     let ds_scale = if ns > 1 {
-        field.step / ((model.grid_s[ns - 1] - model.grid_s[0]) / (ns - 1) as f64)
+        field.step() / ((grid_s[ns - 1] - grid_s[0]) / (ns - 1) as f64)
     } else {
         1.0
     };
-    let vr = derivative(&zr, &model.grid_s, ds_scale);
-    let kp: Vec<Matrix4<f64>> = (0..ns).map(|j| m4(&field.kp[i * ns + j])).collect();
-    let kv: Vec<Matrix4<f64>> = (0..ns).map(|j| m4(&field.kv[i * ns + j])).collect();
-    let sc = &model.standardisation.scale;
-    let z0 = zr[0] + Vector4::from_fn(|v, _| offset[v] / sc[v + 2]);
-    let z = integrate(&model.grid_s, ds_scale, &zr, &vr, &kp, &kv, z0);
-    z.iter().map(|z| to_physical(model, z)).collect()
+    let zr: Vec<Vector4<f64>> = zhat.row(i).to_vec();
+    let course = Course {
+        x: grid_s,
+        scale: ds_scale,
+        vr: derivative(&zr, grid_s, ds_scale),
+        zr,
+        kp: field.kp().row(i).to_vec(),
+        kv: field.kv().row(i).to_vec(),
+    };
+    let sc = model.standardisation().scale();
+    let z0 = course.zr[0] + Vector4::from_fn(|v, _| offset[v] / sc[v + 2]);
+    integrate(&course, z0)
+        .iter()
+        .map(|z| to_physical(model, z))
+        .collect()
 }
 
 /// At every grid time, the static pose of the arm-index-directed system
 /// integrated from the base, with `perturb`'s offsets added at the base link
 /// (its arm-index range is ignored).
+///
+/// # Errors
+/// As [`reproduce()`].
 pub fn reproduce_static(model: &Model, perturb: &Perturbation) -> Result<Trajectory, LearnError> {
-    model.check()?;
     let zhat = standardised_mean(model);
-    let nt = model.grid_t.len();
-    let poses: Vec<Vec<[f64; 4]>> = (0..nt)
+    let poses: Vec<Vec<Vector4<f64>>> = (0..zhat.nt())
         .into_par_iter()
         .map(|i| static_pose_at(model, &zhat, i, &perturb.offsets))
         .collect();
@@ -324,40 +383,32 @@ pub fn reproduce_static(model: &Model, perturb: &Perturbation) -> Result<Traject
 /// an error naming the time if any value diverged, else the shape points.
 fn trajectory_of(
     model: &Model,
-    poses: Vec<Vec<[f64; 4]>>,
+    poses: Vec<Vec<Vector4<f64>>>,
     what: &str,
 ) -> Result<Trajectory, LearnError> {
-    let chain = chain_of(model);
+    let chain = chain_of(model)?;
     let nt = poses.len();
+    let grid_t = model.grid_t();
     let mut traj = Trajectory {
-        t: model.grid_t.clone(),
-        time_s: model.grid_t.iter().map(|t| t * model.duration_s).collect(),
+        t: grid_t.to_vec(),
+        time_s: grid_t.iter().map(|t| t * model.duration_s()).collect(),
         joints: Vec::with_capacity(nt),
         points: Vec::with_capacity(nt),
         markers: Vec::with_capacity(nt),
     };
-    for (joints, &t) in poses.into_iter().zip(&model.grid_t) {
-        if joints.iter().flatten().any(|v| !v.is_finite()) {
-            return Err(LearnError::stage(
-                "reproduction",
-                format!("the {what} diverged at t = {t}"),
-            ));
+    for (joints, &t) in poses.into_iter().zip(grid_t) {
+        if joints.iter().any(|j| j.iter().any(|v| !v.is_finite())) {
+            return Err(LearnError::NonFinite {
+                stage: Stage::Reproduction,
+                what: format!("the {what} diverged at t = {t}"),
+            });
         }
-        let (pts, mk) = shape_points(model, &chain, &joints)?;
+        let shape = shape_points(model, &chain, &joints, || format!("the {what} at t = {t}"))?;
         traj.joints.push(joints);
-        traj.points.push(pts);
-        traj.markers.push(mk);
+        traj.points.push(shape.points);
+        traj.markers.push(shape.markers);
     }
     Ok(traj)
-}
-
-/// Largest scalar of a gain field (for sizing plots and sub-steps).
-pub fn max_scalar(field: &GainField, kind: NormKind) -> f64 {
-    field
-        .kp
-        .iter()
-        .map(|k| matrix_scalar(k, kind))
-        .fold(0.0, f64::max)
 }
 
 #[cfg(test)]
@@ -390,17 +441,22 @@ mod tests {
             .iter()
             .map(|&t| Vector4::repeat((3.0 * t).sin()))
             .collect();
-        let vr = derivative(&zr, &x, 2.0);
-        let kp = vec![Matrix4::identity() * 400.0; n];
-        let kv = vec![Matrix4::identity() * 40.0; n];
-        let z = integrate(&x, 2.0, &zr, &vr, &kp, &kv, zr[0]);
+        let course = Course {
+            x: &x,
+            scale: 2.0,
+            vr: derivative(&zr, &x, 2.0),
+            zr: zr.clone(),
+            kp: vec![Matrix4::identity() * 400.0; n],
+            kv: vec![Matrix4::identity() * 40.0; n],
+        };
+        let z = integrate(&course, zr[0]);
         let err = z
             .iter()
             .zip(&zr)
             .map(|(a, b)| (a - b).norm())
             .fold(0.0, f64::max);
         assert!(err < 0.02, "tracking error {err}");
-        let z = integrate(&x, 2.0, &zr, &vr, &kp, &kv, zr[0] + Vector4::repeat(0.5));
+        let z = integrate(&course, zr[0] + Vector4::repeat(0.5));
         assert!(
             (z[n - 1] - zr[n - 1]).norm() < 0.01,
             "offset not pulled back"

@@ -12,13 +12,15 @@
 //! blurred by Gaussian noise (1 mm). Each demo has its own duration (3.5-4.5 s)
 //! and clock origin (0-100 s).
 
-use nalgebra::{Isometry3, Point3};
+use continuum_kinematics::Chain;
+use nalgebra::{Isometry3, Point3, Vector4};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 
-use crate::LearnError;
-use crate::backend::{self, ChainSpec, Demo, Joint, Recordings};
+use crate::error::Stage;
+use crate::kinematics::{self, Joint};
+use crate::{Demo, LearnError, Recordings};
 
 /// Settings of the generator.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -133,16 +135,24 @@ fn joints_at(kappa: impl Fn(f64) -> [f64; 2], stretch: f64, rest_length: f64) ->
     let l = rest_length / GEN_LINKS as f64;
     (0..GEN_LINKS)
         .map(|i| {
-            let s = backend::link_s(i, GEN_LINKS);
+            let s = continuum_kinematics::link_s(i, GEN_LINKS);
             let k = kappa(s);
-            [0.0, k[0] * l, k[1] * l, stretch * l]
+            Vector4::new(0.0, k[0] * l, k[1] * l, stretch * l)
         })
         .collect()
 }
 
 /// Generates the demonstrations; the same seed gives the same numbers.
+///
+/// # Errors
+/// [`LearnError::InvalidSetting`] for a configuration out of range.
 pub fn generate(cfg: &SyntheticConfig) -> Result<Synthetic, LearnError> {
-    let bad = |m: &str| Err(LearnError::InvalidSettings(m.to_string()));
+    let bad = |m: &str| {
+        Err(LearnError::InvalidSetting {
+            setting: "synthetic",
+            reason: m.to_string(),
+        })
+    };
     if cfg.demos == 0 {
         return bad("synthetic: at least one demo");
     }
@@ -164,15 +174,19 @@ pub fn generate(cfg: &SyntheticConfig) -> Result<Synthetic, LearnError> {
         return bad("synthetic: noise must be >= 0 and the rest length positive");
     }
     let mut rng = StdRng::seed_from_u64(cfg.seed);
-    let noise =
-        Normal::new(0.0, cfg.noise_m).map_err(|e| LearnError::InvalidSettings(e.to_string()))?;
-    let chain = ChainSpec {
-        n_links: GEN_LINKS,
-        rest_length: cfg.rest_length,
-        base: Isometry3::identity(),
-    };
-    let target_pts = backend::forward(&chain, &joints_at(target_kappa, 0.005, cfg.rest_length))?;
-    let tip = backend::point_at_fraction(&target_pts, 1.0);
+    let noise = Normal::new(0.0, cfg.noise_m).map_err(|e| LearnError::InvalidSetting {
+        setting: "noise",
+        reason: e.to_string(),
+    })?;
+    let chain = Chain::new(GEN_LINKS, cfg.rest_length, Isometry3::identity())
+        .map_err(kinematics::kin_error(Stage::Synthetic, "the chain"))?;
+    let target_pts = kinematics::forward(
+        &chain,
+        &joints_at(target_kappa, 0.005, cfg.rest_length),
+        Stage::Synthetic,
+        || "the target shape".into(),
+    )?;
+    let tip = kinematics::point_at_fraction(&target_pts, 1.0);
     let mut demos = Vec::with_capacity(cfg.demos);
     let mut explore_end = Vec::with_capacity(cfg.demos);
     let mut approach_end = Vec::with_capacity(cfg.demos);
@@ -207,10 +221,16 @@ pub fn generate(cfg: &SyntheticConfig) -> Result<Synthetic, LearnError> {
                 out
             };
             let stretch = (1.0 - blend) * stretch_amp * rise + blend * 0.005;
-            let pts = backend::forward(&chain, &joints_at(kappa, stretch, cfg.rest_length))?;
+            let pts = kinematics::forward(
+                &chain,
+                &joints_at(kappa, stretch, cfg.rest_length),
+                Stage::Synthetic,
+                || format!("demo {}, sample {k}", d + 1),
+            )?;
             let mk: Vec<Point3<f64>> = (0..cfg.markers)
                 .map(|m| {
-                    let p = backend::point_at_fraction(&pts, m as f64 / (cfg.markers - 1) as f64);
+                    let p =
+                        kinematics::point_at_fraction(&pts, m as f64 / (cfg.markers - 1) as f64);
                     Point3::new(
                         p.x + noise.sample(&mut rng),
                         p.y + noise.sample(&mut rng),
