@@ -1,8 +1,12 @@
-//! `stiffness learn`, `stiffness demo` and `stiffness reproduce` (CONTRACT.md).
+//! `stiffness learn`, `stiffness demo` and `stiffness reproduce` (docs/cli.md).
 //!
-//! The work is done by `stiffness_learn`; this module parses the options,
-//! validates the inputs before any work, writes every file atomically and
-//! prints the one JSON summary.
+//! The work is done by `stiffness_learn`; this module parses the options
+//! (their defaults are `stiffness_learn::LearnSettings::default()`'s),
+//! validates the inputs before any work, turns the learned model into the
+//! report's input ([`report_input`]), writes every file atomically and prints
+//! the one JSON summary.
+
+mod report_input;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -11,8 +15,9 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use serde_json::{Value, json};
 use stiffness_learn::{
-    HorizonKind, LearnSettings, Learned, Model, NormKind, Perturbation, Recordings, SmootherKind,
-    synthetic,
+    GmmSettings, GridSettings, Horizon, LearnSettings, Learned, LqrSettings, Model, NormKind,
+    PSplineSettings, Perturbation, PolynomialSettings, Recordings, SmootherKind, Terminal,
+    ValidLearnSettings, synthetic,
 };
 
 use crate::CliError;
@@ -30,37 +35,15 @@ pub enum SmootherArg {
     Polynomial,
 }
 
-/// Horizon of the controller.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum HorizonArg {
-    /// Finite horizon, zero terminal cost (eq. 6).
-    Finite,
-    /// Infinite horizon at every grid point (eq. 7).
-    Infinite,
-}
-
-/// Scalar of the stiffness maps.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum NormArg {
-    /// Largest singular value.
-    Spectral,
-    /// Trace.
-    Trace,
-    /// Fourth root of the determinant.
-    Det,
-    /// Largest eigenvalue of the symmetric part.
-    MaxEig,
-}
-
 /// The options of the method, shared by `learn` and `demo`.
 #[derive(Debug, Clone, Args)]
 pub struct MethodOptions {
     /// Number of links N of the chain.
-    #[arg(long, default_value_t = 20, value_name = "N")]
+    #[arg(long, default_value_t = LearnSettings::default().links, value_name = "N")]
     pub links: usize,
     /// GMM components K (capped by the data: at most one per 60 training rows
     /// and one per two grid times).
-    #[arg(long, default_value_t = 25, value_name = "K")]
+    #[arg(long, default_value_t = GmmSettings::default().components, value_name = "K")]
     pub components: usize,
     /// Total degree of the polynomial smoother (selects it with --smoother auto).
     #[arg(long, value_name = "D")]
@@ -69,40 +52,50 @@ pub struct MethodOptions {
     #[arg(long, value_enum, default_value_t = SmootherArg::Auto)]
     pub smoother: SmootherArg,
     /// P-spline segments along t.
-    #[arg(long, default_value_t = 36, value_name = "N")]
+    #[arg(long, default_value_t = PSplineSettings::default().segments_t, value_name = "N")]
     pub segments_t: usize,
     /// P-spline segments along s.
-    #[arg(long, default_value_t = 9, value_name = "N")]
+    #[arg(long, default_value_t = PSplineSettings::default().segments_s, value_name = "N")]
     pub segments_s: usize,
-    /// Horizon of the minimal-intervention controller.
-    #[arg(long, value_enum, default_value_t = HorizonArg::Finite)]
-    pub horizon: HorizonArg,
+    /// Horizon of the minimal-intervention controller: finite (discrete
+    /// recursion, eq. 6), finite-continuous (Riccati ODE) or infinite (eq. 7,
+    /// at every grid point).
+    #[arg(long, default_value_t = LqrSettings::default().horizon, value_name = "HORIZON")]
+    pub horizon: Horizon,
+    /// Terminal cost of a finite horizon, along t and along s: stationary (the
+    /// algebraic Riccati solution for the last Q: the gains at the end equal
+    /// the infinite-horizon ones, the arm stays stiff) or zero (the paper's
+    /// example: the gains fall to 0 at the end). Ignored with --horizon infinite.
+    #[arg(long, default_value_t = LqrSettings::default().terminal, value_name = "TERMINAL")]
+    pub terminal: Terminal,
     /// Control weight r (R = r I in standardised joint variables, time in seconds).
-    #[arg(long, default_value_t = 1e-2, value_name = "R")]
+    #[arg(long, default_value_t = LqrSettings::default().r, value_name = "R")]
     pub r: f64,
     /// Number of t values of the grid.
-    #[arg(long, default_value_t = 100, value_name = "N")]
+    #[arg(long, default_value_t = GridSettings::default().grid_t, value_name = "N")]
     pub grid_t: usize,
     /// Number of links (evenly picked) whose grid rows train the GMM.
-    #[arg(long, default_value_t = 10, value_name = "N")]
+    #[arg(long, default_value_t = GridSettings::default().train_s, value_name = "N")]
     pub train_s: usize,
-    /// Scalar shown for the stiffness matrices in stiffness.csv and the report.
-    #[arg(long, value_enum, default_value_t = NormArg::Spectral)]
-    pub norm: NormArg,
+    /// Scalar shown for the stiffness matrices in stiffness.csv and the report:
+    /// spectral, trace, det or max-eig.
+    #[arg(long, default_value_t = LearnSettings::default().norm, value_name = "NORM")]
+    pub norm: NormKind,
     /// Rest length of the arm in metres (default: estimated from the data).
     #[arg(long, value_name = "M")]
     pub rest_length: Option<f64>,
-    /// Normalised time where the exploration ends (for the contrast figures).
-    #[arg(long, default_value_t = 0.45, value_name = "T")]
-    pub explore_end: f64,
+    /// Normalised time where the exploration ends, for the contrast figures
+    /// (default: 0.45 for learn, the generator's own value for demo).
+    #[arg(long, value_name = "T")]
+    pub explore_end: Option<f64>,
     /// Maximum EM iterations.
-    #[arg(long, default_value_t = 100, value_name = "N")]
+    #[arg(long, default_value_t = GmmSettings::default().max_iter, value_name = "N")]
     pub max_iter: usize,
     /// EM tolerance on the average log-likelihood.
-    #[arg(long, default_value_t = 1e-3, value_name = "T")]
+    #[arg(long, default_value_t = GmmSettings::default().tol, value_name = "T")]
     pub tol: f64,
     /// EM covariance regulariser (standardised units).
-    #[arg(long, default_value_t = 1e-4, value_name = "R")]
+    #[arg(long, default_value_t = GmmSettings::default().reg, value_name = "R")]
     pub reg: f64,
     /// No progress lines on standard error.
     #[arg(long)]
@@ -122,7 +115,7 @@ pub struct LearnArgs {
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Random seed (the default GMM initialisation is deterministic).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = GmmSettings::default().seed)]
     pub seed: u64,
     /// Options of the method.
     #[command(flatten)]
@@ -136,19 +129,19 @@ pub struct DemoArgs {
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Random seed of the synthetic demonstrations.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = synthetic::SyntheticConfig::default().seed)]
     pub seed: u64,
     /// Number of synthetic demonstrations.
-    #[arg(long = "n-demos", default_value_t = 8, value_name = "N")]
+    #[arg(long = "n-demos", default_value_t = synthetic::SyntheticConfig::default().demos, value_name = "N")]
     pub n_demos: usize,
     /// Markers along the arm, base included.
-    #[arg(long, default_value_t = 8, value_name = "M")]
+    #[arg(long, default_value_t = synthetic::SyntheticConfig::default().markers, value_name = "M")]
     pub markers: usize,
     /// Sampling rate in Hz.
-    #[arg(long, default_value_t = 40.0, value_name = "HZ")]
+    #[arg(long, default_value_t = synthetic::SyntheticConfig::default().rate_hz, value_name = "HZ")]
     pub rate: f64,
     /// Marker noise (standard deviation, metres).
-    #[arg(long, default_value_t = 1e-3, value_name = "M")]
+    #[arg(long, default_value_t = synthetic::SyntheticConfig::default().noise_m, value_name = "M")]
     pub noise: f64,
     /// Options of the method.
     #[command(flatten)]
@@ -183,41 +176,42 @@ pub struct ReproduceArgs {
     pub system: SystemArg,
 }
 
+/// The settings of the options (unchecked; `LearnSettings::check` follows once).
 fn settings_from(m: &MethodOptions, seed: u64) -> LearnSettings {
     let smoother = match (m.smoother, m.degree) {
         (SmootherArg::Polynomial, d) | (SmootherArg::Auto, d @ Some(_)) => {
-            SmootherKind::Polynomial {
-                degree: d.unwrap_or(7),
-            }
+            SmootherKind::Polynomial(d.map_or_else(PolynomialSettings::default, |degree| {
+                PolynomialSettings { degree }
+            }))
         }
-        _ => SmootherKind::PSpline {
+        _ => SmootherKind::PSpline(PSplineSettings {
             segments_t: m.segments_t,
             segments_s: m.segments_s,
-        },
+        }),
     };
     LearnSettings {
         links: m.links,
-        components: m.components,
         smoother,
-        horizon: match m.horizon {
-            HorizonArg::Finite => HorizonKind::Finite,
-            HorizonArg::Infinite => HorizonKind::Infinite,
+        gmm: GmmSettings {
+            components: m.components,
+            max_iter: m.max_iter,
+            tol: m.tol,
+            reg: m.reg,
+            seed,
+            ..GmmSettings::default()
         },
-        r: m.r,
-        grid_t: m.grid_t,
-        train_s: m.train_s,
-        norm: match m.norm {
-            NormArg::Spectral => NormKind::Spectral,
-            NormArg::Trace => NormKind::Trace,
-            NormArg::Det => NormKind::DetRoot,
-            NormArg::MaxEig => NormKind::MaxEig,
+        lqr: LqrSettings {
+            horizon: m.horizon,
+            r: m.r,
+            terminal: m.terminal,
         },
-        seed,
+        grid: GridSettings {
+            grid_t: m.grid_t,
+            train_s: m.train_s,
+        },
         rest_length: m.rest_length,
+        norm: m.norm,
         explore_end: m.explore_end,
-        max_iter: m.max_iter,
-        tol: m.tol,
-        reg: m.reg,
     }
 }
 
@@ -269,16 +263,17 @@ fn create_dir(dir: &Path) -> Result<(), CliError> {
         .map_err(|e| CliError::other(format!("cannot create the folder {}: {e}", dir.display())))
 }
 
-/// Learns into `out` and prints the summary; `extra` is merged into the summary.
+/// Learns into `out` and prints the summary; `warnings` (from checking the
+/// recordings) are printed first, `extra` is merged into the summary.
 fn learn_into(
     rec: &Recordings,
-    settings: &LearnSettings,
+    settings: &ValidLearnSettings,
     out: &Path,
     method: &MethodOptions,
+    warnings: &[String],
     extra: Value,
 ) -> Result<(), CliError> {
-    let warnings = stiffness_learn::validate(rec, settings).map_err(learn_error)?;
-    for w in &warnings {
+    for w in warnings {
         eprintln!("warning: {w}");
     }
     create_dir(out)?;
@@ -290,8 +285,8 @@ fn learn_into(
     if let (Value::Object(s), Value::Object(e)) = (&mut summary, extra) {
         s.extend(e);
     }
-    let model_bytes = learned.model.to_cbor().map_err(CliError::other)?;
-    let (header, rows) = stiffness_learn::stiffness_table(&learned, settings.norm);
+    let model_bytes = learned.model().to_cbor().map_err(CliError::other)?;
+    let (header, rows) = stiffness_learn::stiffness_table(learned.model(), settings.norm);
     let csv = format_csv(&header, rows.iter().map(Vec::as_slice));
     let report = if method.no_report {
         None
@@ -329,13 +324,7 @@ fn render_report(
     rec: &Recordings,
     summary: &Value,
 ) -> Result<Vec<(String, Vec<u8>)>, CliError> {
-    let input = stiffness_learn::report_input(
-        learned,
-        rec,
-        summary.clone(),
-        "Learned stiffness of the arm",
-    )
-    .map_err(CliError::other)?;
+    let input = report_input::report_input(learned, rec, summary, "Learned stiffness of the arm")?;
     let report =
         stiffness_report::render(&input).map_err(|e| CliError::other(format!("report: {e}")))?;
     let mut files = vec![("report.html".to_string(), report.html.into_bytes())];
@@ -343,37 +332,35 @@ fn render_report(
     Ok(files)
 }
 
-fn summary_of(l: &Learned, settings: &LearnSettings) -> Value {
-    let s = &l.stats;
+fn summary_of(l: &Learned, settings: &ValidLearnSettings) -> Value {
+    let s = l.stats();
     let smoother = match settings.smoother {
-        SmootherKind::PSpline {
-            segments_t,
-            segments_s,
-        } => {
-            json!({"kind": "pspline", "segments_t": segments_t, "segments_s": segments_s})
+        SmootherKind::PSpline(p) => {
+            json!({"kind": "pspline", "segments_t": p.segments_t, "segments_s": p.segments_s})
         }
-        SmootherKind::Polynomial { degree } => json!({"kind": "polynomial", "degree": degree}),
+        SmootherKind::Polynomial(p) => json!({"kind": "polynomial", "degree": p.degree}),
     };
     json!({
         "demos": s.demos,
         "markers": s.markers,
         "links": s.links,
         "components": s.components,
-        "components_requested": settings.components,
+        "components_requested": settings.gmm.components,
         "fit_rmse": s.fit_rmse,
         "reproduction_rmse": s.reproduction_rmse,
         "demo_spread_rmse": s.demo_spread_rmse,
         "kp_t_contrast_distal": s.kp_t_contrast_distal,
         "kp_t_contrast_proximal": s.kp_t_contrast_proximal,
         "kp_s_contrast_distal": s.kp_s_contrast_distal,
-        "contrast_windows": {"final": "t >= 0.8", "explore": format!("t <= {}", settings.explore_end), "distal": "s >= 0.5", "proximal": "s < 0.5"},
+        "contrast_windows": {"final": "t >= 0.8", "explore": format!("t <= {}", settings.explore_end()), "distal": "s >= 0.5", "proximal": "s < 0.5"},
         "rest_length": s.rest_length,
         "duration_s": s.duration_s,
         "smoother": smoother,
-        "horizon": match settings.horizon { HorizonKind::Finite => "finite", HorizonKind::Infinite => "infinite" },
-        "r": settings.r,
+        "horizon": settings.lqr.horizon.name(),
+        "terminal": settings.lqr.terminal.name(),
+        "r": settings.lqr.r,
         "norm": settings.norm.name(),
-        "grid_t": settings.grid_t,
+        "grid_t": settings.grid.grid_t,
         "gmm_rows": s.gmm_rows,
         "gmm_iterations": s.gmm_iterations,
         "gmm_converged": s.gmm_converged,
@@ -386,23 +373,32 @@ fn summary_of(l: &Learned, settings: &LearnSettings) -> Value {
 
 /// Runs `learn`.
 pub fn learn(args: &LearnArgs) -> Result<(), CliError> {
-    let settings = settings_from(&args.method, args.seed);
-    settings.validate().map_err(learn_error)?;
+    let settings = settings_from(&args.method, args.seed)
+        .check()
+        .map_err(learn_error)?;
     // Reader warnings wait until the whole input is validated, so that for bad
     // input the `error:` line is the first line on standard error.
     let table = crate::table::read_table(&args.demos)?;
     let (rec, reader_warnings) = parse_demos(&table)?;
-    stiffness_learn::validate(&rec, &settings).map_err(learn_error)?;
+    let warnings = stiffness_learn::check_recordings(&rec, &settings).map_err(learn_error)?;
     for w in reader_warnings {
         eprintln!("warning: {w}");
     }
-    learn_into(&rec, &settings, &args.out, &args.method, json!({}))
+    learn_into(
+        &rec,
+        &settings,
+        &args.out,
+        &args.method,
+        &warnings,
+        json!({}),
+    )
 }
 
 /// Runs `demo`.
 pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
-    let mut settings = settings_from(&args.method, args.seed);
-    settings.validate().map_err(learn_error)?;
+    let settings = settings_from(&args.method, args.seed)
+        .check()
+        .map_err(learn_error)?;
     let cfg = synthetic::SyntheticConfig {
         demos: args.n_demos,
         markers: args.markers,
@@ -415,9 +411,14 @@ pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
     let syn = synthetic::generate(&cfg).map_err(learn_error)?;
     let synth_seconds = clock.elapsed().as_secs_f64();
     // The generator knows where its exploration ends: use it unless given.
-    if args.method.explore_end == 0.45 {
-        settings.explore_end = syn.mean_explore_end();
-    }
+    let settings = match args.method.explore_end {
+        Some(_) => settings,
+        None => settings
+            .with_explore_end(syn.mean_explore_end())
+            .map_err(learn_error)?,
+    };
+    let warnings =
+        stiffness_learn::check_recordings(&syn.recordings, &settings).map_err(learn_error)?;
     create_dir(&args.out)?;
     write_atomic(
         &args.out.join("demos.csv"),
@@ -429,7 +430,14 @@ pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
         "explore_end_fraction": syn.mean_explore_end(),
         "demos_csv": args.out.join("demos.csv").display().to_string(),
     });
-    learn_into(&syn.recordings, &settings, &args.out, &args.method, extra)
+    learn_into(
+        &syn.recordings,
+        &settings,
+        &args.out,
+        &args.method,
+        &warnings,
+        extra,
+    )
 }
 
 /// DEMOS.csv text of recordings.
@@ -473,7 +481,7 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
         .iter()
         .map(|s| s.to_string())
         .collect();
-    let mut rows = Vec::with_capacity(traj.t.len() * model.markers);
+    let mut rows = Vec::with_capacity(traj.t.len() * model.markers());
     let mut sq = 0.0;
     let mut n = 0usize;
     for (i, &time) in traj.time_s.iter().enumerate() {
@@ -503,9 +511,9 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
     )?;
     print_summary(&json!({
         "times": traj.t.len(),
-        "markers": model.markers,
-        "links": model.links,
-        "duration_s": model.duration_s,
+        "markers": model.markers(),
+        "links": model.links(),
+        "duration_s": model.duration_s(),
         "system": match args.system { SystemArg::Time => "time", SystemArg::ArmIndex => "arm-index" },
         "rmse_from_unperturbed": (sq / n.max(1) as f64).sqrt(),
         "final_tip_error": (0..3).map(|c| (last[c] - last_mean[c]).powi(2)).sum::<f64>().sqrt(),
