@@ -144,7 +144,7 @@ impl Default for LqrSettings {
         Self {
             horizon: Horizon::FiniteDiscrete,
             r: 1e-2,
-            terminal: Terminal::Zero,
+            terminal: Terminal::Stationary,
         }
     }
 }
