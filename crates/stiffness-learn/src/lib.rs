@@ -96,7 +96,7 @@ pub use encode::{COLUMNS, Standardisation, effective_components};
 pub use error::{LearnError, Stage};
 pub use gains::{GainField, contrast, matrix_scalar, window_mean};
 pub use model::{BasePose, MODEL_FORMAT, MODEL_VERSION, Model};
-pub use nalgebra::{Matrix4, Vector4};
+pub use nalgebra::{Matrix4, Point3, Vector4};
 pub use pipeline::{LearnStats, Learned, StageSeconds, check_recordings, learn};
 pub use prepare::{MIN_SAMPLES, normalised_times};
 pub use reproduce::{
@@ -110,3 +110,8 @@ pub use settings::{
 };
 pub use table::stiffness_table;
 pub use ts_grid::Grid;
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -2,14 +2,14 @@
 
 /// Why a report could not be rendered.
 ///
-/// Every variant names the input field (as a path such as `joints[2].mean.values[17]`)
+/// Every variant names the input field (as a path such as `joints[2].mean[3, 7]`)
 /// or the figure concerned, so the caller can tell the user what to fix.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ReportError {
     /// A field of the [`ReportInput`](crate::ReportInput) is missing, mis-sized or out of range.
     #[error("invalid report input: {field}: {reason}")]
     Invalid {
-        /// Path of the offending field, e.g. `kp_t_norm.values` or `demos[3].markers[10]`.
+        /// Path of the offending field, e.g. `kp_t_norm` or `demos[3].markers[10]`.
         field: String,
         /// What is wrong with it.
         reason: String,

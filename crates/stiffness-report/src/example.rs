@@ -64,8 +64,9 @@ fn grid(grid_t: &[f64], grid_s: &[f64], f: impl Fn(f64, f64) -> f64) -> Grid<f64
 
 impl ReportInput {
     /// A synthetic input with an `nt` x `ns` grid and `n_demos` demonstrations
-    /// (5 markers, 60 samples each), for examples, tests and benchmarks.
-    #[doc(hidden)]
+    /// (5 markers, 60 samples each), for examples, tests and benchmarks: smooth
+    /// made-up numbers of the right shapes (an arm that explores, then settles),
+    /// not a model of anything.
     #[must_use]
     pub fn example(nt: usize, ns: usize, n_demos: usize) -> Self {
         let grid_t = uniform(nt);

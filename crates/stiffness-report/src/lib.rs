@@ -1,13 +1,15 @@
 //! A self-contained HTML report of a learned stiffness model.
 //!
-//! The pipeline (`stiffness-learn`) fills a [`ReportInput`] with plain numbers: the
+//! A caller (the `stiffness` command line turns a `stiffness-learn` model into
+//! one; this crate depends on neither) fills a [`ReportInput`] with plain numbers: the
 //! recorded demonstrations, the GMR mean and standard deviation of each joint
 //! variable over the (t, s) grid, the GMM components, the two stiffness maps, mean
 //! arm shapes and the controller's reproduction. [`render`] validates it and returns
 //! one HTML page with every figure inline (readable offline, no scripts, no external
 //! files) plus each figure again as `figures/<name>.svg`.
 //!
-//! The figures (numbers refer to PAPER.md), all drawn with plotters' SVG backend:
+//! The figures (figure and equation numbers refer to the paper, see docs/method.md
+//! in the repository), all drawn with plotters' SVG backend:
 //!
 //! 1. `demos_cartesian`: the demonstrations in Cartesian space, x-y and x-z
 //!    projections, tip paths and a few arm shapes per demo (paper Fig. 1a, 4a).
@@ -24,7 +26,7 @@
 //!    (s ≥ 0.5) halves of the arm over time (Fig. 5).
 //! 7. `reproduction`: the tip under the learned controller against every
 //!    demonstration (Fig. 1c).
-//! 8. The numbers of `summary.json` and the settings, as HTML tables.
+//! 8. The caller's summary and settings ([`Row`]s of name and value), as HTML tables.
 //!
 //! Heat maps use a perceptual (viridis) colour map; stiffness maps that span more
 //! than a factor of 100 switch to a logarithmic colour scale.
@@ -52,6 +54,8 @@
 //! assert!(render(&bad).is_err());
 //! # Ok::<(), stiffness_report::ReportError>(())
 //! ```
+
+#![deny(missing_docs)]
 
 mod colormap;
 mod error;
@@ -123,3 +127,8 @@ mod tests {
         assert_eq!(names, FIGURE_NAMES);
     }
 }
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -503,3 +503,8 @@ mod tests {
         assert!(e.contains("needs 4 values"), "{e}");
     }
 }
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
