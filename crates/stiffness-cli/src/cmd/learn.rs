@@ -520,3 +520,65 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
         "reproduce_seconds": seconds,
     }))
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[derive(Debug, Parser)]
+    struct Method {
+        #[command(flatten)]
+        m: MethodOptions,
+    }
+
+    fn parse(args: &[&str]) -> Result<MethodOptions, clap::Error> {
+        Method::try_parse_from(std::iter::once("learn").chain(args.iter().copied())).map(|p| p.m)
+    }
+
+    #[test]
+    fn option_defaults_are_the_library_defaults() {
+        let m = parse(&[]).unwrap();
+        assert_eq!(settings_from(&m, 0), LearnSettings::default());
+    }
+
+    #[test]
+    fn enums_parse_through_the_libraries_names() {
+        let m = parse(&[
+            "--terminal",
+            "zero",
+            "--horizon",
+            "finite-continuous",
+            "--norm",
+            "max-eig",
+            "--degree",
+            "5",
+            "--explore-end",
+            "0.4",
+        ])
+        .unwrap();
+        let s = settings_from(&m, 3);
+        assert_eq!(s.lqr.terminal, Terminal::Zero);
+        assert_eq!(s.lqr.horizon, Horizon::FiniteContinuous);
+        assert_eq!(s.norm, NormKind::MaxEig);
+        assert_eq!(
+            s.smoother,
+            SmootherKind::Polynomial(PolynomialSettings { degree: 5 })
+        );
+        assert_eq!((s.explore_end, s.gmm.seed), (Some(0.4), 3));
+        let m = parse(&["--smoother", "polynomial"]).unwrap();
+        assert_eq!(
+            settings_from(&m, 0).smoother,
+            SmootherKind::Polynomial(PolynomialSettings::default())
+        );
+        for bad in [
+            ["--terminal", "sometimes"],
+            ["--horizon", "forever"],
+            ["--norm", "frobenius"],
+        ] {
+            let e = parse(&bad).unwrap_err().to_string();
+            assert!(e.contains("unknown"), "{e}");
+        }
+    }
+}
