@@ -24,7 +24,7 @@
 //! * [`Terminal::Stationary`]: `P_T` is the stabilising solution of the
 //!   algebraic Riccati equation for the last weight `Q_{T−1}`: the DARE of the
 //!   discretised system for [`Horizon::FiniteDiscrete`] (solved by
-//!   [`solve_dare`](crate::solve_dare)), the CARE for
+//!   [`solve_dare`]), the CARE for
 //!   [`Horizon::FiniteContinuous`] (its closed form `P₁₂ = r Kp`, `P₂₂ = r Kv`,
 //!   `P₁₁ = r Kp Kv`). `P_T` is then a fixed point of the recursion for
 //!   `Q_{T−1}`, so the last gains equal the infinite-horizon gains there (the

@@ -4,6 +4,8 @@
 //! between the final phase and the exploration.
 //!
 //! `cargo run --release -p stiffness-learn --example learn_from_demos`
+// An example reports on standard output.
+#![allow(clippy::print_stdout)]
 
 use stiffness_learn::{Demo, LearnSettings, Point3, Recordings, learn, synthetic, window_mean};
 

@@ -5,6 +5,8 @@
 //! (default `report-example`). A real caller fills `ReportInput` from its own
 //! learned model instead (the `stiffness` command line does it from
 //! `stiffness-learn`).
+// An example reports on standard output.
+#![allow(clippy::print_stdout)]
 
 use std::path::PathBuf;
 
