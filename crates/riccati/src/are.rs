@@ -2,8 +2,11 @@
 //!
 //! Method (faer 0.24 has no public Schur decomposition):
 //! 1. validate the inputs (shapes, finite, Q symmetric PSD, R symmetric PD);
-//! 2. structured doubling ([`crate::sda`]): for DARE directly, for CARE after a
-//!    Cayley transform of the Hamiltonian with γ = |det H|^(1/2n);
+//! 2. structured doubling ([`crate::sda`]): for CARE after a Cayley transform
+//!    of the Hamiltonian with γ = |det H|^(1/2n); for DARE after the Möbius
+//!    transform `λ → (λ − a)/(1 − aλ)` of the symplectic pencil that is the
+//!    same Cayley shift seen through the bilinear map (directly when that
+//!    transform would change little or breaks down);
 //! 3. residual check, and Newton refinement (Kleinman for CARE with a Lyapunov
 //!    solve, Hewer for DARE with a Stein solve) while the residual is above
 //!    [`REFINE_ABOVE`] and keeps decreasing;
@@ -16,15 +19,21 @@
 use faer::{Mat, MatRef};
 
 use crate::diagnose::{Time, obstruction};
-use crate::kernels::{Chol, Lu, all_finite, fro, symmetrize};
+use crate::kernels::{Chol, Dense, Lu, mm, mm_add};
 use crate::lyapunov::{lyapunov, stein};
-use crate::sda::doubling;
+use crate::sda::{Symplectic, doubling};
 use crate::{RiccatiError, validate};
 
 /// Relative residual above which Newton refinement steps are taken.
 pub const REFINE_ABOVE: f64 = 1e-14;
 const MAX_NEWTON: usize = 4;
 const MAX_NEWTON_FALLBACK: usize = 60;
+/// Möbius parameters `|a|` below this leave the DARE's spectrum nearly where it
+/// is: the doubling then starts from the equation directly.
+const MOBIUS_MIN: f64 = 0.25;
+/// A refined residual above this after the Möbius-transformed doubling sends
+/// the DARE through the direct doubling too (the better answer is kept).
+const MOBIUS_RETRY_ABOVE: f64 = 1e-11;
 
 /// A stabilising solution of an algebraic Riccati equation.
 #[derive(Debug, Clone)]
@@ -37,15 +46,36 @@ pub struct AreSolution {
     pub residual: f64,
 }
 
-/// The problem after validation: symmetrised copies and `G = B R⁻¹ Bᵀ`.
+/// The problem after validation: symmetrised copies, transposes and
+/// `G = B R⁻¹ Bᵀ`.
 struct Problem {
-    a: Mat<f64>,
-    b: Mat<f64>,
-    q: Mat<f64>,
-    r: Mat<f64>,
-    g: Mat<f64>,
+    a: Dense,
+    at: Dense,
+    b: Dense,
+    bt: Dense,
+    q: Dense,
+    r: Dense,
+    g: Dense,
     chol_r: Chol,
     time: Time,
+}
+
+/// A candidate P with its gain, closed loop, residual matrix and relative residual.
+struct Candidate {
+    p: Dense,
+    k: Dense,
+    ac: Dense,
+    res: Dense,
+    residual: f64,
+}
+
+/// How the doubling was started (see [`Problem::sda`]).
+#[derive(Clone, Copy, PartialEq)]
+enum Start {
+    /// Cayley (CARE) or Möbius (DARE) transform when useful.
+    Transformed,
+    /// DARE: the equation itself.
+    Direct,
 }
 
 impl Problem {
@@ -61,20 +91,26 @@ impl Problem {
         validate::shape("Q", q, n, n, "as A")?;
         let mut chol_q = Chol::new(n);
         validate::psd("Q", q, &mut chol_q)?;
-        let mut q = q.to_owned();
-        symmetrize(q.as_mut());
-        let mut r = r.to_owned();
-        symmetrize(r.as_mut());
+        let mut q = Dense::from_ref(q);
+        q.symmetrize();
+        let mut r = Dense::from_ref(r);
+        r.symmetrize();
         if !chol_r.factor(r.as_ref()) {
             return Err(RiccatiError::NotPositiveDefinite { name: "R".into() });
         }
-        let mut rib = b.transpose().to_owned();
-        chol_r.solve_in_place(rib.as_mut());
-        let mut g = b * &rib;
-        symmetrize(g.as_mut());
+        let a = Dense::from_ref(a);
+        let b = Dense::from_ref(b);
+        let bt = Dense::transpose_of(&b);
+        let mut rib = bt.clone();
+        chol_r.solve_dense(&mut rib);
+        let mut g = Dense::zeros(n, n);
+        mm(&mut g, &b, &rib);
+        g.symmetrize();
         Ok(Self {
-            a: a.to_owned(),
-            b: b.to_owned(),
+            at: Dense::transpose_of(&a),
+            a,
+            b,
+            bt,
             q,
             r,
             g,
@@ -84,99 +120,135 @@ impl Problem {
     }
 
     fn n(&self) -> usize {
-        self.a.nrows()
+        self.a.rows()
     }
 
-    /// Gain, closed loop and residual matrix of a candidate P.
-    fn evaluate(&mut self, p: &Mat<f64>) -> (Mat<f64>, Mat<f64>, Mat<f64>, f64) {
+    /// Gain, closed loop and residual of a candidate P.
+    fn evaluate(&self, p: Dense) -> Candidate {
+        let (n, m) = (self.n(), self.b.cols());
+        let mut k = Dense::zeros(m, n);
+        let mut res = self.q.clone();
+        let den;
         match self.time {
             Time::Continuous => {
-                let mut k = self.b.transpose() * p;
-                self.chol_r.solve_in_place(k.as_mut());
-                let atp = self.a.transpose() * p;
-                let pgp = p * &self.g * p;
-                let mut res = &atp + atp.transpose() - &pgp + &self.q;
-                symmetrize(res.as_mut());
-                let den = fro(self.q.as_ref()) + 2.0 * fro(atp.as_ref()) + fro(pgp.as_ref());
-                let ac = &self.a - &self.b * &k;
-                (k, ac, res.clone(), relative(fro(res.as_ref()), den))
+                mm(&mut k, &self.bt, &p);
+                self.chol_r.solve_dense(&mut k);
+                let mut atp = Dense::zeros(n, n);
+                mm(&mut atp, &self.at, &p);
+                let mut pg = Dense::zeros(n, n);
+                mm(&mut pg, &p, &self.g);
+                let mut pgp = Dense::zeros(n, n);
+                mm(&mut pgp, &pg, &p);
+                res.add_scaled(&atp, 1.0);
+                res.add_scaled(&Dense::transpose_of(&atp), 1.0);
+                res.add_scaled(&pgp, -1.0);
+                den = self.q.fro() + 2.0 * atp.fro() + pgp.fro();
             }
             Time::Discrete => {
-                let btp = self.b.transpose() * p;
-                let mut s = &self.r + &btp * &self.b;
-                symmetrize(s.as_mut());
-                let btpa = &btp * &self.a;
-                let mut k = btpa.clone();
-                let mut chol = Chol::new(s.nrows());
+                let mut btp = Dense::zeros(m, n);
+                mm(&mut btp, &self.bt, &p);
+                let mut s = self.r.clone();
+                mm_add(&mut s, &btp, &self.b, 1.0);
+                s.symmetrize();
+                mm(&mut k, &btp, &self.a);
+                let btpa_t = Dense::transpose_of(&k);
+                let mut chol = Chol::new(m);
                 if chol.factor(s.as_ref()) {
-                    chol.solve_in_place(k.as_mut());
+                    chol.solve_dense(&mut k);
                 } else {
-                    let mut lu = Lu::new(s.nrows(), k.ncols());
-                    if lu.factor(s.as_ref()).is_some() {
-                        lu.solve_in_place(k.as_mut());
+                    let mut lu = Lu::new(m);
+                    if lu.factor(&s).is_some() {
+                        lu.solve_in_place(&mut k);
                     }
                 }
-                let atpa = self.a.transpose() * p * &self.a;
-                let corr = btpa.transpose() * &k;
-                let mut res = &self.q + &atpa - &corr - p;
-                symmetrize(res.as_mut());
-                let den = fro(self.q.as_ref())
-                    + fro(atpa.as_ref())
-                    + fro(corr.as_ref())
-                    + fro(p.as_ref());
-                let ac = &self.a - &self.b * &k;
-                (k, ac, res.clone(), relative(fro(res.as_ref()), den))
+                let mut pa = Dense::zeros(n, n);
+                mm(&mut pa, &p, &self.a);
+                let mut atpa = Dense::zeros(n, n);
+                mm(&mut atpa, &self.at, &pa);
+                let mut corr = Dense::zeros(n, n);
+                mm(&mut corr, &btpa_t, &k);
+                res.add_scaled(&atpa, 1.0);
+                res.add_scaled(&corr, -1.0);
+                res.add_scaled(&p, -1.0);
+                den = self.q.fro() + atpa.fro() + corr.fro() + p.fro();
             }
+        }
+        res.symmetrize();
+        let mut ac = self.a.clone();
+        mm_add(&mut ac, &self.b, &k, -1.0);
+        let residual = relative(res.fro(), den);
+        Candidate {
+            p,
+            k,
+            ac,
+            res,
+            residual,
         }
     }
 
     /// One Newton step in correction form: `P + Δ`.
-    fn newton_correction(&self, p: &Mat<f64>, ac: &Mat<f64>, res: &Mat<f64>) -> Option<Mat<f64>> {
+    fn newton_correction(&self, c: &Candidate) -> Option<Dense> {
         let delta = match self.time {
-            Time::Continuous => lyapunov(ac, res)?,
-            Time::Discrete => stein(ac, res)?,
+            Time::Continuous => lyapunov(&c.ac, &c.res)?,
+            Time::Discrete => stein(&c.ac, &c.res)?,
         };
-        let mut p1 = p + &delta;
-        symmetrize(p1.as_mut());
-        all_finite(p1.as_ref()).then_some(p1)
+        let mut p1 = c.p.clone();
+        p1.add_scaled(&delta, 1.0);
+        p1.symmetrize();
+        p1.all_finite().then_some(p1)
     }
 
     /// Newton's iteration from a stabilising gain (Kleinman / Hewer).
-    fn newton_from_gain(&mut self, mut k: Mat<f64>) -> Option<Mat<f64>> {
-        let mut p_old: Option<Mat<f64>> = None;
+    fn newton_from_gain(&self, mut k: Dense) -> Option<Dense> {
+        let n = self.n();
+        let mut p_old: Option<Dense> = None;
+        let mut rk = Dense::zeros(k.rows(), n);
         for _ in 0..MAX_NEWTON_FALLBACK {
-            let ac = &self.a - &self.b * &k;
-            let f = &self.q + k.transpose() * &self.r * &k;
+            let mut ac = self.a.clone();
+            mm_add(&mut ac, &self.b, &k, -1.0);
+            let mut f = self.q.clone();
+            mm(&mut rk, &self.r, &k);
+            mm_add(&mut f, &Dense::transpose_of(&k), &rk, 1.0);
             let p = match self.time {
                 Time::Continuous => lyapunov(&ac, &f)?,
                 Time::Discrete => stein(&ac, &f)?,
             };
-            let (k_new, _, _, _) = self.evaluate(&p);
-            k = k_new;
             if let Some(po) = &p_old {
-                let change = fro((&p - po).as_ref());
-                if change <= 1e-15 * fro(p.as_ref()).max(f64::MIN_POSITIVE) {
+                let mut change = p.clone();
+                change.add_scaled(po, -1.0);
+                if change.fro() <= 1e-15 * p.fro().max(f64::MIN_POSITIVE) {
                     return Some(p);
                 }
             }
+            k = self.evaluate(p.clone()).k;
             p_old = Some(p);
         }
         p_old
     }
 
-    fn sda(&self, q: &Mat<f64>) -> Result<Mat<f64>, &'static str> {
-        let (e0, g0, h0) = match self.time {
-            Time::Discrete => (self.a.clone(), self.g.clone(), q.clone()),
-            Time::Continuous => cayley(&self.a, &self.g, q)?,
+    /// The doubling's answer for the state weight `q`.
+    fn sda(&self, q: &Dense, start: Start) -> Result<Dense, &'static str> {
+        let sym = match (self.time, start) {
+            (Time::Continuous, _) => cayley(&self.a, &self.g, q)?,
+            (Time::Discrete, Start::Transformed) => match mobius(&self.a, &self.g, q) {
+                Some(sym) => sym,
+                None => return self.sda(q, Start::Direct),
+            },
+            (Time::Discrete, Start::Direct) => Symplectic {
+                e: self.a.clone(),
+                g: self.g.clone(),
+                h: q.clone(),
+            },
         };
-        doubling(e0, g0, h0)
-            .map(|(x, _)| x)
-            .map_err(|f| f.describe())
+        match doubling(sym) {
+            Ok((x, _)) => Ok(x),
+            Err(_) if self.time == Time::Discrete && start == Start::Transformed => {
+                self.sda(q, Start::Direct)
+            }
+            Err(f) => Err(f.describe()),
+        }
     }
 }
-
-/// `(E₀, G₀, H₀)` of the doubling.
-type Triple = (Mat<f64>, Mat<f64>, Mat<f64>);
 
 fn relative(num: f64, den: f64) -> f64 {
     if den > 0.0 { num / den } else { num }
@@ -185,33 +257,25 @@ fn relative(num: f64, den: f64) -> f64 {
 /// Standard symplectic form of the Cayley-transformed Hamiltonian pencil:
 /// with `A_γ = A − γI`, `W = A_γ + G A_γ⁻ᵀ Q`:
 /// `E = I + 2γ W⁻¹`, `G₀ = 2γ W⁻¹ G A_γ⁻ᵀ`, `H₀ = 2γ A_γ⁻ᵀ Q W⁻¹`.
-fn cayley(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>) -> Result<Triple, &'static str> {
-    let n = a.nrows();
+fn cayley(a: &Dense, g: &Dense, q: &Dense) -> Result<Symplectic, &'static str> {
+    let n = a.rows();
     // γ: geometric mean of the Hamiltonian's eigenvalue magnitudes.
-    let mut ham = Mat::<f64>::zeros(2 * n, 2 * n);
-    ham.as_mut().submatrix_mut(0, 0, n, n).copy_from(a);
-    ham.as_mut().submatrix_mut(0, n, n, n).copy_from(-g);
-    ham.as_mut().submatrix_mut(n, 0, n, n).copy_from(-q);
-    ham.as_mut()
-        .submatrix_mut(n, n, n, n)
-        .copy_from(-a.transpose());
-    let mut lu2 = Lu::new(2 * n, 1);
-    if lu2.factor(ham.as_ref()).is_none_or(|r| r < 1e-15) {
+    let ham = block2(a, g, q, |bi, bj, x| if (bi, bj) == (0, 0) { x } else { -x });
+    let mut lu2 = Lu::new(2 * n);
+    if lu2.factor(&ham).is_none_or(|r| r < 1e-15) {
         return Err("the Hamiltonian has an eigenvalue at 0");
     }
     let mut gamma = (lu2.log_abs_det() / (2 * n) as f64).exp();
     if !(gamma.is_finite() && gamma > 0.0) {
-        gamma = fro(ham.as_ref()) / ((2 * n) as f64).sqrt();
+        gamma = ham.fro() / ((2 * n) as f64).sqrt();
     }
-    let mut lu = Lu::new(n, n);
+    let mut lu = Lu::new(n);
     let mut ag = a.clone();
     let mut ok = false;
     for _ in 0..6 {
         ag.copy_from(a);
-        for i in 0..n {
-            ag[(i, i)] -= gamma;
-        }
-        if lu.factor(ag.as_ref()).is_some_and(|r| r > 1e-10) {
+        ag.add_diag(-gamma);
+        if lu.factor(&ag).is_some_and(|r| r > 1e-10) {
             ok = true;
             break;
         }
@@ -222,64 +286,142 @@ fn cayley(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>) -> Result<Triple, &'static s
     }
     // T1 = A_γ⁻ᵀ Q ; X = A_γ⁻¹ G ; W = A_γ + G T1
     let mut t1 = q.clone();
-    lu.solve_transpose_in_place(t1.as_mut());
+    lu.solve_transpose_in_place(&mut t1);
     let mut x = g.clone();
-    lu.solve_in_place(x.as_mut());
-    let mut w = ag.clone();
-    crate::kernels::mm_add(w.as_mut(), g.as_ref(), t1.as_ref(), 1.0);
-    let mut luw = Lu::new(n, n);
-    if luw.factor(w.as_ref()).is_none() {
+    lu.solve_in_place(&mut x);
+    let mut w = ag;
+    mm_add(&mut w, g, &t1, 1.0);
+    let mut luw = Lu::new(n);
+    if luw.factor(&w).is_none() {
         return Err("the Cayley-transformed pencil is singular");
     }
     // E = I + 2γ W⁻¹
-    let mut e = Mat::<f64>::identity(n, n);
-    luw.solve_in_place(e.as_mut());
-    e *= faer::Scale(2.0 * gamma);
-    for i in 0..n {
-        e[(i, i)] += 1.0;
-    }
+    let mut e = Dense::identity(n);
+    luw.solve_in_place(&mut e);
+    e.scale(2.0 * gamma);
+    e.add_diag(1.0);
     // G₀ = 2γ W⁻¹ (A_γ⁻¹ G)ᵀ
-    let mut g0 = x.transpose().to_owned();
-    luw.solve_in_place(g0.as_mut());
-    g0 *= faer::Scale(2.0 * gamma);
+    let mut g0 = Dense::transpose_of(&x);
+    luw.solve_in_place(&mut g0);
+    g0.scale(2.0 * gamma);
     // H₀ = 2γ T1 W⁻¹ = 2γ (W⁻ᵀ T1ᵀ)ᵀ
-    let mut h0t = t1.transpose().to_owned();
-    luw.solve_transpose_in_place(h0t.as_mut());
-    let mut h0 = h0t.transpose().to_owned();
-    h0 *= faer::Scale(2.0 * gamma);
-    symmetrize(g0.as_mut());
-    symmetrize(h0.as_mut());
-    Ok((e, g0, h0))
+    let mut h0t = Dense::transpose_of(&t1);
+    luw.solve_transpose_in_place(&mut h0t);
+    let mut h0 = Dense::transpose_of(&h0t);
+    h0.scale(2.0 * gamma);
+    g0.symmetrize();
+    h0.symmetrize();
+    Ok(Symplectic { e, g: g0, h: h0 })
 }
 
-fn solve(mut pb: Problem) -> Result<AreSolution, RiccatiError> {
-    let q = pb.q.clone();
-    let p0 = match pb.sda(&q) {
-        Ok(p) => p,
-        Err(why) => {
-            if let Some(e) = obstruction(&pb.a, &pb.b, &pb.q, pb.time) {
-                return Err(e);
-            }
-            fallback(&mut pb).ok_or_else(|| RiccatiError::no_solution(why))?
+/// The 2n x 2n matrix `[[f(A), f(G)], [f(Q), f(Aᵀ)]]` with `f = entry(block
+/// row, block column, value)`.
+fn block2(a: &Dense, g: &Dense, q: &Dense, entry: impl Fn(usize, usize, f64) -> f64) -> Dense {
+    let n = a.rows();
+    let mut m = Dense::zeros(2 * n, 2 * n);
+    for j in 0..n {
+        for i in 0..n {
+            *m.at_mut(i, j) = entry(0, 0, a.at(i, j));
+            *m.at_mut(i, n + j) = entry(0, 1, g.at(i, j));
+            *m.at_mut(n + i, j) = entry(1, 0, q.at(i, j));
+            *m.at_mut(n + i, n + j) = entry(1, 1, a.at(j, i));
         }
-    };
-    let mut p = p0;
-    symmetrize(p.as_mut());
-    let (mut k, mut ac, mut res, mut residual) = pb.evaluate(&p);
-    for _ in 0..MAX_NEWTON {
-        if residual <= REFINE_ABOVE {
-            break;
-        }
-        let Some(p1) = pb.newton_correction(&p, &ac, &res) else {
-            break;
-        };
-        let (k1, ac1, res1, r1) = pb.evaluate(&p1);
-        if r1.is_nan() || r1 >= residual {
-            break;
-        }
-        (p, k, ac, res, residual) = (p1, k1, ac1, res1, r1);
     }
-    if !(all_finite(p.as_ref()) && all_finite(k.as_ref()) && residual.is_finite()) {
+    m
+}
+
+/// Standard symplectic form of the DARE's pencil `M − λL`,
+/// `M = [[A, 0], [−Q, I]]`, `L = [[I, G], [0, Aᵀ]]`, after the Möbius map
+/// `λ → (λ − a)/(1 − aλ)` (which keeps the unit disk and the pairing λ ↔ 1/λ):
+/// `T = (L − aM)⁻¹(M − aL)`, then `E₀ = T₂₂⁻ᵀ`, `G₀ = −T₁₂T₂₂⁻¹`,
+/// `H₀ = −T₂₂⁻¹T₂₁`. `a = (1 − γ)/(1 + γ)` with
+/// `γ = (|det(M − L)| / |det(M + L)|)^(1/2n)`: the Cayley shift of CARE applied
+/// to the bilinear image `μ = (λ − 1)/(λ + 1)` of the spectrum, so a closed
+/// loop near 1 (a finely sampled continuous system) converges as fast as CARE.
+/// `None` when `|a|` is small or a matrix on the way is singular.
+fn mobius(a: &Dense, g: &Dense, q: &Dense) -> Option<Symplectic> {
+    let n = a.rows();
+    let mut lu = Lu::new(2 * n);
+    let lm = {
+        let d = combo(a, g, q, 1.0, -1.0);
+        lu.factor(&d).filter(|r| *r > 1e-14)?;
+        lu.log_abs_det()
+    };
+    let lp = {
+        let d = combo(a, g, q, 1.0, 1.0);
+        lu.factor(&d).filter(|r| *r > 1e-14)?;
+        lu.log_abs_det()
+    };
+    let gamma = ((lm - lp) / (2 * n) as f64).exp();
+    let shift = (1.0 - gamma) / (1.0 + gamma);
+    if !shift.is_finite() || shift.abs() < MOBIUS_MIN {
+        return None;
+    }
+    // T = (L − aM)⁻¹ (M − aL)
+    let lt = combo(a, g, q, -shift, 1.0);
+    lu.factor(&lt).filter(|r| *r > 1e-14)?;
+    let mut t = combo(a, g, q, 1.0, -shift);
+    lu.solve_in_place(&mut t);
+    let block = |bi: usize, bj: usize| {
+        let mut m = Dense::zeros(n, n);
+        for j in 0..n {
+            for i in 0..n {
+                *m.at_mut(i, j) = t.at(bi * n + i, bj * n + j);
+            }
+        }
+        m
+    };
+    let (t12, t21, t22) = (block(0, 1), block(1, 0), block(1, 1));
+    let mut lu22 = Lu::new(n);
+    lu22.factor(&t22).filter(|r| *r > 1e-14)?;
+    // E₀ = T₂₂⁻ᵀ
+    let mut e = Dense::identity(n);
+    lu22.solve_transpose_in_place(&mut e);
+    // H₀ = −T₂₂⁻¹ T₂₁
+    let mut h = t21;
+    lu22.solve_in_place(&mut h);
+    h.scale(-1.0);
+    // G₀ = −T₁₂ T₂₂⁻¹ = −(T₂₂⁻ᵀ T₁₂ᵀ)ᵀ
+    let mut gt = Dense::transpose_of(&t12);
+    lu22.solve_transpose_in_place(&mut gt);
+    let mut g0 = Dense::transpose_of(&gt);
+    g0.scale(-1.0);
+    g0.symmetrize();
+    h.symmetrize();
+    let ok = e.all_finite() && g0.all_finite() && h.all_finite();
+    ok.then_some(Symplectic { e, g: g0, h })
+}
+
+/// `alpha M + beta L` of the DARE's pencil:
+/// `[[alpha A + beta I, beta G], [−alpha Q, alpha I + beta Aᵀ]]`.
+fn combo(a: &Dense, g: &Dense, q: &Dense, alpha: f64, beta: f64) -> Dense {
+    let n = a.rows();
+    let mut m = block2(a, g, q, |bi, bj, x| match (bi, bj) {
+        (0, 0) => alpha * x,
+        (0, 1) => beta * x,
+        (1, 0) => -alpha * x,
+        _ => beta * x,
+    });
+    for i in 0..n {
+        *m.at_mut(i, i) += beta;
+        *m.at_mut(n + i, n + i) += alpha;
+    }
+    m
+}
+
+fn solve(pb: Problem) -> Result<AreSolution, RiccatiError> {
+    let first = solve_from(&pb, Start::Transformed);
+    let best = match (&first, pb.time) {
+        (Ok(c), Time::Discrete) if c.residual > MOBIUS_RETRY_ABOVE => {
+            match solve_from(&pb, Start::Direct) {
+                Ok(d) if d.residual < c.residual => Ok(d),
+                _ => first,
+            }
+        }
+        _ => first,
+    }?;
+    let Candidate { p, k, residual, .. } = best;
+    if !(p.all_finite() && k.all_finite() && residual.is_finite()) {
         return Err(RiccatiError::no_solution("the solution is not finite"));
     }
     if residual > 1e-6 {
@@ -287,19 +429,51 @@ fn solve(mut pb: Problem) -> Result<AreSolution, RiccatiError> {
             "the best candidate leaves a relative residual of {residual:e}"
         )));
     }
-    Ok(AreSolution { p, k, residual })
+    Ok(AreSolution {
+        p: p.to_mat(),
+        k: k.to_mat(),
+        residual,
+    })
+}
+
+/// Doubling from `start`, then Newton refinement while it helps.
+fn solve_from(pb: &Problem, start: Start) -> Result<Candidate, RiccatiError> {
+    let p0 = match pb.sda(&pb.q, start) {
+        Ok(p) => p,
+        Err(why) => {
+            let (a, b, q) = (pb.a.to_mat(), pb.b.to_mat(), pb.q.to_mat());
+            if let Some(e) = obstruction(&a, &b, &q, pb.time) {
+                return Err(e);
+            }
+            fallback(pb).ok_or_else(|| RiccatiError::no_solution(why))?
+        }
+    };
+    let mut p = p0;
+    p.symmetrize();
+    let mut best = pb.evaluate(p);
+    for _ in 0..MAX_NEWTON {
+        if best.residual <= REFINE_ABOVE {
+            break;
+        }
+        let Some(p1) = pb.newton_correction(&best) else {
+            break;
+        };
+        let next = pb.evaluate(p1);
+        if next.residual.is_nan() || next.residual >= best.residual {
+            break;
+        }
+        best = next;
+    }
+    Ok(best)
 }
 
 /// Newton's iteration from the gain of the better-posed problem `Q + δI`.
-fn fallback(pb: &mut Problem) -> Option<Mat<f64>> {
-    let n = pb.n();
-    let delta = crate::kernels::max_abs(pb.q.as_ref()).max(1.0);
+fn fallback(pb: &Problem) -> Option<Dense> {
+    let delta = pb.q.max_abs().max(1.0);
     let mut qd = pb.q.clone();
-    for i in 0..n {
-        qd[(i, i)] += delta;
-    }
-    let pd = pb.sda(&qd).ok()?;
-    let (k0, _, _, _) = pb.evaluate(&pd);
+    qd.add_diag(delta);
+    let pd = pb.sda(&qd, Start::Transformed).ok()?;
+    let k0 = pb.evaluate(pd).k;
     pb.newton_from_gain(k0)
 }
 

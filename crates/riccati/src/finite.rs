@@ -12,7 +12,7 @@
 
 use faer::{Mat, MatMut, MatRef};
 
-use crate::kernels::{Chol, max_abs, mm, mm_add, symmetrize};
+use crate::kernels::{Chol, Dense, mm, mm_add, symmetrize};
 use crate::{RiccatiError, validate};
 
 /// Local relative tolerance of the adaptive ODE integrator.
@@ -58,31 +58,41 @@ fn validate_all(
 
 /// Workspace of one step of the discrete recursion (no allocation per step).
 pub(crate) struct DiscreteStep {
-    a: Mat<f64>,
-    at: Mat<f64>,
-    b: Mat<f64>,
-    bt: Mat<f64>,
-    r: Mat<f64>,
-    btp: Mat<f64>,
-    s: Mat<f64>,
-    acl: Mat<f64>,
-    pacl: Mat<f64>,
+    a: Dense,
+    at: Dense,
+    b: Dense,
+    bt: Dense,
+    r: Dense,
+    q: Dense,
+    p_next: Dense,
+    p: Dense,
+    k: Dense,
+    btp: Dense,
+    s: Dense,
+    acl: Dense,
+    pacl: Dense,
     chol: Chol,
 }
 
 impl DiscreteStep {
     pub(crate) fn new(a: MatRef<'_, f64>, b: MatRef<'_, f64>, r: MatRef<'_, f64>) -> Self {
         let (n, m) = (b.nrows(), b.ncols());
+        let a = Dense::from_ref(a);
+        let b = Dense::from_ref(b);
         Self {
-            a: a.to_owned(),
-            at: a.transpose().to_owned(),
-            b: b.to_owned(),
-            bt: b.transpose().to_owned(),
-            r: r.to_owned(),
-            btp: Mat::zeros(m, n),
-            s: Mat::zeros(m, m),
-            acl: Mat::zeros(n, n),
-            pacl: Mat::zeros(n, n),
+            at: Dense::transpose_of(&a),
+            bt: Dense::transpose_of(&b),
+            a,
+            b,
+            r: Dense::from_ref(r),
+            q: Dense::zeros(n, n),
+            p_next: Dense::zeros(n, n),
+            p: Dense::zeros(n, n),
+            k: Dense::zeros(m, n),
+            btp: Dense::zeros(m, n),
+            s: Dense::zeros(m, m),
+            acl: Dense::zeros(n, n),
+            pacl: Dense::zeros(n, n),
             chol: Chol::new(m),
         }
     }
@@ -92,27 +102,35 @@ impl DiscreteStep {
         &mut self,
         q: MatRef<'_, f64>,
         p_next: MatRef<'_, f64>,
-        mut p: MatMut<'_, f64>,
-        mut k: MatMut<'_, f64>,
+        p: MatMut<'_, f64>,
+        k: MatMut<'_, f64>,
     ) -> Result<(), RiccatiError> {
-        let (a, b, r) = (self.a.as_ref(), self.b.as_ref(), self.r.as_ref());
-        // Transposes are stored contiguous: faer's product is faster on them.
-        mm(self.btp.as_mut(), self.bt.as_ref(), p_next);
-        self.s.copy_from(r);
-        mm_add(self.s.as_mut(), self.btp.as_ref(), b, 1.0);
-        mm(k.as_mut(), self.btp.as_ref(), a);
+        self.q.copy_from_ref(q);
+        self.p_next.copy_from_ref(p_next);
+        self.advance()?;
+        self.p.write_to(p);
+        self.k.write_to(k);
+        Ok(())
+    }
+
+    /// One step on the workspace: `self.p_next`, `self.q` -> `self.p`, `self.k`.
+    fn advance(&mut self) -> Result<(), RiccatiError> {
+        mm(&mut self.btp, &self.bt, &self.p_next);
+        self.s.copy_from(&self.r);
+        mm_add(&mut self.s, &self.btp, &self.b, 1.0);
+        mm(&mut self.k, &self.btp, &self.a);
         if !self.chol.factor(self.s.as_ref()) {
             return Err(RiccatiError::no_solution(
                 "R + BᵀPB lost positive definiteness in the recursion",
             ));
         }
-        self.chol.solve_in_place(k.as_mut());
-        self.acl.copy_from(a);
-        mm_add(self.acl.as_mut(), b, k.as_ref(), -1.0);
-        mm(self.pacl.as_mut(), p_next, self.acl.as_ref());
-        p.copy_from(q);
-        mm_add(p.as_mut(), self.at.as_ref(), self.pacl.as_ref(), 1.0);
-        symmetrize(p);
+        self.chol.solve_dense(&mut self.k);
+        self.acl.copy_from(&self.a);
+        mm_add(&mut self.acl, &self.b, &self.k, -1.0);
+        mm(&mut self.pacl, &self.p_next, &self.acl);
+        self.p.copy_from(&self.q);
+        mm_add(&mut self.p, &self.at, &self.pacl, 1.0);
+        self.p.symmetrize();
         Ok(())
     }
 }
@@ -142,32 +160,35 @@ pub fn finite_discrete(
         symmetrize(last.as_mut());
     }
     let mut ws = DiscreteStep::new(a, b, r);
+    if let Some(term) = p_seq.last() {
+        ws.p_next.copy_from_ref(term.as_ref());
+    }
     for t in (0..t_len).rev() {
-        let (head, tail) = p_seq.split_at_mut(t + 1);
-        let (Some(p), Some(p_next), Some(q), Some(k)) = (
-            head.last_mut(),
-            tail.first(),
-            q_seq.get(t),
-            k_seq.get_mut(t),
-        ) else {
+        let (Some(p), Some(q), Some(k)) = (p_seq.get_mut(t), q_seq.get(t), k_seq.get_mut(t)) else {
             continue;
         };
-        ws.step(q.as_ref(), p_next.as_ref(), p.as_mut(), k.as_mut())?;
+        ws.q.copy_from_ref(q.as_ref());
+        ws.advance()?;
+        ws.p.write_to(p.as_mut());
+        ws.k.write_to(k.as_mut());
+        std::mem::swap(&mut ws.p, &mut ws.p_next);
     }
     Ok(FiniteSolution { p_seq, k_seq })
 }
 
 /// Dormand–Prince 5(4) integrator of the Riccati ODE in time-to-go.
 pub(crate) struct RiccatiOde {
-    at: Mat<f64>,
-    g: Mat<f64>,
-    k: [Mat<f64>; 7],
-    y: Mat<f64>,
-    y5: Mat<f64>,
-    err: Mat<f64>,
-    atp: Mat<f64>,
-    pg: Mat<f64>,
-    qs: Mat<f64>,
+    at: Dense,
+    g: Dense,
+    k: [Dense; 7],
+    p: Dense,
+    y: Dense,
+    y5: Dense,
+    err: Dense,
+    atp: Dense,
+    pg: Dense,
+    q0: Dense,
+    q1: Dense,
     h: f64,
 }
 
@@ -216,37 +237,47 @@ impl RiccatiOde {
     /// `g` = B R⁻¹ Bᵀ.
     pub(crate) fn new(a: MatRef<'_, f64>, g: Mat<f64>) -> Self {
         let n = a.nrows();
-        let z = || Mat::<f64>::zeros(n, n);
+        let z = || Dense::zeros(n, n);
         Self {
-            at: a.transpose().to_owned(),
-            g,
+            at: Dense::transpose_of(&Dense::from_ref(a)),
+            g: Dense::from_ref(g.as_ref()),
             k: [z(), z(), z(), z(), z(), z(), z()],
+            p: z(),
             y: z(),
             y5: z(),
             err: z(),
             atp: z(),
             pg: z(),
-            qs: z(),
+            q0: z(),
+            q1: z(),
             h: 0.0,
         }
     }
 
-    /// dP/ds at `p` with weight `q0 + w (q1 − q0)` into `self.k[slot]`.
-    fn rhs(&mut self, slot: usize, w: f64, q0: MatRef<'_, f64>, q1: MatRef<'_, f64>) {
-        let n = self.y.nrows();
-        mm(self.atp.as_mut(), self.at.as_ref(), self.y.as_ref());
-        mm(self.pg.as_mut(), self.y.as_ref(), self.g.as_ref());
+    /// dP/ds at `self.y` with weight `q0 + w (q1 − q0)` into `self.k[slot]`.
+    fn rhs(&mut self, slot: usize, w: f64) {
+        let n = self.y.rows();
+        mm(&mut self.atp, &self.at, &self.y);
+        mm(&mut self.pg, &self.y, &self.g);
+        let Some(k) = self.k.get_mut(slot) else {
+            return;
+        };
         for j in 0..n {
             for i in 0..n {
-                self.qs[(i, j)] = q0[(i, j)]
-                    + w * (q1[(i, j)] - q0[(i, j)])
-                    + self.atp[(i, j)]
-                    + self.atp[(j, i)];
+                let (q0, q1) = (self.q0.at(i, j), self.q1.at(i, j));
+                *k.at_mut(i, j) = q0 + w * (q1 - q0) + self.atp.at(i, j) + self.atp.at(j, i);
             }
         }
-        mm_add(self.qs.as_mut(), self.pg.as_ref(), self.y.as_ref(), -1.0);
-        if let Some(k) = self.k.get_mut(slot) {
-            k.copy_from(self.qs.as_ref());
+        mm_add(k, &self.pg, &self.y, -1.0);
+    }
+
+    /// `y = p + h Σ_j coef_j k_j` over the stages `j < st` of row `st`.
+    fn stage_point(&mut self, st: usize, h: f64) {
+        self.y.copy_from(&self.p);
+        for (j, coef) in A_[st].iter().enumerate().take(st) {
+            if *coef != 0.0 {
+                self.y.add_scaled(&self.k[j], h * coef);
+            }
         }
     }
 
@@ -254,13 +285,22 @@ impl RiccatiOde {
     /// `Q(0) = q0`, `Q(dt) = q1`, updating `p` in place.
     pub(crate) fn interval(
         &mut self,
-        mut p: MatMut<'_, f64>,
+        p: MatMut<'_, f64>,
         q0: MatRef<'_, f64>,
         q1: MatRef<'_, f64>,
         dt: f64,
     ) -> Result<(), RiccatiError> {
-        let n = p.nrows();
-        let scale0 = max_abs(q0).max(max_abs(q1)) * dt;
+        self.p.copy_from_ref(p.as_ref());
+        self.q0.copy_from_ref(q0);
+        self.q1.copy_from_ref(q1);
+        let result = self.integrate(dt);
+        self.p.write_to(p);
+        result
+    }
+
+    /// [`Self::interval`] on the workspace's `p`, `q0`, `q1`.
+    fn integrate(&mut self, dt: f64) -> Result<(), RiccatiError> {
+        let scale0 = self.q0.max_abs().max(self.q1.max_abs()) * dt;
         let mut s = 0.0;
         if self.h.is_nan() || self.h <= 0.0 {
             self.h = dt;
@@ -268,8 +308,8 @@ impl RiccatiOde {
         let mut h = self.h.min(dt);
         let mut steps = 0usize;
         // k[0] = f(p, 0)
-        self.y.copy_from(p.as_ref());
-        self.rhs(0, 0.0, q0, q1);
+        self.y.copy_from(&self.p);
+        self.rhs(0, 0.0);
         while s < dt {
             steps += 1;
             if steps > 1_000_000 || h.is_nan() || h <= dt * 1e-14 {
@@ -282,37 +322,20 @@ impl RiccatiOde {
                 h = dt - s;
             }
             for st in 1..7 {
-                self.y.copy_from(p.as_ref());
-                for (j, coef) in A_[st].iter().enumerate().take(st) {
-                    if *coef != 0.0 {
-                        let kj = &self.k[j];
-                        for c in 0..n {
-                            for i in 0..n {
-                                self.y[(i, c)] += h * coef * kj[(i, c)];
-                            }
-                        }
-                    }
-                }
+                self.stage_point(st, h);
                 if st == 6 {
-                    self.y5.copy_from(self.y.as_ref());
+                    self.y5.copy_from(&self.y);
                 }
-                self.rhs(st, (s + C[st] * h) / dt, q0, q1);
+                self.rhs(st, (s + C[st] * h) / dt);
             }
             // error estimate
             self.err.fill(0.0);
             for (j, ej) in E.iter().enumerate() {
-                let kj = &self.k[j];
-                for c in 0..n {
-                    for i in 0..n {
-                        self.err[(i, c)] += h * ej * kj[(i, c)];
-                    }
-                }
+                self.err.add_scaled(&self.k[j], h * ej);
             }
-            let scale = max_abs(p.as_ref())
-                .max(max_abs(self.y5.as_ref()))
-                .max(scale0 * 1e-3);
+            let scale = self.p.max_abs().max(self.y5.max_abs()).max(scale0 * 1e-3);
             let tol = ODE_RTOL * scale + f64::MIN_POSITIVE;
-            let ratio = max_abs(self.err.as_ref()) / tol;
+            let ratio = self.err.max_abs() / tol;
             if !ratio.is_finite() {
                 return Err(RiccatiError::no_solution("the Riccati ODE diverged"));
             }
@@ -323,12 +346,12 @@ impl RiccatiOde {
             };
             if ratio <= 1.0 {
                 s = if last { dt } else { s + h };
-                p.copy_from(self.y5.as_ref());
-                symmetrize(p.as_mut());
+                self.p.copy_from(&self.y5);
+                self.p.symmetrize();
                 // FSAL: k[6] was evaluated at the new point.
                 let (first, rest) = self.k.split_at_mut(1);
                 if let (Some(k0), Some(k6)) = (first.first_mut(), rest.last()) {
-                    k0.copy_from(k6.as_ref());
+                    k0.copy_from(k6);
                 }
                 if !last {
                     self.h = h * factor;
@@ -380,6 +403,9 @@ pub fn finite_continuous(
         symmetrize(p.as_mut());
     }
     let mut ode = RiccatiOde::new(a, g);
+    let bt = Dense::transpose_of(&Dense::from_ref(b));
+    let mut pd = Dense::zeros(n, n);
+    let mut kd = Dense::zeros(m, n);
     for i in (0..t_len).rev() {
         if i + 1 < t_len {
             let (Some(q_late), Some(q_early)) = (q_seq.get(i + 1), q_seq.get(i)) else {
@@ -389,8 +415,10 @@ pub fn finite_continuous(
         }
         if let (Some(ps), Some(ks)) = (p_seq.get_mut(i), k_seq.get_mut(i)) {
             ps.copy_from(p.as_ref());
-            mm(ks.as_mut(), b.transpose(), p.as_ref());
-            chol_r.solve_in_place(ks.as_mut());
+            pd.copy_from_ref(p.as_ref());
+            mm(&mut kd, &bt, &pd);
+            chol_r.solve_dense(&mut kd);
+            kd.write_to(ks.as_mut());
         }
     }
     Ok(FiniteSolution { p_seq, k_seq })

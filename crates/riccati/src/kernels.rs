@@ -1,131 +1,437 @@
-//! Small dense kernels with preallocated workspaces: faer matrix products into
-//! existing storage, hand-written LU and Cholesky factorisations for the small
-//! orders of LQR problems that reuse their buffers, symmetrisation and norms.
-//! Nothing here allocates after `new`.
+//! Small dense kernels for the orders of LQR problems (n of a few to a few
+//! dozen): a contiguous column-major matrix, products, LU with partial
+//! pivoting and Cholesky factorisations that reuse their buffers, and the
+//! element-wise helpers (symmetrisation, norms).
+//!
+//! Why not faer's own routines here: at n = 8 a faer product costs 50–130 ns of
+//! which most is per-call dispatch, and its LU about 1.4 µs. These kernels
+//! know the column length at compile time for the common orders (1…16, see
+//! `by_len!`), so each column update is a few unrolled vector instructions;
+//! other orders take the same code with a run-time length. Nothing here
+//! allocates after construction. The measurements are in docs/performance.md.
 
-use faer::linalg::matmul::matmul;
-use faer::{Accum, MatMut, MatRef, Par};
+use faer::{Mat, MatMut, MatRef};
 
-/// `dst = a * b`.
-#[inline]
-pub(crate) fn mm(dst: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>) {
-    matmul(dst, Accum::Replace, a, b, 1.0, Par::Seq);
+/// A column length: fixed at compile time ([`Fixed`]) or at run time ([`Dyn`]).
+pub(crate) trait Len: Copy {
+    /// The length.
+    fn get(self) -> usize;
 }
 
-/// `dst += alpha * a * b`.
-#[inline]
-pub(crate) fn mm_add(dst: MatMut<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, alpha: f64) {
-    matmul(dst, Accum::Add, a, b, alpha, Par::Seq);
-}
+/// A length known at compile time: loops over it unroll and vectorise fully.
+#[derive(Clone, Copy)]
+pub(crate) struct Fixed<const N: usize>;
 
-/// Replaces a square matrix by its symmetric part `(M + Mᵀ) / 2`.
-pub(crate) fn symmetrize(mut m: MatMut<'_, f64>) {
-    let n = m.nrows().min(m.ncols());
-    for j in 0..n {
-        for i in (j + 1)..n {
-            let v = 0.5 * (m[(i, j)] + m[(j, i)]);
-            m[(i, j)] = v;
-            m[(j, i)] = v;
-        }
+impl<const N: usize> Len for Fixed<N> {
+    #[inline(always)]
+    fn get(self) -> usize {
+        N
     }
 }
 
-/// Largest absolute entry (0 for an empty matrix, NaN if any entry is NaN).
-pub(crate) fn max_abs(m: MatRef<'_, f64>) -> f64 {
-    let mut r = 0.0_f64;
-    for j in 0..m.ncols() {
-        for i in 0..m.nrows() {
-            let v = m[(i, j)].abs();
-            if v.is_nan() {
-                return f64::NAN;
+/// A length known at run time only.
+#[derive(Clone, Copy)]
+pub(crate) struct Dyn(pub(crate) usize);
+
+impl Len for Dyn {
+    #[inline(always)]
+    fn get(self) -> usize {
+        self.0
+    }
+}
+
+/// Runs `$body` with `$l` bound to a [`Len`] equal to `$n`: a [`Fixed`] for
+/// 1…16, a [`Dyn`] otherwise (one monomorphised copy of `$body` per order).
+macro_rules! by_len {
+    ($n:expr, |$l:ident| $body:expr) => {
+        match $n {
+            1 => {
+                let $l = Fixed::<1>;
+                $body
             }
-            r = r.max(v);
+            2 => {
+                let $l = Fixed::<2>;
+                $body
+            }
+            3 => {
+                let $l = Fixed::<3>;
+                $body
+            }
+            4 => {
+                let $l = Fixed::<4>;
+                $body
+            }
+            5 => {
+                let $l = Fixed::<5>;
+                $body
+            }
+            6 => {
+                let $l = Fixed::<6>;
+                $body
+            }
+            7 => {
+                let $l = Fixed::<7>;
+                $body
+            }
+            8 => {
+                let $l = Fixed::<8>;
+                $body
+            }
+            9 => {
+                let $l = Fixed::<9>;
+                $body
+            }
+            10 => {
+                let $l = Fixed::<10>;
+                $body
+            }
+            11 => {
+                let $l = Fixed::<11>;
+                $body
+            }
+            12 => {
+                let $l = Fixed::<12>;
+                $body
+            }
+            13 => {
+                let $l = Fixed::<13>;
+                $body
+            }
+            14 => {
+                let $l = Fixed::<14>;
+                $body
+            }
+            15 => {
+                let $l = Fixed::<15>;
+                $body
+            }
+            16 => {
+                let $l = Fixed::<16>;
+                $body
+            }
+            n => {
+                let $l = Dyn(n);
+                $body
+            }
+        }
+    };
+}
+
+/// A dense matrix stored column by column in one contiguous buffer: the
+/// solvers' working type (faer's `Mat` at the crate's boundary only).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Dense {
+    rows: usize,
+    cols: usize,
+    data: Vec<f64>,
+}
+
+impl Dense {
+    /// A `rows x cols` matrix of zeros.
+    pub(crate) fn zeros(rows: usize, cols: usize) -> Self {
+        Self {
+            rows,
+            cols,
+            data: vec![0.0; rows * cols],
         }
     }
-    r
+
+    /// The `n x n` identity.
+    pub(crate) fn identity(n: usize) -> Self {
+        let mut m = Self::zeros(n, n);
+        m.add_diag(1.0);
+        m
+    }
+
+    /// A copy of a faer matrix (any strides).
+    pub(crate) fn from_ref(m: MatRef<'_, f64>) -> Self {
+        let mut d = Self::zeros(m.nrows(), m.ncols());
+        d.copy_from_ref(m);
+        d
+    }
+
+    /// A copy of `m`'s transpose.
+    pub(crate) fn transpose_of(m: &Self) -> Self {
+        let mut t = Self::zeros(m.cols, m.rows);
+        t.set_transpose(m);
+        t
+    }
+
+    /// Number of rows.
+    #[inline]
+    pub(crate) fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Number of columns.
+    #[inline]
+    pub(crate) fn cols(&self) -> usize {
+        self.cols
+    }
+
+    /// Entry `(i, j)`.
+    #[inline]
+    pub(crate) fn at(&self, i: usize, j: usize) -> f64 {
+        self.data[i + j * self.rows]
+    }
+
+    /// Mutable entry `(i, j)`.
+    #[inline]
+    pub(crate) fn at_mut(&mut self, i: usize, j: usize) -> &mut f64 {
+        &mut self.data[i + j * self.rows]
+    }
+
+    /// A faer view of the matrix (no copy).
+    pub(crate) fn as_ref(&self) -> MatRef<'_, f64> {
+        MatRef::from_column_major_slice(&self.data, self.rows, self.cols)
+    }
+
+    /// An owned faer copy.
+    pub(crate) fn to_mat(&self) -> Mat<f64> {
+        Mat::from_fn(self.rows, self.cols, |i, j| self.at(i, j))
+    }
+
+    /// Copies `src` (same shape).
+    #[inline]
+    pub(crate) fn copy_from(&mut self, src: &Self) {
+        debug_assert_eq!((self.rows, self.cols), (src.rows, src.cols));
+        self.data.copy_from_slice(&src.data);
+    }
+
+    /// Copies a faer matrix of the same shape (any strides).
+    pub(crate) fn copy_from_ref(&mut self, m: MatRef<'_, f64>) {
+        debug_assert_eq!((self.rows, self.cols), (m.nrows(), m.ncols()));
+        let rows = self.rows.max(1);
+        for (j, dst) in self.data.chunks_exact_mut(rows).enumerate() {
+            let col = m.col(j);
+            match col.try_as_col_major() {
+                Some(c) => dst.copy_from_slice(c.as_slice()),
+                None => {
+                    for (i, x) in dst.iter_mut().enumerate() {
+                        *x = col[i];
+                    }
+                }
+            }
+        }
+    }
+
+    /// Writes the matrix into a faer matrix of the same shape (any strides).
+    pub(crate) fn write_to(&self, mut dst: MatMut<'_, f64>) {
+        debug_assert_eq!((self.rows, self.cols), (dst.nrows(), dst.ncols()));
+        let rows = self.rows.max(1);
+        for (j, src) in self.data.chunks_exact(rows).enumerate() {
+            match dst.as_mut().col_mut(j).try_as_col_major_mut() {
+                Some(c) => c.as_slice_mut().copy_from_slice(src),
+                None => {
+                    for (i, x) in src.iter().enumerate() {
+                        dst[(i, j)] = *x;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Sets `self = srcᵀ` (`self` has `src`'s transposed shape).
+    pub(crate) fn set_transpose(&mut self, src: &Self) {
+        debug_assert_eq!((self.rows, self.cols), (src.cols, src.rows));
+        let rows = self.rows.max(1);
+        for (j, dst) in self.data.chunks_exact_mut(rows).enumerate() {
+            for (i, x) in dst.iter_mut().enumerate() {
+                *x = src.data[j + i * src.rows];
+            }
+        }
+    }
+
+    /// Fills with `v`.
+    pub(crate) fn fill(&mut self, v: f64) {
+        self.data.fill(v);
+    }
+
+    /// Adds `v` to the diagonal.
+    pub(crate) fn add_diag(&mut self, v: f64) {
+        let n = self.rows.min(self.cols);
+        for i in 0..n {
+            self.data[i + i * self.rows] += v;
+        }
+    }
+
+    /// `self *= s`.
+    pub(crate) fn scale(&mut self, s: f64) {
+        for x in &mut self.data {
+            *x *= s;
+        }
+    }
+
+    /// `self += alpha * other` (same shape).
+    #[inline]
+    pub(crate) fn add_scaled(&mut self, other: &Self, alpha: f64) {
+        debug_assert_eq!((self.rows, self.cols), (other.rows, other.cols));
+        for (x, y) in self.data.iter_mut().zip(&other.data) {
+            *x += alpha * y;
+        }
+    }
+
+    /// Replaces a square matrix by its symmetric part `(M + Mᵀ) / 2`.
+    pub(crate) fn symmetrize(&mut self) {
+        let n = self.rows.min(self.cols);
+        let r = self.rows;
+        for j in 0..n {
+            for i in (j + 1)..n {
+                let v = 0.5 * (self.data[i + j * r] + self.data[j + i * r]);
+                self.data[i + j * r] = v;
+                self.data[j + i * r] = v;
+            }
+        }
+    }
+
+    /// Largest absolute entry: 0 when empty, NaN if any entry is NaN, so
+    /// `max_abs().is_finite()` also says whether every entry is finite.
+    pub(crate) fn max_abs(&self) -> f64 {
+        let mut r = 0.0_f64;
+        let mut nan = false;
+        for x in &self.data {
+            nan |= x.is_nan();
+            r = r.max(x.abs());
+        }
+        if nan { f64::NAN } else { r }
+    }
+
+    /// Frobenius norm (scaled when the entries are huge or tiny).
+    pub(crate) fn fro(&self) -> f64 {
+        let s = self.max_abs();
+        if !(s.is_finite() && s > 0.0) {
+            return s;
+        }
+        if (1e-140..=1e140).contains(&s) {
+            self.data.iter().map(|x| x * x).sum::<f64>().sqrt()
+        } else {
+            let inv = 1.0 / s;
+            s * self
+                .data
+                .iter()
+                .map(|x| (x * inv) * (x * inv))
+                .sum::<f64>()
+                .sqrt()
+        }
+    }
+
+    /// Whether every entry is finite.
+    pub(crate) fn all_finite(&self) -> bool {
+        self.max_abs().is_finite()
+    }
 }
 
-/// Frobenius norm.
-pub(crate) fn fro(m: MatRef<'_, f64>) -> f64 {
-    m.norm_l2()
+/// `c (r x cols) = / += alpha * a (r x inner) * op(b)`, op(b) = `b` or `bᵀ`:
+/// each column of `c` is a sum of `inner` scaled columns of `a`.
+#[inline(always)]
+fn gemm_kernel<L: Len>(len: L, c: &mut [f64], a: &[f64], b: &[f64], shape: GemmShape) {
+    let r = len.get();
+    if r == 0 {
+        return;
+    }
+    let GemmShape {
+        inner,
+        cols,
+        b_transposed,
+        alpha,
+        accumulate,
+    } = shape;
+    for (j, cj) in c.chunks_exact_mut(r).enumerate().take(cols) {
+        if !accumulate {
+            cj.fill(0.0);
+        }
+        for (k, ak) in a.chunks_exact(r).enumerate().take(inner) {
+            let bkj = if b_transposed {
+                b[j + k * cols]
+            } else {
+                b[k + j * inner]
+            };
+            let f = alpha * bkj;
+            for (x, y) in cj.iter_mut().zip(ak) {
+                *x += y * f;
+            }
+        }
+    }
 }
 
-/// Whether every entry is finite.
-pub(crate) fn all_finite(m: MatRef<'_, f64>) -> bool {
-    (0..m.ncols()).all(|j| (0..m.nrows()).all(|i| m[(i, j)].is_finite()))
+/// The scalars of one product (see [`gemm_kernel`]).
+#[derive(Clone, Copy)]
+struct GemmShape {
+    inner: usize,
+    cols: usize,
+    b_transposed: bool,
+    alpha: f64,
+    accumulate: bool,
 }
 
-/// Reusable LU factorisation with partial pivoting of an `n x n` matrix
-/// (hand-written for the small orders of LQR problems: faer's general LU
-/// costs about 1.4 µs at n = 8, this one a fraction of that).
+fn gemm(c: &mut Dense, a: &Dense, b: &Dense, b_transposed: bool, alpha: f64, accumulate: bool) {
+    let (bk, bc) = if b_transposed {
+        (b.cols, b.rows)
+    } else {
+        (b.rows, b.cols)
+    };
+    debug_assert_eq!(a.cols, bk);
+    debug_assert_eq!((c.rows, c.cols), (a.rows, bc));
+    let shape = GemmShape {
+        inner: a.cols,
+        cols: c.cols,
+        b_transposed,
+        alpha,
+        accumulate,
+    };
+    by_len!(c.rows, |l| gemm_kernel(
+        l,
+        &mut c.data,
+        &a.data,
+        &b.data,
+        shape
+    ));
+}
+
+/// `c = a * b`.
+#[inline]
+pub(crate) fn mm(c: &mut Dense, a: &Dense, b: &Dense) {
+    gemm(c, a, b, false, 1.0, false);
+}
+
+/// `c += alpha * a * b`.
+#[inline]
+pub(crate) fn mm_add(c: &mut Dense, a: &Dense, b: &Dense, alpha: f64) {
+    gemm(c, a, b, false, alpha, true);
+}
+
+/// `c += alpha * a * bᵀ`.
+#[inline]
+pub(crate) fn mm_nt_add(c: &mut Dense, a: &Dense, b: &Dense, alpha: f64) {
+    gemm(c, a, b, true, alpha, true);
+}
+
+/// Reusable LU factorisation with partial pivoting of an `n x n` matrix.
 pub(crate) struct Lu {
     n: usize,
     lu: Vec<f64>,
     piv: Vec<usize>,
-    col: Vec<f64>,
 }
 
 impl Lu {
     /// Workspace for `n x n` matrices (any number of right-hand sides).
-    pub(crate) fn new(n: usize, _max_rhs: usize) -> Self {
+    pub(crate) fn new(n: usize) -> Self {
         Self {
             n,
             lu: vec![0.0; n * n],
             piv: vec![0; n],
-            col: vec![0.0; n],
         }
     }
 
     /// Factors `a` (`n x n`). Returns the ratio of the smallest to the largest
     /// pivot magnitude (a cheap singularity indicator), or `None` when a pivot
     /// is zero or not finite.
-    pub(crate) fn factor(&mut self, a: MatRef<'_, f64>) -> Option<f64> {
-        let n = self.n;
-        if a.nrows() != n || a.ncols() != n {
+    pub(crate) fn factor(&mut self, a: &Dense) -> Option<f64> {
+        if a.rows != self.n || a.cols != self.n {
             return None;
         }
-        for (j, col) in self.lu.chunks_exact_mut(n.max(1)).enumerate().take(n) {
-            for (i, x) in col.iter_mut().enumerate() {
-                *x = a[(i, j)];
-            }
-        }
-        let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
-        for k in 0..n {
-            let (mut p, mut best) = (k, -1.0);
-            for i in k..n {
-                let v = self.lu[i + k * n].abs();
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            if !(best.is_finite() && best > 0.0) {
-                return None;
-            }
-            self.piv[k] = p;
-            if p != k {
-                for j in 0..n {
-                    self.lu.swap(k + j * n, p + j * n);
-                }
-            }
-            let pivot = self.lu[k + k * n];
-            lo = lo.min(best);
-            hi = hi.max(best);
-            for i in (k + 1)..n {
-                self.lu[i + k * n] /= pivot;
-            }
-            let (left, right) = self.lu.split_at_mut((k + 1) * n);
-            let lcol = &left[k * n..(k + 1) * n];
-            for rcol in right.chunks_exact_mut(n) {
-                let f = rcol[k];
-                if f != 0.0 {
-                    for i in (k + 1)..n {
-                        rcol[i] -= lcol[i] * f;
-                    }
-                }
-            }
-        }
-        if n == 0 { Some(1.0) } else { Some(lo / hi) }
+        self.lu.copy_from_slice(&a.data);
+        by_len!(self.n, |l| lu_factor(l, &mut self.lu, &mut self.piv))
     }
 
     /// Natural log of |det| of the last factored matrix.
@@ -135,70 +441,113 @@ impl Lu {
             .sum()
     }
 
-    /// `rhs = A⁻¹ rhs` with the last factored `A`.
-    pub(crate) fn solve_in_place(&mut self, mut rhs: MatMut<'_, f64>) {
-        let n = self.n;
-        let lu = &self.lu;
-        let x = &mut self.col;
-        for c in 0..rhs.ncols() {
-            for (i, xi) in x.iter_mut().enumerate() {
-                *xi = rhs[(i, c)];
+    /// `rhs = A⁻¹ rhs` with the last factored `A` (`rhs` has n rows).
+    pub(crate) fn solve_in_place(&self, rhs: &mut Dense) {
+        debug_assert_eq!(rhs.rows, self.n);
+        by_len!(self.n, |l| lu_solve(l, &self.lu, &self.piv, &mut rhs.data));
+    }
+
+    /// `rhs = A⁻ᵀ rhs` with the last factored `A` (`rhs` has n rows).
+    pub(crate) fn solve_transpose_in_place(&self, rhs: &mut Dense) {
+        debug_assert_eq!(rhs.rows, self.n);
+        by_len!(self.n, |l| lu_solve_transpose(
+            l,
+            &self.lu,
+            &self.piv,
+            &mut rhs.data
+        ));
+    }
+}
+
+#[inline(always)]
+fn lu_factor<L: Len>(len: L, lu: &mut [f64], piv: &mut [usize]) -> Option<f64> {
+    let n = len.get();
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+    for k in 0..n {
+        let (mut p, mut best) = (k, -1.0);
+        for (i, v) in lu[k * n..(k + 1) * n].iter().enumerate().skip(k) {
+            if v.abs() > best {
+                best = v.abs();
+                p = i;
             }
-            for k in 0..n {
-                x.swap(k, self.piv[k]);
+        }
+        if !(best.is_finite() && best > 0.0) {
+            return None;
+        }
+        piv[k] = p;
+        if p != k {
+            for col in lu.chunks_exact_mut(n) {
+                col.swap(k, p);
             }
-            for k in 0..n {
-                let xk = x[k];
-                if xk != 0.0 {
-                    for i in (k + 1)..n {
-                        x[i] -= lu[i + k * n] * xk;
-                    }
-                }
-            }
-            for k in (0..n).rev() {
-                x[k] /= lu[k + k * n];
-                let xk = x[k];
-                for i in 0..k {
-                    x[i] -= lu[i + k * n] * xk;
-                }
-            }
-            for (i, xi) in x.iter().enumerate() {
-                rhs[(i, c)] = *xi;
+        }
+        let (left, right) = lu.split_at_mut((k + 1) * n);
+        let lcol = &mut left[k * n..];
+        let inv = 1.0 / lcol[k];
+        for x in &mut lcol[k + 1..] {
+            *x *= inv;
+        }
+        lo = lo.min(best);
+        hi = hi.max(best);
+        let lcol = &lcol[k + 1..];
+        for rcol in right.chunks_exact_mut(n) {
+            let f = rcol[k];
+            for (x, l) in rcol[k + 1..].iter_mut().zip(lcol) {
+                *x -= l * f;
             }
         }
     }
+    if n == 0 { Some(1.0) } else { Some(lo / hi) }
+}
 
-    /// `rhs = A⁻ᵀ rhs` with the last factored `A`.
-    pub(crate) fn solve_transpose_in_place(&mut self, mut rhs: MatMut<'_, f64>) {
-        let n = self.n;
-        let lu = &self.lu;
-        let x = &mut self.col;
-        for c in 0..rhs.ncols() {
-            for (i, xi) in x.iter_mut().enumerate() {
-                *xi = rhs[(i, c)];
+#[inline(always)]
+fn lu_solve<L: Len>(len: L, lu: &[f64], piv: &[usize], rhs: &mut [f64]) {
+    let n = len.get();
+    if n == 0 {
+        return;
+    }
+    for x in rhs.chunks_exact_mut(n) {
+        for (k, &p) in piv.iter().enumerate().take(n) {
+            x.swap(k, p);
+        }
+        for k in 0..n {
+            let xk = x[k];
+            let lcol = &lu[k * n + k + 1..(k + 1) * n];
+            for (xi, l) in x[k + 1..].iter_mut().zip(lcol) {
+                *xi -= l * xk;
             }
-            // Uᵀ y = b
-            for k in 0..n {
-                let mut s = x[k];
-                for i in 0..k {
-                    s -= lu[i + k * n] * x[i];
-                }
-                x[k] = s / lu[k + k * n];
+        }
+        for k in (0..n).rev() {
+            x[k] /= lu[k + k * n];
+            let xk = x[k];
+            let ucol = &lu[k * n..k * n + k];
+            for (xi, u) in x[..k].iter_mut().zip(ucol) {
+                *xi -= u * xk;
             }
-            // Lᵀ z = y
-            for k in (0..n).rev() {
-                let mut s = x[k];
-                for i in (k + 1)..n {
-                    s -= lu[i + k * n] * x[i];
-                }
-                x[k] = s;
-            }
-            for k in (0..n).rev() {
-                x.swap(k, self.piv[k]);
-            }
-            for (i, xi) in x.iter().enumerate() {
-                rhs[(i, c)] = *xi;
-            }
+        }
+    }
+}
+
+#[inline(always)]
+fn lu_solve_transpose<L: Len>(len: L, lu: &[f64], piv: &[usize], rhs: &mut [f64]) {
+    let n = len.get();
+    if n == 0 {
+        return;
+    }
+    for x in rhs.chunks_exact_mut(n) {
+        // Uᵀ y = b
+        for k in 0..n {
+            let ucol = &lu[k * n..k * n + k];
+            let s: f64 = x[..k].iter().zip(ucol).map(|(xi, u)| u * xi).sum();
+            x[k] = (x[k] - s) / lu[k + k * n];
+        }
+        // Lᵀ z = y
+        for k in (0..n).rev() {
+            let lcol = &lu[k * n + k + 1..(k + 1) * n];
+            let s: f64 = x[k + 1..].iter().zip(lcol).map(|(xi, l)| l * xi).sum();
+            x[k] -= s;
+        }
+        for k in (0..n).rev() {
+            x.swap(k, piv[k]);
         }
     }
 }
@@ -239,56 +588,112 @@ impl Chol {
             }
             self.l[j + j * n] += shift;
         }
-        // Left-looking, column by column.
-        for j in 0..n {
-            for k in 0..j {
-                let f = self.l[j + k * n];
-                if f != 0.0 {
-                    for i in j..n {
-                        self.l[i + j * n] -= self.l[i + k * n] * f;
-                    }
-                }
-            }
-            let d = self.l[j + j * n];
-            if !(d.is_finite() && d > 0.0) {
-                return false;
-            }
-            let s = d.sqrt();
-            for i in j..n {
-                self.l[i + j * n] /= s;
-            }
-        }
-        true
+        by_len!(n, |len| chol_factor(len, &mut self.l))
     }
 
-    /// `rhs = A⁻¹ rhs` with the last factored `A`.
+    /// `rhs = A⁻¹ rhs` with the last factored `A` (any strides).
     pub(crate) fn solve_in_place(&mut self, mut rhs: MatMut<'_, f64>) {
         let n = self.n;
-        let l = &self.l;
-        let x = &mut self.col;
         for c in 0..rhs.ncols() {
-            for (i, xi) in x.iter_mut().enumerate() {
-                *xi = rhs[(i, c)];
-            }
-            for k in 0..n {
-                x[k] /= l[k + k * n];
-                let xk = x[k];
-                for i in (k + 1)..n {
-                    x[i] -= l[i + k * n] * xk;
+            if let Some(x) = rhs.as_mut().col_mut(c).try_as_col_major_mut() {
+                by_len!(n, |len| chol_solve(len, &self.l, x.as_slice_mut()));
+            } else {
+                for (i, xi) in self.col.iter_mut().enumerate() {
+                    *xi = rhs[(i, c)];
                 }
-            }
-            for k in (0..n).rev() {
-                let mut s = x[k];
-                for i in (k + 1)..n {
-                    s -= l[i + k * n] * x[i];
+                by_len!(n, |len| chol_solve(len, &self.l, &mut self.col));
+                for (i, xi) in self.col.iter().enumerate() {
+                    rhs[(i, c)] = *xi;
                 }
-                x[k] = s / l[k + k * n];
-            }
-            for (i, xi) in x.iter().enumerate() {
-                rhs[(i, c)] = *xi;
             }
         }
     }
+
+    /// `rhs = A⁻¹ rhs` for a [`Dense`] right-hand side.
+    pub(crate) fn solve_dense(&self, rhs: &mut Dense) {
+        debug_assert_eq!(rhs.rows, self.n);
+        let n = self.n;
+        if n == 0 {
+            return;
+        }
+        by_len!(n, |len| {
+            for x in rhs.data.chunks_exact_mut(n) {
+                chol_solve(len, &self.l, x);
+            }
+        });
+    }
+}
+
+#[inline(always)]
+fn chol_factor<L: Len>(len: L, l: &mut [f64]) -> bool {
+    let n = len.get();
+    // Left-looking, column by column.
+    for j in 0..n {
+        let (done, rest) = l.split_at_mut(j * n);
+        let lj = &mut rest[..n];
+        for kcol in done.chunks_exact(n) {
+            let f = kcol[j];
+            if f != 0.0 {
+                for (x, y) in lj[j..].iter_mut().zip(&kcol[j..]) {
+                    *x -= y * f;
+                }
+            }
+        }
+        let d = lj[j];
+        if !(d.is_finite() && d > 0.0) {
+            return false;
+        }
+        let inv = 1.0 / d.sqrt();
+        for x in &mut lj[j..] {
+            *x *= inv;
+        }
+    }
+    true
+}
+
+#[inline(always)]
+fn chol_solve<L: Len>(len: L, l: &[f64], x: &mut [f64]) {
+    let n = len.get();
+    let x = &mut x[..n];
+    for k in 0..n {
+        x[k] /= l[k + k * n];
+        let xk = x[k];
+        for (xi, lik) in x[k + 1..].iter_mut().zip(&l[k * n + k + 1..(k + 1) * n]) {
+            *xi -= lik * xk;
+        }
+    }
+    for k in (0..n).rev() {
+        let lcol = &l[k * n + k + 1..(k + 1) * n];
+        let s: f64 = x[k + 1..].iter().zip(lcol).map(|(xi, lik)| lik * xi).sum();
+        x[k] = (x[k] - s) / l[k + k * n];
+    }
+}
+
+/// Replaces a square faer matrix by its symmetric part `(M + Mᵀ) / 2`.
+pub(crate) fn symmetrize(mut m: MatMut<'_, f64>) {
+    let n = m.nrows().min(m.ncols());
+    for j in 0..n {
+        for i in (j + 1)..n {
+            let v = 0.5 * (m[(i, j)] + m[(j, i)]);
+            m[(i, j)] = v;
+            m[(j, i)] = v;
+        }
+    }
+}
+
+/// Largest absolute entry of a faer matrix (0 when empty, NaN if any is NaN).
+pub(crate) fn max_abs(m: MatRef<'_, f64>) -> f64 {
+    let mut r = 0.0_f64;
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            let v = m[(i, j)].abs();
+            if v.is_nan() {
+                return f64::NAN;
+            }
+            r = r.max(v);
+        }
+    }
+    r
 }
 
 #[cfg(test)]
@@ -296,23 +701,55 @@ mod tests {
     use super::*;
     use faer::mat;
 
+    fn dense(m: &Mat<f64>) -> Dense {
+        Dense::from_ref(m.as_ref())
+    }
+
+    #[test]
+    fn products_match_faer_at_fixed_and_runtime_orders() {
+        for (r, k, c) in [(3, 5, 2), (8, 8, 8), (12, 6, 12), (17, 9, 4), (20, 20, 20)] {
+            let a = Mat::<f64>::from_fn(r, k, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
+            let b = Mat::<f64>::from_fn(k, c, |i, j| ((i * 5 + j * 2) % 7) as f64 * 0.5 - 1.0);
+            let bt = b.transpose().to_owned();
+            let want = &a * &b;
+            let mut got = Dense::zeros(r, c);
+            mm(&mut got, &dense(&a), &dense(&b));
+            assert!((got.to_mat() - &want).norm_max() < 1e-12);
+            got.fill(0.0);
+            mm_nt_add(&mut got, &dense(&a), &dense(&bt), 1.0);
+            assert!((got.to_mat() - &want).norm_max() < 1e-12);
+            mm_add(&mut got, &dense(&a), &dense(&b), -2.0);
+            assert!((got.to_mat() + &want).norm_max() < 1e-12);
+            mm_nt_add(&mut got, &dense(&a), &dense(&bt), 1.0);
+            assert!(got.to_mat().norm_max() < 1e-12);
+        }
+    }
+
     #[test]
     fn lu_solves_and_detects_singular() {
-        let a = mat![[4.0, 1.0, 0.5], [2.0, -3.0, 1.0], [0.0, 1.0, 2.0]];
-        let mut lu = Lu::new(3, 2);
-        assert!(lu.factor(a.as_ref()).is_some());
-        let b = mat![[1.0, 0.0], [2.0, 1.0], [3.0, -1.0]];
-        let mut x = b.clone();
-        lu.solve_in_place(x.as_mut());
-        assert!((&a * &x - &b).norm_max() < 1e-14);
-        let mut y = b.clone();
-        lu.solve_transpose_in_place(y.as_mut());
-        assert!((a.transpose() * &y - &b).norm_max() < 1e-14);
-        let det = a.determinant().abs().ln();
-        assert!((lu.log_abs_det() - det).abs() < 1e-12);
+        for n in [3usize, 8, 12, 19] {
+            let a = Mat::<f64>::from_fn(n, n, |i, j| {
+                if i == j {
+                    4.0 + i as f64
+                } else {
+                    ((i * 3 + j * 5) % 7) as f64 - 3.0
+                }
+            });
+            let mut lu = Lu::new(n);
+            assert!(lu.factor(&dense(&a)).is_some());
+            let b = Mat::<f64>::from_fn(n, 2, |i, j| i as f64 - j as f64 * 2.0);
+            let mut x = dense(&b);
+            lu.solve_in_place(&mut x);
+            assert!((&a * x.to_mat() - &b).norm_max() < 1e-12);
+            let mut y = dense(&b);
+            lu.solve_transpose_in_place(&mut y);
+            assert!((a.transpose() * y.to_mat() - &b).norm_max() < 1e-12);
+            let det = a.determinant().abs().ln();
+            assert!((lu.log_abs_det() - det).abs() < 1e-10);
+        }
         let s = mat![[1.0, 2.0], [2.0, 4.0]];
-        let mut lu2 = Lu::new(2, 1);
-        assert!(lu2.factor(s.as_ref()).is_none());
+        let mut lu2 = Lu::new(2);
+        assert!(lu2.factor(&dense(&s)).is_none());
     }
 
     #[test]
@@ -324,8 +761,37 @@ mod tests {
         let mut x = b.clone();
         c.solve_in_place(x.as_mut());
         assert!((&a * &x - &b).norm_max() < 1e-14);
+        let mut xd = dense(&b);
+        c.solve_dense(&mut xd);
+        assert!((xd.to_mat() - &x).norm_max() < 1e-15);
+        // A non-contiguous right-hand side (a transposed view).
+        let mut bt = b.transpose().to_owned();
+        c.solve_in_place(bt.as_mut().transpose_mut());
+        assert!((bt.transpose() - &x).norm_max() < 1e-15);
         let bad = mat![[1.0, 2.0], [2.0, 1.0]];
         assert!(!c.factor(bad.as_ref()));
         assert!(c.factor_shifted(mat![[0.0, 0.0], [0.0, 1.0]].as_ref(), 1e-10));
+    }
+
+    #[test]
+    fn dense_helpers() {
+        let m = mat![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]];
+        let d = dense(&m);
+        assert_eq!(d.to_mat(), m);
+        let t = Dense::transpose_of(&d);
+        assert_eq!(t.to_mat(), m.transpose().to_owned());
+        assert!((d.fro() - m.norm_l2()).abs() < 1e-14);
+        let big = Dense::from_ref((&m * 1e200).as_ref());
+        assert!((big.fro() / 1e200 - m.norm_l2()).abs() < 1e-13);
+        let mut nan = d.clone();
+        *nan.at_mut(1, 2) = f64::NAN;
+        assert!(nan.max_abs().is_nan() && !nan.all_finite());
+        let mut out = Mat::<f64>::zeros(3, 2);
+        t.write_to(out.as_mut());
+        assert_eq!(out, m.transpose().to_owned());
+        let mut s = Dense::from_ref(mat![[1.0, 2.0], [4.0, 1.0]].as_ref());
+        s.symmetrize();
+        assert_eq!(s.at(0, 1), 3.0);
+        assert_eq!(s.at(1, 0), 3.0);
     }
 }

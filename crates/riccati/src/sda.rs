@@ -1,9 +1,10 @@
 //! The structure-preserving doubling algorithm (SDA) shared by CARE and DARE.
 //!
 //! Both equations are brought to the standard symplectic form
-//! `X = H + Eᵀ X (I + G X)⁻¹ E` (for DARE directly: `E = A`, `G = B R⁻¹ Bᵀ`,
-//! `H = Q`; for CARE through a Cayley transform of the Hamiltonian). Doubling
-//! then squares the closed-loop matrix at every step:
+//! `X = H + Eᵀ X (I + G X)⁻¹ E` (for DARE directly or after a Möbius transform
+//! of the symplectic pencil, for CARE through a Cayley transform of the
+//! Hamiltonian: see [`crate::are`]). Doubling then squares the closed-loop
+//! matrix at every step:
 //!
 //! ```text
 //! W      = I + G_k H_k
@@ -15,9 +16,7 @@
 //! so `E_k` behaves like `S^(2^k)` with `S` the (transformed) closed loop, and
 //! `H_k` converges quadratically once `S^(2^k)` is small.
 
-use faer::Mat;
-
-use crate::kernels::{Lu, all_finite, max_abs, mm, mm_add, symmetrize};
+use crate::kernels::{Dense, Lu, mm, mm_nt_add};
 
 /// Doubling steps before giving up; with quadratic convergence 64 steps reach
 /// `ρ(S)^(2^64)`: failing that, the closed loop touches the stability boundary.
@@ -46,50 +45,60 @@ impl SdaFailure {
     }
 }
 
+/// The standard symplectic form `(E₀, G₀, H₀)` that starts the doubling.
+pub(crate) struct Symplectic {
+    pub(crate) e: Dense,
+    pub(crate) g: Dense,
+    pub(crate) h: Dense,
+}
+
 /// Runs SDA from `(E_0, G_0, H_0)`; returns `(X, iterations)`.
-pub(crate) fn doubling(
-    mut e: Mat<f64>,
-    mut g: Mat<f64>,
-    mut h: Mat<f64>,
-) -> Result<(Mat<f64>, usize), SdaFailure> {
-    let n = e.nrows();
-    let e_scale = max_abs(e.as_ref()).max(1.0);
-    let mut w = Mat::<f64>::zeros(n, n);
-    let mut y = Mat::<f64>::zeros(n, 2 * n);
-    let mut t = Mat::<f64>::zeros(n, n);
-    let mut dh = Mat::<f64>::zeros(n, n);
-    let mut lu = Lu::new(n, 2 * n);
+pub(crate) fn doubling(start: Symplectic) -> Result<(Dense, usize), SdaFailure> {
+    let Symplectic {
+        mut e,
+        mut g,
+        mut h,
+    } = start;
+    let n = e.rows();
+    let e_scale = e.max_abs().max(1.0);
+    let mut w = Dense::zeros(n, n);
+    let mut y1 = Dense::zeros(n, n);
+    let mut y2 = Dense::zeros(n, n);
+    let mut et = Dense::zeros(n, n);
+    let mut t = Dense::zeros(n, n);
+    let mut dh = Dense::zeros(n, n);
+    let mut lu = Lu::new(n);
     for k in 1..=MAX_DOUBLING {
-        mm(w.as_mut(), g.as_ref(), h.as_ref());
-        for i in 0..n {
-            w[(i, i)] += 1.0;
-        }
-        if lu.factor(w.as_ref()).is_none() {
+        mm(&mut w, &g, &h);
+        w.add_diag(1.0);
+        if lu.factor(&w).is_none() {
             return Err(SdaFailure::Singular);
         }
-        y.as_mut().subcols_mut(0, n).copy_from(e.as_ref());
-        y.as_mut().subcols_mut(n, n).copy_from(g.as_ref());
-        lu.solve_in_place(y.as_mut());
-        let (y1, y2) = y.as_ref().split_at_col(n);
+        // Y1 = W⁻¹ E, Y2 = W⁻¹ G
+        y1.copy_from(&e);
+        y2.copy_from(&g);
+        lu.solve_in_place(&mut y1);
+        lu.solve_in_place(&mut y2);
         // H += Eᵀ H Y1
-        mm(t.as_mut(), h.as_ref(), y1);
-        mm(dh.as_mut(), e.transpose(), t.as_ref());
-        h += &dh;
+        mm(&mut t, &h, &y1);
+        et.set_transpose(&e);
+        mm(&mut dh, &et, &t);
+        h.add_scaled(&dh, 1.0);
         // G += E Y2 Eᵀ
-        mm(t.as_mut(), e.as_ref(), y2);
-        mm_add(g.as_mut(), t.as_ref(), e.transpose(), 1.0);
+        mm(&mut t, &e, &y2);
+        mm_nt_add(&mut g, &t, &e, 1.0);
         // E = E Y1
-        mm(t.as_mut(), e.as_ref(), y1);
+        mm(&mut t, &e, &y1);
         std::mem::swap(&mut e, &mut t);
-        symmetrize(h.as_mut());
-        symmetrize(g.as_mut());
-        if !(all_finite(h.as_ref()) && all_finite(e.as_ref()) && all_finite(g.as_ref())) {
+        h.symmetrize();
+        g.symmetrize();
+        let (hn, en) = (h.max_abs(), e.max_abs());
+        if !(hn.is_finite() && en.is_finite() && g.all_finite()) {
             return Err(SdaFailure::Diverged);
         }
-        let hn = max_abs(h.as_ref());
-        let change = max_abs(dh.as_ref());
+        let change = dh.max_abs();
         let settled = change <= H_TOL * hn || change == 0.0;
-        if settled && max_abs(e.as_ref()) <= 1e-4 * e_scale {
+        if settled && en <= 1e-4 * e_scale {
             return Ok((h, k));
         }
     }

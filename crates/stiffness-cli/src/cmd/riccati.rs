@@ -48,8 +48,9 @@ pub fn run(args: &RiccatiArgs) -> Result<(), CliError> {
     let problem = Problem::parse(&value).map_err(|m| CliError::input_at(&place, m))?;
     let start = Instant::now();
     let solution = problem.solve().map_err(|e| CliError::input_at(&place, e))?;
+    // solve_seconds times the solver only, not the JSON answer built below.
     let seconds = start.elapsed().as_secs_f64();
-    let bytes = serde_json::to_vec(&solution)
+    let bytes = serde_json::to_vec(&solution.to_json())
         .map_err(|e| CliError::other(format!("cannot format the solution: {e}")))?;
     write_atomic(&args.out, &bytes)?;
     print_summary(&json!({"kind": problem.kind, "solve_seconds": seconds}))
@@ -134,32 +135,41 @@ impl Problem {
         })
     }
 
-    fn solve(&self) -> Result<Value, riccati::RiccatiError> {
+    fn solve(&self) -> Result<Solution, riccati::RiccatiError> {
         let (a, b, r) = (self.a.as_ref(), self.b.as_ref(), self.r.as_ref());
         let terminal = self.terminal.as_ref().map(|t| t.as_ref());
         let zero = Mat::<f64>::zeros(0, 0);
         let q = self.q.as_ref().unwrap_or(&zero).as_ref();
         Ok(match self.kind {
-            "care" | "dare" => {
-                let s = if self.kind == "care" {
-                    riccati::solve_care(a, b, q, r)?
-                } else {
-                    riccati::solve_dare(a, b, q, r)?
-                };
-                json!({"P": rows(&s.p), "K": rows(&s.k), "residual": s.residual})
-            }
-            _ => {
-                let s = if self.kind == "finite-discrete" {
-                    riccati::finite_discrete(a, b, r, &self.q_seq, terminal)?
-                } else {
-                    riccati::finite_continuous(a, b, r, &self.q_seq, self.dt, terminal)?
-                };
-                json!({
-                    "P_seq": s.p_seq.iter().map(rows).collect::<Vec<_>>(),
-                    "K_seq": s.k_seq.iter().map(rows).collect::<Vec<_>>(),
-                })
-            }
+            "care" | "dare" => Solution::Algebraic(if self.kind == "care" {
+                riccati::solve_care(a, b, q, r)?
+            } else {
+                riccati::solve_dare(a, b, q, r)?
+            }),
+            _ => Solution::Finite(if self.kind == "finite-discrete" {
+                riccati::finite_discrete(a, b, r, &self.q_seq, terminal)?
+            } else {
+                riccati::finite_continuous(a, b, r, &self.q_seq, self.dt, terminal)?
+            }),
         })
+    }
+}
+
+/// What the solver returned, before it is written as JSON.
+enum Solution {
+    Algebraic(riccati::AreSolution),
+    Finite(riccati::FiniteSolution),
+}
+
+impl Solution {
+    fn to_json(&self) -> Value {
+        match self {
+            Self::Algebraic(s) => json!({"P": rows(&s.p), "K": rows(&s.k), "residual": s.residual}),
+            Self::Finite(s) => json!({
+                "P_seq": s.p_seq.iter().map(rows).collect::<Vec<_>>(),
+                "K_seq": s.k_seq.iter().map(rows).collect::<Vec<_>>(),
+            }),
+        }
     }
 }
 
