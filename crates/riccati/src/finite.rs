@@ -63,7 +63,6 @@ pub(crate) struct DiscreteStep {
     b: Dense,
     bt: Dense,
     r: Dense,
-    q: Dense,
     p_next: Dense,
     p: Dense,
     k: Dense,
@@ -85,7 +84,6 @@ impl DiscreteStep {
             a,
             b,
             r: Dense::from_ref(r),
-            q: Dense::zeros(n, n),
             p_next: Dense::zeros(n, n),
             p: Dense::zeros(n, n),
             k: Dense::zeros(m, n),
@@ -105,7 +103,7 @@ impl DiscreteStep {
         p: MatMut<'_, f64>,
         k: MatMut<'_, f64>,
     ) -> Result<(), RiccatiError> {
-        self.q.copy_from_ref(q);
+        self.p.copy_from_ref(q);
         self.p_next.copy_from_ref(p_next);
         self.advance()?;
         self.p.write_to(p);
@@ -113,7 +111,8 @@ impl DiscreteStep {
         Ok(())
     }
 
-    /// One step on the workspace: `self.p_next`, `self.q` -> `self.p`, `self.k`.
+    /// One step on the workspace: from `self.p_next` = P_{t+1} and `self.p` =
+    /// Q_t, `self.p` becomes P_t and `self.k` K_t.
     fn advance(&mut self) -> Result<(), RiccatiError> {
         mm(&mut self.btp, &self.bt, &self.p_next);
         self.s.copy_from(&self.r);
@@ -128,7 +127,6 @@ impl DiscreteStep {
         self.acl.copy_from(&self.a);
         mm_add(&mut self.acl, &self.b, &self.k, -1.0);
         mm(&mut self.pacl, &self.p_next, &self.acl);
-        self.p.copy_from(&self.q);
         mm_add(&mut self.p, &self.at, &self.pacl, 1.0);
         self.p.symmetrize();
         Ok(())
@@ -167,7 +165,7 @@ pub fn finite_discrete(
         let (Some(p), Some(q), Some(k)) = (p_seq.get_mut(t), q_seq.get(t), k_seq.get_mut(t)) else {
             continue;
         };
-        ws.q.copy_from_ref(q.as_ref());
+        ws.p.copy_from_ref(q.as_ref());
         ws.advance()?;
         ws.p.write_to(p.as_mut());
         ws.k.write_to(k.as_mut());

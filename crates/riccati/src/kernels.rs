@@ -10,12 +10,57 @@
 //! other orders take the same code with a run-time length. Nothing here
 //! allocates after construction. The measurements are in docs/performance.md.
 
+use std::sync::LazyLock;
+
 use faer::{Mat, MatMut, MatRef};
+
+/// The widest instruction set of this CPU that the kernels are compiled for
+/// (AVX2 on x86-64 where present, else the portable baseline), detected once.
+/// The kernels never fuse a multiply and an add, so every instruction set
+/// gives bit-identical results.
+static ARCH: LazyLock<pulp::Arch> = LazyLock::new(pulp::Arch::new);
+
+/// Defines `$name`, one non-inlined function per [`Len`] that runs the
+/// always-inlined `$body` compiled for [`ARCH`]'s instruction set (through
+/// pulp's `WithSimd`, whose `with_simd` is inlined into a function with the
+/// target features enabled).
+macro_rules! simd_kernel {
+    ($(#[$m:meta])* fn $name:ident<$lt:lifetime, L>(len $(, $arg:ident: $ty:ty)*) -> $ret:ty = $body:ident) => {
+        $(#[$m])*
+        #[inline(never)]
+        fn $name<$lt, L: Len>(len: L $(, $arg: $ty)*) -> $ret {
+            struct Op<$lt, L> {
+                len: L,
+                $($arg: $ty,)*
+                _life: std::marker::PhantomData<&$lt ()>,
+            }
+            impl<$lt, L: Len> pulp::WithSimd for Op<$lt, L> {
+                type Output = $ret;
+                #[inline(always)]
+                fn with_simd<S: pulp::Simd>(self, _simd: S) -> $ret {
+                    let Self { len, $($arg,)* .. } = self;
+                    $body(len $(, $arg)*)
+                }
+            }
+            ARCH.dispatch(Op { len, $($arg,)* _life: std::marker::PhantomData })
+        }
+    };
+}
 
 /// A column length: fixed at compile time ([`Fixed`]) or at run time ([`Dyn`]).
 pub(crate) trait Len: Copy {
     /// The length.
     fn get(self) -> usize;
+
+    /// `c += Σ_k alpha b_k a_k` over the consecutive columns `a_k` of `a`
+    /// (each of this length) and the scalars `b_k`; `c` has this length.
+    fn axpy_columns<'b>(
+        self,
+        c: &mut [f64],
+        a: &[f64],
+        b: impl Iterator<Item = &'b f64>,
+        alpha: f64,
+    );
 }
 
 /// A length known at compile time: loops over it unroll and vectorise fully.
@@ -27,6 +72,28 @@ impl<const N: usize> Len for Fixed<N> {
     fn get(self) -> usize {
         N
     }
+
+    /// The column is summed in a local array (registers), then added to `c`.
+    #[inline(always)]
+    fn axpy_columns<'b>(
+        self,
+        c: &mut [f64],
+        a: &[f64],
+        b: impl Iterator<Item = &'b f64>,
+        alpha: f64,
+    ) {
+        let mut acc = [0.0; N];
+        let (a_cols, _) = a.as_chunks::<N>();
+        for (ak, &bk) in a_cols.iter().zip(b) {
+            let f = alpha * bk;
+            for (x, y) in acc.iter_mut().zip(ak) {
+                *x += y * f;
+            }
+        }
+        for (x, y) in c.iter_mut().zip(acc) {
+            *x += y;
+        }
+    }
 }
 
 /// A length known at run time only.
@@ -37,6 +104,25 @@ impl Len for Dyn {
     #[inline(always)]
     fn get(self) -> usize {
         self.0
+    }
+
+    #[inline(always)]
+    fn axpy_columns<'b>(
+        self,
+        c: &mut [f64],
+        a: &[f64],
+        b: impl Iterator<Item = &'b f64>,
+        alpha: f64,
+    ) {
+        if self.0 == 0 {
+            return;
+        }
+        for (ak, &bk) in a.chunks_exact(self.0).zip(b) {
+            let f = alpha * bk;
+            for (x, y) in c.iter_mut().zip(ak) {
+                *x += y * f;
+            }
+        }
     }
 }
 
@@ -287,13 +373,7 @@ impl Dense {
     /// Largest absolute entry: 0 when empty, NaN if any entry is NaN, so
     /// `max_abs().is_finite()` also says whether every entry is finite.
     pub(crate) fn max_abs(&self) -> f64 {
-        let mut r = 0.0_f64;
-        let mut nan = false;
-        for x in &self.data {
-            nan |= x.is_nan();
-            r = r.max(x.abs());
-        }
-        if nan { f64::NAN } else { r }
+        max_abs_slice(&self.data)
     }
 
     /// Frobenius norm (scaled when the entries are huge or tiny).
@@ -321,14 +401,35 @@ impl Dense {
     }
 }
 
+/// Largest absolute entry of a slice, NaN if any entry is NaN; four lanes
+/// of compare-and-select, which the compiler vectorises.
+fn max_abs_slice(data: &[f64]) -> f64 {
+    let mut m = [0.0_f64; 4];
+    let mut nan = [false; 4];
+    let (chunks, rest) = data.as_chunks::<4>();
+    for c in chunks {
+        for i in 0..4 {
+            let v = c[i].abs();
+            nan[i] |= v.is_nan();
+            m[i] = if v > m[i] { v } else { m[i] };
+        }
+    }
+    let mut r = m[0].max(m[1]).max(m[2].max(m[3]));
+    let mut any_nan = nan.iter().any(|b| *b);
+    for x in rest {
+        any_nan |= x.is_nan();
+        r = r.max(x.abs());
+    }
+    if any_nan { f64::NAN } else { r }
+}
+
 /// `c (r x cols) = / += alpha * a (r x inner) * op(b)`, op(b) = `b` or `bᵀ`:
-/// each column of `c` is a sum of `inner` scaled columns of `a`.
+/// each column of `c` is a sum of `inner` scaled columns of `a`. No index in
+/// the loops can fail, so the compiler keeps each column of `c` in registers
+/// while it accumulates (a bounds check would force it back to memory).
 #[inline(always)]
 fn gemm_kernel<L: Len>(len: L, c: &mut [f64], a: &[f64], b: &[f64], shape: GemmShape) {
     let r = len.get();
-    if r == 0 {
-        return;
-    }
     let GemmShape {
         inner,
         cols,
@@ -336,23 +437,31 @@ fn gemm_kernel<L: Len>(len: L, c: &mut [f64], a: &[f64], b: &[f64], shape: GemmS
         alpha,
         accumulate,
     } = shape;
-    for (j, cj) in c.chunks_exact_mut(r).enumerate().take(cols) {
-        if !accumulate {
-            cj.fill(0.0);
+    if r == 0 || cols == 0 {
+        return;
+    }
+    if !accumulate {
+        c.fill(0.0);
+    }
+    if inner == 0 {
+        return;
+    }
+    if b_transposed {
+        // b is cols x inner: b[j, k] = b[j + k cols].
+        for (j, cj) in c.chunks_exact_mut(r).enumerate() {
+            len.axpy_columns(cj, a, b.iter().skip(j).step_by(cols), alpha);
         }
-        for (k, ak) in a.chunks_exact(r).enumerate().take(inner) {
-            let bkj = if b_transposed {
-                b[j + k * cols]
-            } else {
-                b[k + j * inner]
-            };
-            let f = alpha * bkj;
-            for (x, y) in cj.iter_mut().zip(ak) {
-                *x += y * f;
-            }
+    } else {
+        for (cj, bj) in c.chunks_exact_mut(r).zip(b.chunks_exact(inner)) {
+            len.axpy_columns(cj, a, bj.iter(), alpha);
         }
     }
 }
+
+simd_kernel!(
+    /// [`gemm_kernel`] under the detected instruction set.
+    fn gemm_at<'a, L>(len, c: &'a mut [f64], a: &'a [f64], b: &'a [f64], shape: GemmShape) -> () = gemm_kernel
+);
 
 /// The scalars of one product (see [`gemm_kernel`]).
 #[derive(Clone, Copy)]
@@ -379,13 +488,7 @@ fn gemm(c: &mut Dense, a: &Dense, b: &Dense, b_transposed: bool, alpha: f64, acc
         alpha,
         accumulate,
     };
-    by_len!(c.rows, |l| gemm_kernel(
-        l,
-        &mut c.data,
-        &a.data,
-        &b.data,
-        shape
-    ));
+    by_len!(c.rows, |l| gemm_at(l, &mut c.data, &a.data, &b.data, shape));
 }
 
 /// `c = a * b`.
@@ -398,6 +501,12 @@ pub(crate) fn mm(c: &mut Dense, a: &Dense, b: &Dense) {
 #[inline]
 pub(crate) fn mm_add(c: &mut Dense, a: &Dense, b: &Dense, alpha: f64) {
     gemm(c, a, b, false, alpha, true);
+}
+
+/// `c = a * bᵀ`.
+#[inline]
+pub(crate) fn mm_nt(c: &mut Dense, a: &Dense, b: &Dense) {
+    gemm(c, a, b, true, 1.0, false);
 }
 
 /// `c += alpha * a * bᵀ`.
@@ -431,7 +540,7 @@ impl Lu {
             return None;
         }
         self.lu.copy_from_slice(&a.data);
-        by_len!(self.n, |l| lu_factor(l, &mut self.lu, &mut self.piv))
+        by_len!(self.n, |l| lu_factor_at(l, &mut self.lu, &mut self.piv))
     }
 
     /// Natural log of |det| of the last factored matrix.
@@ -444,13 +553,32 @@ impl Lu {
     /// `rhs = A⁻¹ rhs` with the last factored `A` (`rhs` has n rows).
     pub(crate) fn solve_in_place(&self, rhs: &mut Dense) {
         debug_assert_eq!(rhs.rows, self.n);
-        by_len!(self.n, |l| lu_solve(l, &self.lu, &self.piv, &mut rhs.data));
+        by_len!(self.n, |l| lu_solve_at(
+            l,
+            &self.lu,
+            &self.piv,
+            &mut rhs.data
+        ));
+    }
+
+    /// `xt = (A⁻¹ X)ᵀ` from `xt = Xᵀ` (`xt` has n columns, one per row of
+    /// X): the substitutions run over whole columns of `xt`, so each step is
+    /// one vectorised update of all right-hand sides at once (the same
+    /// operations in the same order as [`Self::solve_in_place`]).
+    pub(crate) fn solve_rows_in_place(&self, xt: &mut Dense) {
+        debug_assert_eq!(xt.cols, self.n);
+        by_len!(xt.rows, |l| lu_solve_rows_at(
+            l,
+            &self.lu,
+            &self.piv,
+            &mut xt.data
+        ));
     }
 
     /// `rhs = A⁻ᵀ rhs` with the last factored `A` (`rhs` has n rows).
     pub(crate) fn solve_transpose_in_place(&self, rhs: &mut Dense) {
         debug_assert_eq!(rhs.rows, self.n);
-        by_len!(self.n, |l| lu_solve_transpose(
+        by_len!(self.n, |l| lu_solve_transpose_at(
             l,
             &self.lu,
             &self.piv,
@@ -459,9 +587,29 @@ impl Lu {
     }
 }
 
+simd_kernel!(
+    fn lu_factor_at<'a, L>(len, lu: &'a mut [f64], piv: &'a mut [usize]) -> Option<f64> = lu_factor
+);
+simd_kernel!(
+    fn lu_solve_at<'a, L>(len, lu: &'a [f64], piv: &'a [usize], rhs: &'a mut [f64]) -> () = lu_solve
+);
+simd_kernel!(
+    fn lu_solve_transpose_at<'a, L>(len, lu: &'a [f64], piv: &'a [usize], rhs: &'a mut [f64]) -> () =
+        lu_solve_transpose
+);
+simd_kernel!(
+    fn lu_solve_rows_at<'a, L>(len, lu: &'a [f64], piv: &'a [usize], xt: &'a mut [f64]) -> () =
+        lu_solve_rows
+);
+simd_kernel!(fn chol_factor_at<'a, L>(len, l: &'a mut [f64]) -> bool = chol_factor);
+simd_kernel!(
+    fn chol_solve_all_at<'a, L>(len, l: &'a [f64], rhs: &'a mut [f64]) -> () = chol_solve_all
+);
+
 #[inline(always)]
 fn lu_factor<L: Len>(len: L, lu: &mut [f64], piv: &mut [usize]) -> Option<f64> {
     let n = len.get();
+    let (lu, piv) = (&mut lu[..n * n], &mut piv[..n]);
     let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
     for k in 0..n {
         let (mut p, mut best) = (k, -1.0);
@@ -505,6 +653,7 @@ fn lu_solve<L: Len>(len: L, lu: &[f64], piv: &[usize], rhs: &mut [f64]) {
     if n == 0 {
         return;
     }
+    let (lu, piv) = (&lu[..n * n], &piv[..n]);
     for x in rhs.chunks_exact_mut(n) {
         for (k, &p) in piv.iter().enumerate().take(n) {
             x.swap(k, p);
@@ -527,12 +676,62 @@ fn lu_solve<L: Len>(len: L, lu: &[f64], piv: &[usize], rhs: &mut [f64]) {
     }
 }
 
+/// `xt` holds `Xᵀ` (p x n, p = `len`): column i is row i of X.
+#[inline(always)]
+fn lu_solve_rows<L: Len>(len: L, lu: &[f64], piv: &[usize], xt: &mut [f64]) {
+    let p = len.get();
+    let n = piv.len();
+    if p == 0 || n == 0 {
+        return;
+    }
+    let lu = &lu[..n * n];
+    let xt = &mut xt[..n * p];
+    for (k, &pk) in piv.iter().enumerate() {
+        if pk != k {
+            let (lo, hi) = xt.split_at_mut(pk * p);
+            lo[k * p..(k + 1) * p].swap_with_slice(&mut hi[..p]);
+        }
+    }
+    // Forward, unit lower: row_i -= L[i, k] row_k for i > k.
+    for k in 0..n {
+        let (head, tail) = xt.split_at_mut((k + 1) * p);
+        let rk = &head[k * p..];
+        let lcol = &lu[k * n + k + 1..(k + 1) * n];
+        for (ri, &l) in tail.chunks_exact_mut(p).zip(lcol) {
+            axpy(len, ri, rk, -l);
+        }
+    }
+    // Backward, upper: row_k /= U[k, k]; row_i -= U[i, k] row_k for i < k.
+    for k in (0..n).rev() {
+        let (head, tail) = xt.split_at_mut(k * p);
+        let rk = &mut tail[..p];
+        let d = lu[k + k * n];
+        for x in rk.iter_mut() {
+            *x /= d;
+        }
+        let ucol = &lu[k * n..k * n + k];
+        for (ri, &u) in head.chunks_exact_mut(p).zip(ucol) {
+            axpy(len, ri, rk, -u);
+        }
+    }
+}
+
+/// `y += alpha x` over `len` entries.
+#[inline(always)]
+fn axpy<L: Len>(len: L, y: &mut [f64], x: &[f64], alpha: f64) {
+    let n = len.get();
+    for (yi, xi) in y[..n].iter_mut().zip(&x[..n]) {
+        *yi += xi * alpha;
+    }
+}
+
 #[inline(always)]
 fn lu_solve_transpose<L: Len>(len: L, lu: &[f64], piv: &[usize], rhs: &mut [f64]) {
     let n = len.get();
     if n == 0 {
         return;
     }
+    let (lu, piv) = (&lu[..n * n], &piv[..n]);
     for x in rhs.chunks_exact_mut(n) {
         // Uᵀ y = b
         for k in 0..n {
@@ -583,12 +782,18 @@ impl Chol {
             return false;
         }
         for j in 0..n {
-            for i in j..n {
-                self.l[i + j * n] = a[(i, j)];
+            let dst = &mut self.l[j * n + j..(j + 1) * n];
+            match a.col(j).try_as_col_major() {
+                Some(c) => dst.copy_from_slice(&c.as_slice()[j..]),
+                None => {
+                    for (i, x) in dst.iter_mut().enumerate() {
+                        *x = a[(j + i, j)];
+                    }
+                }
             }
             self.l[j + j * n] += shift;
         }
-        by_len!(n, |len| chol_factor(len, &mut self.l))
+        by_len!(n, |len| chol_factor_at(len, &mut self.l))
     }
 
     /// `rhs = A⁻¹ rhs` with the last factored `A` (any strides).
@@ -596,12 +801,12 @@ impl Chol {
         let n = self.n;
         for c in 0..rhs.ncols() {
             if let Some(x) = rhs.as_mut().col_mut(c).try_as_col_major_mut() {
-                by_len!(n, |len| chol_solve(len, &self.l, x.as_slice_mut()));
+                by_len!(n, |len| chol_solve_all_at(len, &self.l, x.as_slice_mut()));
             } else {
                 for (i, xi) in self.col.iter_mut().enumerate() {
                     *xi = rhs[(i, c)];
                 }
-                by_len!(n, |len| chol_solve(len, &self.l, &mut self.col));
+                by_len!(n, |len| chol_solve_all_at(len, &self.l, &mut self.col));
                 for (i, xi) in self.col.iter().enumerate() {
                     rhs[(i, c)] = *xi;
                 }
@@ -616,17 +821,14 @@ impl Chol {
         if n == 0 {
             return;
         }
-        by_len!(n, |len| {
-            for x in rhs.data.chunks_exact_mut(n) {
-                chol_solve(len, &self.l, x);
-            }
-        });
+        by_len!(n, |len| chol_solve_all_at(len, &self.l, &mut rhs.data));
     }
 }
 
 #[inline(always)]
 fn chol_factor<L: Len>(len: L, l: &mut [f64]) -> bool {
     let n = len.get();
+    let l = &mut l[..n * n];
     // Left-looking, column by column.
     for j in 0..n {
         let (done, rest) = l.split_at_mut(j * n);
@@ -651,10 +853,22 @@ fn chol_factor<L: Len>(len: L, l: &mut [f64]) -> bool {
     true
 }
 
+/// [`chol_solve`] on each column of `rhs` (n rows).
+#[inline(always)]
+fn chol_solve_all<L: Len>(len: L, l: &[f64], rhs: &mut [f64]) {
+    let n = len.get();
+    if n == 0 {
+        return;
+    }
+    for x in rhs.chunks_exact_mut(n) {
+        chol_solve(len, l, x);
+    }
+}
+
 #[inline(always)]
 fn chol_solve<L: Len>(len: L, l: &[f64], x: &mut [f64]) {
     let n = len.get();
-    let x = &mut x[..n];
+    let (l, x) = (&l[..n * n], &mut x[..n]);
     for k in 0..n {
         x[k] /= l[k + k * n];
         let xk = x[k];
@@ -683,6 +897,17 @@ pub(crate) fn symmetrize(mut m: MatMut<'_, f64>) {
 
 /// Largest absolute entry of a faer matrix (0 when empty, NaN if any is NaN).
 pub(crate) fn max_abs(m: MatRef<'_, f64>) -> f64 {
+    if let Some(c) = m.try_as_col_major() {
+        return (0..m.ncols())
+            .map(|j| max_abs_slice(c.col(j).as_slice()))
+            .fold(0.0, |acc, v| {
+                if v.is_nan() || acc.is_nan() {
+                    f64::NAN
+                } else {
+                    acc.max(v)
+                }
+            });
+    }
     let mut r = 0.0_f64;
     for j in 0..m.ncols() {
         for i in 0..m.nrows() {
@@ -715,8 +940,7 @@ mod tests {
             let mut got = Dense::zeros(r, c);
             mm(&mut got, &dense(&a), &dense(&b));
             assert!((got.to_mat() - &want).norm_max() < 1e-12);
-            got.fill(0.0);
-            mm_nt_add(&mut got, &dense(&a), &dense(&bt), 1.0);
+            mm_nt(&mut got, &dense(&a), &dense(&bt));
             assert!((got.to_mat() - &want).norm_max() < 1e-12);
             mm_add(&mut got, &dense(&a), &dense(&b), -2.0);
             assert!((got.to_mat() + &want).norm_max() < 1e-12);
@@ -741,6 +965,9 @@ mod tests {
             let mut x = dense(&b);
             lu.solve_in_place(&mut x);
             assert!((&a * x.to_mat() - &b).norm_max() < 1e-12);
+            let mut xt = Dense::transpose_of(&dense(&b));
+            lu.solve_rows_in_place(&mut xt);
+            assert_eq!(Dense::transpose_of(&xt), x);
             let mut y = dense(&b);
             lu.solve_transpose_in_place(&mut y);
             assert!((a.transpose() * y.to_mat() - &b).norm_max() < 1e-12);

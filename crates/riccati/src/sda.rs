@@ -16,7 +16,7 @@
 //! so `E_k` behaves like `S^(2^k)` with `S` the (transformed) closed loop, and
 //! `H_k` converges quadratically once `S^(2^k)` is small.
 
-use crate::kernels::{Dense, Lu, mm, mm_nt_add};
+use crate::kernels::{Dense, Lu, mm, mm_nt, mm_nt_add};
 
 /// Doubling steps before giving up; with quadratic convergence 64 steps reach
 /// `ρ(S)^(2^64)`: failing that, the closed loop touches the stability boundary.
@@ -62,8 +62,8 @@ pub(crate) fn doubling(start: Symplectic) -> Result<(Dense, usize), SdaFailure> 
     let n = e.rows();
     let e_scale = e.max_abs().max(1.0);
     let mut w = Dense::zeros(n, n);
-    let mut y1 = Dense::zeros(n, n);
-    let mut y2 = Dense::zeros(n, n);
+    let mut y1t = Dense::zeros(n, n);
+    let mut y2t = Dense::zeros(n, n);
     let mut et = Dense::zeros(n, n);
     let mut t = Dense::zeros(n, n);
     let mut dh = Dense::zeros(n, n);
@@ -74,21 +74,21 @@ pub(crate) fn doubling(start: Symplectic) -> Result<(Dense, usize), SdaFailure> 
         if lu.factor(&w).is_none() {
             return Err(SdaFailure::Singular);
         }
-        // Y1 = W⁻¹ E, Y2 = W⁻¹ G
-        y1.copy_from(&e);
-        y2.copy_from(&g);
-        lu.solve_in_place(&mut y1);
-        lu.solve_in_place(&mut y2);
-        // H += Eᵀ H Y1
-        mm(&mut t, &h, &y1);
+        // Y1ᵀ = (W⁻¹ E)ᵀ, Y2ᵀ = (W⁻¹ G)ᵀ (G is symmetric)
         et.set_transpose(&e);
+        y1t.copy_from(&et);
+        y2t.copy_from(&g);
+        lu.solve_rows_in_place(&mut y1t);
+        lu.solve_rows_in_place(&mut y2t);
+        // H += Eᵀ H Y1
+        mm_nt(&mut t, &h, &y1t);
         mm(&mut dh, &et, &t);
         h.add_scaled(&dh, 1.0);
         // G += E Y2 Eᵀ
-        mm(&mut t, &e, &y2);
+        mm_nt(&mut t, &e, &y2t);
         mm_nt_add(&mut g, &t, &e, 1.0);
         // E = E Y1
-        mm(&mut t, &e, &y1);
+        mm_nt(&mut t, &e, &y1t);
         std::mem::swap(&mut e, &mut t);
         h.symmetrize();
         g.symmetrize();

@@ -55,8 +55,13 @@ fn nonempty(name: &str, m: MatRef<'_, f64>) -> Result<(), RiccatiError> {
     Ok(())
 }
 
-/// Every entry finite.
+/// Every entry finite (the first offender in row-major order is named).
 pub(crate) fn finite(name: &str, m: MatRef<'_, f64>) -> Result<(), RiccatiError> {
+    if let Some(c) = m.try_as_col_major()
+        && (0..m.ncols()).all(|j| c.col(j).as_slice().iter().all(|x| x.is_finite()))
+    {
+        return Ok(());
+    }
     for i in 0..m.nrows() {
         for j in 0..m.ncols() {
             let value = m[(i, j)];
@@ -75,7 +80,24 @@ pub(crate) fn finite(name: &str, m: MatRef<'_, f64>) -> Result<(), RiccatiError>
 
 /// Symmetric within [`SYM_TOL`] relative to the largest entry.
 pub(crate) fn symmetric(name: &str, m: MatRef<'_, f64>) -> Result<(), RiccatiError> {
-    let tol = SYM_TOL * max_abs(m);
+    symmetric_at_scale(name, m, max_abs(m))
+}
+
+/// [`symmetric`] with `scale = max|m|` already known.
+fn symmetric_at_scale(name: &str, m: MatRef<'_, f64>, scale: f64) -> Result<(), RiccatiError> {
+    let tol = SYM_TOL * scale;
+    if let Some(c) = m.try_as_col_major()
+        && m.nrows() == m.ncols()
+    {
+        let col = |j: usize| c.col(j).as_slice();
+        let ok = (0..m.ncols()).all(|j| {
+            let cj = col(j);
+            ((j + 1)..m.nrows()).all(|i| (cj[i] - col(i)[j]).abs() <= tol)
+        });
+        if ok {
+            return Ok(());
+        }
+    }
     for j in 0..m.ncols() {
         for i in (j + 1)..m.nrows() {
             let (a, b) = (m[(i, j)], m[(j, i)]);
@@ -96,8 +118,8 @@ pub(crate) fn symmetric(name: &str, m: MatRef<'_, f64>) -> Result<(), RiccatiErr
 /// Symmetric positive semi-definite: symmetric, and `m + PSD_SHIFT max|m| I`
 /// has a Cholesky factor (eigenvalues below about `-1e-10 max|m|` fail).
 pub(crate) fn psd(name: &str, m: MatRef<'_, f64>, chol: &mut Chol) -> Result<(), RiccatiError> {
-    symmetric(name, m)?;
     let scale = max_abs(m);
+    symmetric_at_scale(name, m, scale)?;
     if scale == 0.0 {
         return Ok(());
     }
