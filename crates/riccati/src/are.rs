@@ -284,11 +284,11 @@ fn cayley(a: &Dense, g: &Dense, q: &Dense) -> Result<Symplectic, &'static str> {
     if !ok {
         return Err("no usable Cayley shift");
     }
-    // T1 = A_γ⁻ᵀ Q ; X = A_γ⁻¹ G ; W = A_γ + G T1
+    // T1 = A_γ⁻ᵀ Q ; Xᵀ = (A_γ⁻¹ G)ᵀ ; W = A_γ + G T1
     let mut t1 = q.clone();
     lu.solve_transpose_in_place(&mut t1);
-    let mut x = g.clone();
-    lu.solve_in_place(&mut x);
+    let mut xt = g.clone();
+    lu.solve_rows_in_place(&mut xt);
     let mut w = ag;
     mm_add(&mut w, g, &t1, 1.0);
     let mut luw = Lu::new(n);
@@ -296,13 +296,14 @@ fn cayley(a: &Dense, g: &Dense, q: &Dense) -> Result<Symplectic, &'static str> {
         return Err("the Cayley-transformed pencil is singular");
     }
     // E = I + 2γ W⁻¹
-    let mut e = Dense::identity(n);
-    luw.solve_in_place(&mut e);
+    let mut et = Dense::identity(n);
+    luw.solve_rows_in_place(&mut et);
+    let mut e = Dense::transpose_of(&et);
     e.scale(2.0 * gamma);
     e.add_diag(1.0);
-    // G₀ = 2γ W⁻¹ (A_γ⁻¹ G)ᵀ
-    let mut g0 = Dense::transpose_of(&x);
-    luw.solve_in_place(&mut g0);
+    // G₀ = 2γ W⁻¹ Xᵀ, symmetrised (so its transpose will do)
+    let mut g0 = Dense::transpose_of(&xt);
+    luw.solve_rows_in_place(&mut g0);
     g0.scale(2.0 * gamma);
     // H₀ = 2γ T1 W⁻¹ = 2γ (W⁻ᵀ T1ᵀ)ᵀ
     let mut h0t = Dense::transpose_of(&t1);
@@ -360,8 +361,9 @@ fn mobius(a: &Dense, g: &Dense, q: &Dense) -> Option<Symplectic> {
     // T = (L − aM)⁻¹ (M − aL)
     let lt = combo(a, g, q, -shift, 1.0);
     lu.factor(&lt).filter(|r| *r > 1e-14)?;
-    let mut t = combo(a, g, q, 1.0, -shift);
-    lu.solve_in_place(&mut t);
+    let mut tt = Dense::transpose_of(&combo(a, g, q, 1.0, -shift));
+    lu.solve_rows_in_place(&mut tt);
+    let t = Dense::transpose_of(&tt);
     let block = |bi: usize, bj: usize| {
         let mut m = Dense::zeros(n, n);
         for j in 0..n {

@@ -151,26 +151,29 @@ pub fn finite_discrete(
     let mut chol_r = Chol::new(r.nrows());
     let (n, m) = validate_all(a, b, r, q_seq, terminal, &mut chol_r)?;
     let t_len = q_seq.len();
-    let mut p_seq: Vec<Mat<f64>> = (0..=t_len).map(|_| Mat::zeros(n, n)).collect();
-    let mut k_seq: Vec<Mat<f64>> = (0..t_len).map(|_| Mat::zeros(m, n)).collect();
-    if let (Some(term), Some(last)) = (terminal, p_seq.last_mut()) {
-        last.copy_from(term);
-        symmetrize(last.as_mut());
-    }
     let mut ws = DiscreteStep::new(a, b, r);
-    if let Some(term) = p_seq.last() {
-        ws.p_next.copy_from_ref(term.as_ref());
+    if let Some(term) = terminal {
+        ws.p_next.copy_from_ref(term);
+        ws.p_next.symmetrize();
     }
-    for t in (0..t_len).rev() {
-        let (Some(p), Some(q), Some(k)) = (p_seq.get_mut(t), q_seq.get(t), k_seq.get_mut(t)) else {
-            continue;
-        };
+    // Built backwards (P_T first), each output matrix written once.
+    let mut p_seq: Vec<Mat<f64>> = Vec::with_capacity(t_len + 1);
+    let mut k_seq: Vec<Mat<f64>> = Vec::with_capacity(t_len);
+    p_seq.push(ws.p_next.to_mat());
+    for q in q_seq.iter().rev() {
         ws.p.copy_from_ref(q.as_ref());
         ws.advance()?;
-        ws.p.write_to(p.as_mut());
-        ws.k.write_to(k.as_mut());
+        p_seq.push(ws.p.to_mat());
+        k_seq.push(ws.k.to_mat());
         std::mem::swap(&mut ws.p, &mut ws.p_next);
     }
+    p_seq.reverse();
+    k_seq.reverse();
+    debug_assert_eq!(
+        (p_seq.len(), k_seq.len(), m),
+        (t_len + 1, t_len, ws.k.rows())
+    );
+    debug_assert!(p_seq.first().is_none_or(|p| p.nrows() == n));
     Ok(FiniteSolution { p_seq, k_seq })
 }
 

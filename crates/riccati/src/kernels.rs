@@ -5,8 +5,8 @@
 //!
 //! Why not faer's own routines here: at n = 8 a faer product costs 50–130 ns of
 //! which most is per-call dispatch, and its LU about 1.4 µs. These kernels
-//! know the column length at compile time for the common orders (1…16, see
-//! `by_len!`), so each column update is a few unrolled vector instructions;
+//! know the column length at compile time for the common orders (1…16, and
+//! 18, 20, 24 for the 2n x 2n pencils; see `by_len!`), so each column update is a few unrolled vector instructions;
 //! other orders take the same code with a run-time length. Nothing here
 //! allocates after construction. The measurements are in docs/performance.md.
 
@@ -127,7 +127,8 @@ impl Len for Dyn {
 }
 
 /// Runs `$body` with `$l` bound to a [`Len`] equal to `$n`: a [`Fixed`] for
-/// 1…16, a [`Dyn`] otherwise (one monomorphised copy of `$body` per order).
+/// 1…16, 18, 20 and 24, a [`Dyn`] otherwise (one monomorphised copy of
+/// `$body` per order).
 macro_rules! by_len {
     ($n:expr, |$l:ident| $body:expr) => {
         match $n {

@@ -57,9 +57,7 @@ fn nonempty(name: &str, m: MatRef<'_, f64>) -> Result<(), RiccatiError> {
 
 /// Every entry finite (the first offender in row-major order is named).
 pub(crate) fn finite(name: &str, m: MatRef<'_, f64>) -> Result<(), RiccatiError> {
-    if let Some(c) = m.try_as_col_major()
-        && (0..m.ncols()).all(|j| c.col(j).as_slice().iter().all(|x| x.is_finite()))
-    {
+    if max_abs(m).is_finite() {
         return Ok(());
     }
     for i in 0..m.nrows() {
