@@ -45,6 +45,9 @@ fn validate_all(
     }
     let mut chol = Chol::new(n);
     for (t, q) in q_seq.iter().enumerate() {
+        if validate::is_weight(q.as_ref(), n, &mut chol) {
+            continue;
+        }
         let name = format!("Q_seq[{t}]");
         validate::shape(&name, q.as_ref(), n, n, "as A")?;
         validate::psd(&name, q.as_ref(), &mut chol)?;

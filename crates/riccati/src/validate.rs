@@ -130,6 +130,20 @@ pub(crate) fn psd(name: &str, m: MatRef<'_, f64>, chol: &mut Chol) -> Result<(),
     }
 }
 
+/// Whether `m` would pass `shape(.., n, n, ..)` and [`psd`]: one pass for
+/// the largest entry, the symmetry test and the factorisation, and no error
+/// message built (the callers rerun the named checks only when this fails).
+pub(crate) fn is_weight(m: MatRef<'_, f64>, n: usize, chol: &mut Chol) -> bool {
+    if m.nrows() != n || m.ncols() != n {
+        return false;
+    }
+    let scale = max_abs(m);
+    if !scale.is_finite() || symmetric_at_scale("", m, scale).is_err() {
+        return false;
+    }
+    scale == 0.0 || chol.factor_shifted(m, PSD_SHIFT * scale)
+}
+
 /// Symmetric positive definite: symmetric and has a Cholesky factor; `chol`
 /// holds the factor afterwards.
 pub(crate) fn pd(name: &str, m: MatRef<'_, f64>, chol: &mut Chol) -> Result<(), RiccatiError> {
