@@ -23,6 +23,13 @@ use crate::kernels::{Dense, Lu, mm, mm_nt, mm_nt_add};
 pub(crate) const MAX_DOUBLING: usize = 64;
 /// Relative change of `H_k` at which the doubling stops.
 const H_TOL: f64 = 1e-14;
+/// Relative change at which the doubling stops one step early: convergence is
+/// quadratic (the change of step k+1 is about the square of that of step k,
+/// e.g. 3e-3, 4e-6, 2e-12, 7e-24 on the double integrator), so a change below
+/// 1e-9 that is still shrinking leaves an error near 1e-18, far below
+/// `H_TOL`; the residual check and Newton refinement after the doubling guard
+/// the rare case where it does not.
+const H_TOL_EARLY: f64 = 1e-9;
 
 /// Why the doubling stopped without a solution.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,6 +75,7 @@ pub(crate) fn doubling(start: Symplectic) -> Result<(Dense, usize), SdaFailure> 
     let mut t = Dense::zeros(n, n);
     let mut dh = Dense::zeros(n, n);
     let mut lu = Lu::new(n);
+    let mut last_change = f64::INFINITY;
     for k in 1..=MAX_DOUBLING {
         mm(&mut w, &g, &h);
         w.add_diag(1.0);
@@ -96,11 +104,14 @@ pub(crate) fn doubling(start: Symplectic) -> Result<(Dense, usize), SdaFailure> 
         if !(hn.is_finite() && en.is_finite() && g.all_finite()) {
             return Err(SdaFailure::Diverged);
         }
-        let change = dh.max_abs();
-        let settled = change <= H_TOL * hn || change == 0.0;
+        let change = dh.max_abs() / hn.max(f64::MIN_POSITIVE);
+        let settled = change <= H_TOL
+            || change == 0.0
+            || (change <= H_TOL_EARLY && change < 1e-3 * last_change);
         if settled && en <= 1e-4 * e_scale {
             return Ok((h, k));
         }
+        last_change = change;
     }
     Err(SdaFailure::NoConvergence)
 }
