@@ -128,8 +128,7 @@ impl Problem {
         let (n, m) = (self.n(), self.b.cols());
         let mut k = Dense::zeros(m, n);
         let mut res = self.q.clone();
-        let den;
-        match self.time {
+        let den = match self.time {
             Time::Continuous => {
                 mm(&mut k, &self.bt, &p);
                 self.chol_r.solve_dense(&mut k);
@@ -142,7 +141,7 @@ impl Problem {
                 res.add_scaled(&atp, 1.0);
                 res.add_scaled(&Dense::transpose_of(&atp), 1.0);
                 res.add_scaled(&pgp, -1.0);
-                den = self.q.fro() + 2.0 * atp.fro() + pgp.fro();
+                self.q.fro() + 2.0 * atp.fro() + pgp.fro()
             }
             Time::Discrete => {
                 let mut btp = Dense::zeros(m, n);
@@ -170,9 +169,9 @@ impl Problem {
                 res.add_scaled(&atpa, 1.0);
                 res.add_scaled(&corr, -1.0);
                 res.add_scaled(&p, -1.0);
-                den = self.q.fro() + atpa.fro() + corr.fro() + p.fro();
+                self.q.fro() + atpa.fro() + corr.fro() + p.fro()
             }
-        }
+        };
         res.symmetrize();
         let mut ac = self.a.clone();
         mm_add(&mut ac, &self.b, &k, -1.0);

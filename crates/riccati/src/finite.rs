@@ -325,12 +325,12 @@ impl RiccatiOde {
             if last {
                 h = dt - s;
             }
-            for st in 1..7 {
+            for (st, c) in C.iter().enumerate().skip(1) {
                 self.stage_point(st, h);
                 if st == 6 {
                     self.y5.copy_from(&self.y);
                 }
-                self.rhs(st, (s + C[st] * h) / dt);
+                self.rhs(st, (s + c * h) / dt);
             }
             // error estimate
             self.err.fill(0.0);
