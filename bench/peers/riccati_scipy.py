@@ -4,7 +4,7 @@
 Builds exactly the problems of crates/riccati/benches/riccati.rs (same
 deterministic recipe, no random numbers) and times
 scipy.linalg.solve_continuous_are / solve_discrete_are per call, and a NumPy
-loop doing the finite-discrete recursion of CONTRACT.md (n = 8, T = 1000).
+loop doing the finite-discrete recursion of docs/cli.md (n = 8, T = 1000).
 Prints one JSON object: microseconds per call (best of 5 repeats of autorange).
 
     python3 bench/peers/riccati_scipy.py
