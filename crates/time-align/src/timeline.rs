@@ -1,0 +1,169 @@
+//! A common timeline for several series: every series gets a warp from its
+//! own time onto it.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{AlignError, PathSmoothing, Series, Warp, dtw};
+
+/// Knots of warps built by composition ([`recentre`]).
+pub const COMPOSED_KNOTS: usize = 41;
+
+/// The medoid of a set of series under the DTW cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Medoid {
+    /// Index of the series whose summed DTW cost to all others is least
+    /// (the lowest index on a tie).
+    pub index: usize,
+    /// Summed DTW cost of every series to all others.
+    pub total_costs: Vec<f64>,
+}
+
+fn check_same_dim(series: &[Series], what: &'static str) -> Result<(), AlignError> {
+    let Some(first) = series.first() else {
+        return Err(AlignError::TooFewSeries { what, need: 1, got: 0 });
+    };
+    for (i, s) in series.iter().enumerate() {
+        if s.dim() != first.dim() {
+            return Err(AlignError::DimensionMismatch {
+                what: format!("{what}: series {i} vs series 0"),
+                a: s.dim(),
+                b: first.dim(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The medoid of `series` under DTW with Sakoe-Chiba `band`: n (n - 1) / 2
+/// alignments.
+pub fn medoid(series: &[Series], band: f64) -> Result<Medoid, AlignError> {
+    check_same_dim(series, "medoid")?;
+    let n = series.len();
+    let mut total_costs = vec![0.0; n];
+    for a in 0..n {
+        for b in a + 1..n {
+            let c = dtw(&series[a], &series[b], band)?.cost;
+            total_costs[a] += c;
+            total_costs[b] += c;
+        }
+    }
+    let index = (0..n)
+        .min_by(|&a, &b| total_costs[a].total_cmp(&total_costs[b]))
+        .unwrap_or(0);
+    Ok(Medoid { index, total_costs })
+}
+
+/// The average timeline of a set of warps w_i (own time of series i ->
+/// a reference time): with ψ(τ) = mean_i w_i⁻¹(τ), the mean own time at
+/// which the series pass reference time τ, each series gets ψ ∘ w_i. On
+/// the result the mean of the inverse warps is the identity: every event
+/// lands at the mean of the own times at which the series reach it, so the
+/// common timeline does not depend on which series was the reference.
+pub fn recentre(warps: &[Warp]) -> Result<Vec<Warp>, AlignError> {
+    if warps.is_empty() {
+        return Err(AlignError::TooFewSeries {
+            what: "recentre",
+            need: 1,
+            got: 0,
+        });
+    }
+    let n = COMPOSED_KNOTS;
+    let x: Vec<f64> = (0..n).map(|k| k as f64 / (n - 1) as f64).collect();
+    let psi: Vec<f64> = x
+        .iter()
+        .map(|&u| warps.iter().map(|w| w.inverse_unchecked(u)).sum::<f64>() / warps.len() as f64)
+        .collect();
+    let psi = Warp::through_samples(x, &psi)?;
+    warps.iter().map(|w| w.then(&psi, COMPOSED_KNOTS)).collect()
+}
+
+/// Settings of [`dtw_timeline`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DtwTimeline {
+    /// Sakoe-Chiba band, fraction of the length in (0, 1].
+    pub band: f64,
+    /// How each DTW path becomes a smooth warp.
+    pub smoothing: PathSmoothing,
+    /// Move the common timeline from the medoid's clock to the average
+    /// clock ([`recentre`]).
+    pub recentre: bool,
+}
+
+impl Default for DtwTimeline {
+    /// Band [`crate::DEFAULT_BAND`], default smoothing, recentred.
+    fn default() -> Self {
+        Self {
+            band: crate::DEFAULT_BAND,
+            smoothing: PathSmoothing::default(),
+            recentre: true,
+        }
+    }
+}
+
+/// Result of [`dtw_timeline`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Timeline {
+    /// Index of the reference series (the DTW medoid).
+    pub reference: usize,
+    /// One warp per series: own time -> common time.
+    pub warps: Vec<Warp>,
+}
+
+/// A common timeline by DTW: the reference is the medoid under the DTW cost
+/// ([`medoid`]); every series is aligned onto it by [`dtw`], its path
+/// smoothed into a [`Warp`] ([`Warp::from_path`]); then, if
+/// `settings.recentre`, the timeline is moved to the average clock
+/// ([`recentre`]). One series gets the identity.
+pub fn dtw_timeline(series: &[Series], settings: &DtwTimeline) -> Result<Timeline, AlignError> {
+    check_same_dim(series, "dtw_timeline")?;
+    if series.len() == 1 {
+        return Ok(Timeline {
+            reference: 0,
+            warps: vec![Warp::identity()],
+        });
+    }
+    let reference = medoid(series, settings.band)?.index;
+    let r = &series[reference];
+    let warps = series
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            if i == reference {
+                return Ok(Warp::identity());
+            }
+            let a = dtw(s, r, settings.band)?;
+            Warp::from_path(&a.path, s.len(), r.len(), &settings.smoothing)
+        })
+        .collect::<Result<Vec<_>, AlignError>>()?;
+    let warps = if settings.recentre { recentre(&warps)? } else { warps };
+    Ok(Timeline { reference, warps })
+}
+
+/// Warps through landmarks onto their mean times: `landmarks[i]` holds the
+/// own times (strictly increasing inside (0, 1)) of the same K events in
+/// series i; each event lands at the mean of its own times over the series,
+/// and each warp is the PCHIP through them ([`Warp::through_landmarks`]).
+pub fn landmark_timeline(landmarks: &[Vec<f64>]) -> Result<Vec<Warp>, AlignError> {
+    let Some(first) = landmarks.first() else {
+        return Err(AlignError::TooFewSeries {
+            what: "landmark_timeline",
+            need: 1,
+            got: 0,
+        });
+    };
+    let k = first.len();
+    if let Some((i, l)) = landmarks.iter().enumerate().find(|(_, l)| l.len() != k) {
+        return Err(AlignError::DimensionMismatch {
+            what: format!("landmark_timeline: landmarks of series {i} vs series 0"),
+            a: l.len(),
+            b: k,
+        });
+    }
+    let mean: Vec<f64> = (0..k)
+        .map(|e| landmarks.iter().map(|l| l[e]).sum::<f64>() / landmarks.len() as f64)
+        .collect();
+    landmarks
+        .iter()
+        .map(|l| Warp::through_landmarks(l, &mean))
+        .collect()
+}
