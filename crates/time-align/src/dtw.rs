@@ -95,7 +95,11 @@ fn fill(a: &Series, b: &Series, w: usize) -> Table {
                 } else {
                     f64::INFINITY
                 };
-                let up = if i > 0 { t.get(i - 1, j) } else { f64::INFINITY };
+                let up = if i > 0 {
+                    t.get(i - 1, j)
+                } else {
+                    f64::INFINITY
+                };
                 let left = if j > lo {
                     t.cells[i * stride + j - 1 - lo]
                 } else {
@@ -141,8 +145,16 @@ pub fn dtw(a: &Series, b: &Series, band: f64) -> Result<Alignment, AlignError> {
         } else {
             f64::INFINITY
         };
-        let up = if i > 0 { t.get(i - 1, j) } else { f64::INFINITY };
-        let left = if j > 0 { t.get(i, j - 1) } else { f64::INFINITY };
+        let up = if i > 0 {
+            t.get(i - 1, j)
+        } else {
+            f64::INFINITY
+        };
+        let left = if j > 0 {
+            t.get(i, j - 1)
+        } else {
+            f64::INFINITY
+        };
         if diag <= up && diag <= left {
             i -= 1;
             j -= 1;
@@ -176,7 +188,12 @@ mod tests {
 
     #[test]
     fn repeated_sample_is_absorbed() {
-        let r = dtw(&series(&[0.0, 1.0, 1.0, 2.0]), &series(&[0.0, 1.0, 2.0]), 1.0).unwrap();
+        let r = dtw(
+            &series(&[0.0, 1.0, 1.0, 2.0]),
+            &series(&[0.0, 1.0, 2.0]),
+            1.0,
+        )
+        .unwrap();
         assert_eq!(r.cost, 0.0);
         assert_eq!(r.path, vec![(0, 0), (1, 1), (2, 1), (3, 2)]);
     }
@@ -187,7 +204,10 @@ mod tests {
         let b = series(&[0.0; 80]);
         let e = dtw(&a, &b, 0.1).unwrap_err();
         let msg = e.to_string();
-        assert!(msg.contains("100") && msg.contains("80") && msg.contains("0.1"), "{msg}");
+        assert!(
+            msg.contains("100") && msg.contains("80") && msg.contains("0.1"),
+            "{msg}"
+        );
         assert!(dtw(&a, &b, 0.2).is_ok());
         assert!(matches!(dtw(&a, &b, 0.0), Err(AlignError::InvalidBand(_))));
         assert!(matches!(dtw(&a, &b, 1.5), Err(AlignError::InvalidBand(_))));

@@ -7,7 +7,9 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum AlignError {
     /// A series has no samples, or its dimension is zero.
-    #[error("{what}: a series needs at least one sample of dimension >= 1 (got {len} values, dimension {dim})")]
+    #[error(
+        "{what}: a series needs at least one sample of dimension >= 1 (got {len} values, dimension {dim})"
+    )]
     Empty {
         /// Which series.
         what: String,

@@ -51,7 +51,10 @@ mod warp;
 
 pub use dtw::{Alignment, DEFAULT_BAND, band_width, dtw};
 pub use error::AlignError;
-pub use landmarks::{ApproachSettings, approach_start, distance_to_final, settle_time};
+pub use landmarks::{
+    ApproachSettings, ReachFeature, approach_start, distance_to_final, reach_feature,
+    reach_landmarks, settle_profile, settle_time,
+};
 pub use series::{Series, standardise};
 pub use timeline::{
     COMPOSED_KNOTS, DtwTimeline, Medoid, Timeline, dtw_timeline, landmark_timeline, medoid,

@@ -90,7 +90,11 @@ impl Series {
     /// Normalised time of sample i: i / (n - 1), 0 for a single sample.
     pub fn time(&self, i: usize) -> f64 {
         let n = self.len();
-        if n < 2 { 0.0 } else { i as f64 / (n - 1) as f64 }
+        if n < 2 {
+            0.0
+        } else {
+            i as f64 / (n - 1) as f64
+        }
     }
 
     /// Linear interpolation of the series at normalised time `t` (clamped to
@@ -132,7 +136,11 @@ impl Series {
         }
         let mut data = vec![0.0; n_out * self.dim];
         for (k, out) in data.chunks_exact_mut(self.dim).enumerate() {
-            let u = if n_out < 2 { 0.0 } else { k as f64 / (n_out - 1) as f64 };
+            let u = if n_out < 2 {
+                0.0
+            } else {
+                k as f64 / (n_out - 1) as f64
+            };
             self.interpolate_into(warp.inverse_unchecked(u), out);
         }
         Series::new(data, self.dim)

@@ -20,7 +20,11 @@ pub struct Medoid {
 
 fn check_same_dim(series: &[Series], what: &'static str) -> Result<(), AlignError> {
     let Some(first) = series.first() else {
-        return Err(AlignError::TooFewSeries { what, need: 1, got: 0 });
+        return Err(AlignError::TooFewSeries {
+            what,
+            need: 1,
+            got: 0,
+        });
     };
     for (i, s) in series.iter().enumerate() {
         if s.dim() != first.dim() {
@@ -135,7 +139,11 @@ pub fn dtw_timeline(series: &[Series], settings: &DtwTimeline) -> Result<Timelin
             Warp::from_path(&a.path, s.len(), r.len(), &settings.smoothing)
         })
         .collect::<Result<Vec<_>, AlignError>>()?;
-    let warps = if settings.recentre { recentre(&warps)? } else { warps };
+    let warps = if settings.recentre {
+        recentre(&warps)?
+    } else {
+        warps
+    };
     Ok(Timeline { reference, warps })
 }
 

@@ -53,7 +53,10 @@ impl From<Warp> for Knots {
 fn check_knots(name: &str, v: &mut [f64]) -> Result<(), AlignError> {
     let bad = |m: String| Err(AlignError::InvalidWarp(m));
     if v.len() < 2 {
-        return bad(format!("{name}: at least two knots (0 and 1) needed, got {}", v.len()));
+        return bad(format!(
+            "{name}: at least two knots (0 and 1) needed, got {}",
+            v.len()
+        ));
     }
     if let Some(p) = v.iter().position(|t| !t.is_finite()) {
         return bad(format!("{name}[{p}] = {} is not finite", v[p]));
@@ -150,13 +153,19 @@ impl Warp {
             )));
         }
         for (name, v) in [("own landmark", own), ("aligned landmark", aligned)] {
-            if let Some(&t) = v.iter().find(|t| !(t.is_finite() && **t > 0.0 && **t < 1.0)) {
+            if let Some(&t) = v
+                .iter()
+                .find(|t| !(t.is_finite() && **t > 0.0 && **t < 1.0))
+            {
                 return Err(AlignError::InvalidWarp(format!(
                     "{name} time {t} is not inside (0, 1)"
                 )));
             }
         }
-        let x = std::iter::once(0.0).chain(own.iter().copied()).chain([1.0]).collect();
+        let x = std::iter::once(0.0)
+            .chain(own.iter().copied())
+            .chain([1.0])
+            .collect();
         let y = std::iter::once(0.0)
             .chain(aligned.iter().copied())
             .chain([1.0])
@@ -239,7 +248,9 @@ impl Warp {
 
     fn segment(v: &[f64], t: f64) -> usize {
         // Largest k with v[k] <= t, at most len - 2.
-        v.partition_point(|&a| a <= t).saturating_sub(1).min(v.len() - 2)
+        v.partition_point(|&a| a <= t)
+            .saturating_sub(1)
+            .min(v.len() - 2)
     }
 
     fn hermite(&self, k: usize, t: f64) -> (f64, f64) {
