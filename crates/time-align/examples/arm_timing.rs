@@ -191,8 +191,11 @@ impl Demo {
     }
 }
 
+/// The markers of one sample: (marker index, x y z).
+type Sample = Vec<(usize, [f64; 3])>;
+
 fn read_demos(path: &PathBuf) -> Res<Vec<Demo>> {
-    let mut by_demo: BTreeMap<i64, BTreeMap<u64, Vec<(usize, [f64; 3])>>> = BTreeMap::new();
+    let mut by_demo: BTreeMap<i64, BTreeMap<u64, Sample>> = BTreeMap::new();
     for row in csv::Reader::from_path(path)?.deserialize() {
         let r: Row = row?;
         by_demo
@@ -204,7 +207,7 @@ fn read_demos(path: &PathBuf) -> Res<Vec<Demo>> {
     }
     let mut demos = Vec::new();
     for (id, samples) in by_demo {
-        let mut s: Vec<(f64, Vec<(usize, [f64; 3])>)> = samples
+        let mut s: Vec<(f64, Sample)> = samples
             .into_iter()
             .map(|(t, mut v)| {
                 v.sort_by_key(|m| m.0);

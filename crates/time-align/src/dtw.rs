@@ -73,44 +73,73 @@ fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 
-fn fill(a: &Series, b: &Series, w: usize) -> Table {
+/// Runs the banded recursion row by row with two rolling rows, handing each
+/// finished row i (cells lo(i)..=hi(i)) to `on_row`; returns D(n-1, m-1).
+fn sweep(a: &Series, b: &Series, w: usize, mut on_row: impl FnMut(usize, &[f64])) -> f64 {
     let (n, m) = (a.len(), b.len());
-    let stride = (2 * w + 1).min(m);
-    let mut t = Table {
-        w,
-        m,
-        stride,
-        cells: vec![f64::INFINITY; n * stride],
-    };
+    let width = (2 * w + 1).min(m);
+    let inf = f64::INFINITY;
+    let (mut prev, mut row) = (vec![inf; width], vec![inf; width]);
+    let (mut plo, mut phi) = (1usize, 0usize); // empty previous row
     for i in 0..n {
-        let (lo, hi) = (t.lo(i), t.hi(i));
+        let (lo, hi) = (i.saturating_sub(w), (i + w).min(m - 1));
         let ai = a.row(i);
+        let prev_at = |j: usize| -> f64 {
+            if j >= plo && j <= phi {
+                prev[j - plo]
+            } else {
+                inf
+            }
+        };
+        let mut left = inf;
         for j in lo..=hi {
             let c = squared_distance(ai, b.row(j));
             let best = if i == 0 && j == 0 {
                 0.0
             } else {
-                let diag = if i > 0 && j > 0 {
-                    t.get(i - 1, j - 1)
-                } else {
-                    f64::INFINITY
-                };
-                let up = if i > 0 {
-                    t.get(i - 1, j)
-                } else {
-                    f64::INFINITY
-                };
-                let left = if j > lo {
-                    t.cells[i * stride + j - 1 - lo]
-                } else {
-                    f64::INFINITY
-                };
-                diag.min(up).min(left)
+                let diag = if j > 0 { prev_at(j - 1) } else { inf };
+                diag.min(prev_at(j)).min(left)
             };
-            t.cells[i * stride + j - lo] = c + best;
+            left = c + best;
+            row[j - lo] = left;
         }
+        on_row(i, &row[..=hi - lo]);
+        std::mem::swap(&mut prev, &mut row);
+        (plo, phi) = (lo, hi);
     }
-    t
+    prev[m - 1 - plo]
+}
+
+fn fill(a: &Series, b: &Series, w: usize) -> Table {
+    let (n, m) = (a.len(), b.len());
+    let stride = (2 * w + 1).min(m);
+    let mut cells = vec![f64::INFINITY; n * stride];
+    sweep(a, b, w, |i, row| {
+        cells[i * stride..i * stride + row.len()].copy_from_slice(row);
+    });
+    Table {
+        w,
+        m,
+        stride,
+        cells,
+    }
+}
+
+fn check_pair(a: &Series, b: &Series, band: f64) -> Result<usize, AlignError> {
+    if a.dim() != b.dim() {
+        return Err(AlignError::DimensionMismatch {
+            what: "DTW: dimensions of the two series".into(),
+            a: a.dim(),
+            b: b.dim(),
+        });
+    }
+    band_width(band, a.len(), b.len())
+}
+
+/// The cost of [`dtw`] without the path: O(w) memory (two rows of the band).
+pub fn dtw_cost(a: &Series, b: &Series, band: f64) -> Result<f64, AlignError> {
+    let w = check_pair(a, b, band)?;
+    Ok(sweep(a, b, w, |_, _| {}))
 }
 
 /// Dynamic time warping of `a` (n x d) onto `b` (m x d): the monotone,
@@ -125,15 +154,8 @@ fn fill(a: &Series, b: &Series, w: usize) -> Table {
 /// for the two lengths ([`AlignError::BandTooNarrow`] names both lengths and
 /// the band).
 pub fn dtw(a: &Series, b: &Series, band: f64) -> Result<Alignment, AlignError> {
-    if a.dim() != b.dim() {
-        return Err(AlignError::DimensionMismatch {
-            what: "DTW: dimensions of the two series".into(),
-            a: a.dim(),
-            b: b.dim(),
-        });
-    }
+    let w = check_pair(a, b, band)?;
     let (n, m) = (a.len(), b.len());
-    let w = band_width(band, n, m)?;
     let t = fill(a, b, w);
     let cost = t.get(n - 1, m - 1);
     let mut path = Vec::with_capacity(n + m);
@@ -182,6 +204,8 @@ mod tests {
         // a = [0, 1, 2], b = [0, 2]: best path (0,0) (1,0)|(1,1) (2,1), cost 1.
         let r = dtw(&series(&[0.0, 1.0, 2.0]), &series(&[0.0, 2.0]), 1.0).unwrap();
         assert_eq!(r.cost, 1.0);
+        let c = dtw_cost(&series(&[0.0, 1.0, 2.0]), &series(&[0.0, 2.0]), 1.0).unwrap();
+        assert_eq!(c, 1.0);
         assert_eq!(r.path.first(), Some(&(0, 0)));
         assert_eq!(r.path.last(), Some(&(2, 1)));
     }

@@ -49,7 +49,7 @@ mod series;
 mod timeline;
 mod warp;
 
-pub use dtw::{Alignment, DEFAULT_BAND, band_width, dtw};
+pub use dtw::{Alignment, DEFAULT_BAND, band_width, dtw, dtw_cost};
 pub use error::AlignError;
 pub use landmarks::{
     ApproachSettings, ReachFeature, approach_start, distance_to_final, reach_feature,

@@ -3,7 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{AlignError, PathSmoothing, Series, Warp, dtw};
+use rayon::prelude::*;
+
+use crate::{AlignError, PathSmoothing, Series, Warp, dtw, dtw_cost};
 
 /// Knots of warps built by composition ([`recentre`]).
 pub const COMPOSED_KNOTS: usize = 41;
@@ -39,17 +41,22 @@ fn check_same_dim(series: &[Series], what: &'static str) -> Result<(), AlignErro
 }
 
 /// The medoid of `series` under DTW with Sakoe-Chiba `band`: n (n - 1) / 2
-/// alignments.
+/// costs ([`dtw_cost`]), computed in parallel on rayon's current thread
+/// pool and summed in a fixed order (the same result on any thread count).
 pub fn medoid(series: &[Series], band: f64) -> Result<Medoid, AlignError> {
     check_same_dim(series, "medoid")?;
     let n = series.len();
+    let pairs: Vec<(usize, usize)> = (0..n)
+        .flat_map(|a| (a + 1..n).map(move |b| (a, b)))
+        .collect();
+    let costs = pairs
+        .par_iter()
+        .map(|&(a, b)| dtw_cost(&series[a], &series[b], band))
+        .collect::<Result<Vec<f64>, AlignError>>()?;
     let mut total_costs = vec![0.0; n];
-    for a in 0..n {
-        for b in a + 1..n {
-            let c = dtw(&series[a], &series[b], band)?.cost;
-            total_costs[a] += c;
-            total_costs[b] += c;
-        }
+    for (&(a, b), c) in pairs.iter().zip(costs) {
+        total_costs[a] += c;
+        total_costs[b] += c;
     }
     let index = (0..n)
         .min_by(|&a, &b| total_costs[a].total_cmp(&total_costs[b]))
@@ -59,10 +66,15 @@ pub fn medoid(series: &[Series], band: f64) -> Result<Medoid, AlignError> {
 
 /// The average timeline of a set of warps w_i (own time of series i ->
 /// a reference time): with ψ(τ) = mean_i w_i⁻¹(τ), the mean own time at
-/// which the series pass reference time τ, each series gets ψ ∘ w_i. On
+/// which the series pass reference time τ, series i gets h_i = ψ ∘ w_i. On
 /// the result the mean of the inverse warps is the identity: every event
 /// lands at the mean of the own times at which the series reach it, so the
 /// common timeline does not depend on which series was the reference.
+///
+/// Built exactly at knots: at reference times τ_k ([`COMPOSED_KNOTS`] evenly
+/// spaced ones and every warp's knots), h_i passes through
+/// (w_i⁻¹(τ_k), mean_j w_j⁻¹(τ_k)), so mean_i h_i⁻¹ is the identity there;
+/// PCHIP in between.
 pub fn recentre(warps: &[Warp]) -> Result<Vec<Warp>, AlignError> {
     if warps.is_empty() {
         return Err(AlignError::TooFewSeries {
@@ -72,13 +84,22 @@ pub fn recentre(warps: &[Warp]) -> Result<Vec<Warp>, AlignError> {
         });
     }
     let n = COMPOSED_KNOTS;
-    let x: Vec<f64> = (0..n).map(|k| k as f64 / (n - 1) as f64).collect();
-    let psi: Vec<f64> = x
+    let mut tau: Vec<f64> = (0..n).map(|k| k as f64 / (n - 1) as f64).collect();
+    for w in warps {
+        tau.extend_from_slice(w.knots_y());
+    }
+    tau.sort_by(f64::total_cmp);
+    tau.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    let own: Vec<Vec<f64>> = warps
         .iter()
-        .map(|&u| warps.iter().map(|w| w.inverse_unchecked(u)).sum::<f64>() / warps.len() as f64)
+        .map(|w| tau.iter().map(|&u| w.inverse_unchecked(u)).collect())
         .collect();
-    let psi = Warp::through_samples(x, &psi)?;
-    warps.iter().map(|w| w.then(&psi, COMPOSED_KNOTS)).collect()
+    let psi: Vec<f64> = (0..tau.len())
+        .map(|k| own.iter().map(|x| x[k]).sum::<f64>() / warps.len() as f64)
+        .collect();
+    own.into_iter()
+        .map(|x| Warp::through_increasing(x, psi.clone()))
+        .collect()
 }
 
 /// Settings of [`dtw_timeline`].
@@ -129,7 +150,7 @@ pub fn dtw_timeline(series: &[Series], settings: &DtwTimeline) -> Result<Timelin
     let reference = medoid(series, settings.band)?.index;
     let r = &series[reference];
     let warps = series
-        .iter()
+        .par_iter()
         .enumerate()
         .map(|(i, s)| {
             if i == reference {

@@ -189,6 +189,33 @@ impl Warp {
         Self::from_knots(x, y)
     }
 
+    /// The PCHIP warp through (x_k, y_k), both non-decreasing from 0 to 1:
+    /// knots whose x or y repeats the previous one (within 1e-12) are
+    /// dropped, so nearly flat or nearly vertical pieces stay valid.
+    pub(crate) fn through_increasing(x: Vec<f64>, y: Vec<f64>) -> Result<Self, AlignError> {
+        let (mut kx, mut ky) = (Vec::with_capacity(x.len()), Vec::with_capacity(y.len()));
+        for (a, b) in x.into_iter().zip(y) {
+            match (kx.last(), ky.last()) {
+                (Some(&pa), Some(&pb)) if a <= pa + 1e-12 || b <= pb + 1e-12 => {}
+                _ => {
+                    kx.push(a);
+                    ky.push(b);
+                }
+            }
+        }
+        if let (Some(xl), Some(yl)) = (kx.last_mut(), ky.last_mut()) {
+            // Keep the end (1, 1) even if the previous knot sat within 1e-12.
+            if *xl < 1.0 - END_TOL || *yl < 1.0 - END_TOL {
+                kx.push(1.0);
+                ky.push(1.0);
+            } else {
+                *xl = 1.0;
+                *yl = 1.0;
+            }
+        }
+        Self::from_knots(kx, ky)
+    }
+
     /// The smooth warp of a DTW path (from [`crate::dtw`]) between a series
     /// of length n (own time i / (n - 1)) and one of length m (aligned time
     /// j / (m - 1)), not the raw staircase:
