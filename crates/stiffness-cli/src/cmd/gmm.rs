@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Args;
-use gmm_em::{EmConfig, GaussianMixture, GmmError, Init};
+use gmm_em::{Criterion, DEFAULT_CHAIN, EmConfig, GaussianMixture, GmmError, Init, Selection};
 use serde_json::json;
 
 use crate::CliError;
@@ -18,9 +18,10 @@ pub struct FitArgs {
     /// Data table; every column is a dimension of the model.
     #[arg(long, value_name = "X.csv")]
     pub data: PathBuf,
-    /// Number of components K.
-    #[arg(long, value_name = "K")]
-    pub components: usize,
+    /// Number of components K, or `auto` / `auto:MIN-MAX`: fit every K in
+    /// MIN..=MAX (default 5-40, MAX capped at the rows) and keep the lowest BIC.
+    #[arg(long, value_name = "K|auto|auto:MIN-MAX")]
+    pub components: String,
     /// Output model (.json or .cbor).
     #[arg(long, value_name = "MODEL")]
     pub out: PathBuf,
@@ -88,19 +89,76 @@ fn gmm_error(e: GmmError) -> CliError {
     }
 }
 
-/// Checks everything `gmm fit` can check before work, returning the config.
-fn fit_config(args: &FitArgs, rows: usize, cols: usize) -> Result<EmConfig, CliError> {
+/// Range of K that `--components auto` tries.
+pub const AUTO_RANGE: (usize, usize) = (5, 40);
+
+/// What `--components` asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Components {
+    Fixed(usize),
+    Auto { min: usize, max: usize },
+}
+
+/// Parses `K`, `auto` or `auto:MIN-MAX` and checks it against the rows.
+fn parse_components(text: &str, rows: usize, data: &Path) -> Result<Components, CliError> {
+    let bad = |why: &str| CliError::input(format!("--components {text}: {why}"));
+    let c = match text.strip_prefix("auto") {
+        Some("") => Components::Auto {
+            min: AUTO_RANGE.0,
+            max: AUTO_RANGE.1.min(rows),
+        },
+        Some(range) => {
+            let parsed = range.strip_prefix(':').and_then(|r| {
+                let (a, b) = r.split_once('-')?;
+                Some((a.trim().parse::<usize>().ok()?, b.trim().parse::<usize>().ok()?))
+            });
+            let Some((min, max)) = parsed else {
+                return Err(bad("expected auto:MIN-MAX with whole numbers, e.g. auto:5-40"));
+            };
+            if min == 0 {
+                return Err(bad("MIN must be at least 1"));
+            }
+            if min > max {
+                return Err(bad("the range is reversed: MIN must not exceed MAX"));
+            }
+            Components::Auto { min, max }
+        }
+        None => match text.parse::<usize>() {
+            Ok(0) => return Err(CliError::input("--components must be at least 1")),
+            Ok(k) => Components::Fixed(k),
+            Err(_) => return Err(bad("expected a whole number K, auto or auto:MIN-MAX")),
+        },
+    };
+    let too_many = |k: usize| {
+        CliError::input(format!(
+            "--components {text}: {k} exceeds the {rows} rows of {}",
+            data.display()
+        ))
+    };
+    match c {
+        Components::Fixed(k) if k > rows => Err(too_many(k)),
+        Components::Auto { min, .. } if min > rows => Err(too_many(min)),
+        Components::Auto { min, max } if max > rows => {
+            eprintln!("warning: --components {text}: MAX capped at the {rows} rows");
+            Ok(Components::Auto { min, max: rows })
+        }
+        c => Ok(c),
+    }
+}
+
+/// Checks everything `gmm fit` can check before work, returning the config
+/// (its `components` is MIN for `auto`) and what `--components` asks for.
+fn fit_config(
+    args: &FitArgs,
+    rows: usize,
+    cols: usize,
+) -> Result<(EmConfig, Components), CliError> {
     check_model_path(&args.out)?;
-    if args.components == 0 {
-        return Err(CliError::input("--components must be at least 1"));
-    }
-    if args.components > rows {
-        return Err(CliError::input(format!(
-            "--components {} exceeds the {rows} rows of {}",
-            args.components,
-            args.data.display()
-        )));
-    }
+    let components = parse_components(&args.components, rows, &args.data)?;
+    let k = match components {
+        Components::Fixed(k) => k,
+        Components::Auto { min, .. } => min,
+    };
     if args.n_init == 0 {
         return Err(CliError::input("--n-init must be at least 1"));
     }
@@ -132,25 +190,31 @@ fn fit_config(args: &FitArgs, rows: usize, cols: usize) -> Result<EmConfig, CliE
                     args.data.display()
                 )));
             }
-            if m.n_components() != args.components {
+            if let Components::Auto { .. } = components {
                 return Err(CliError::input(format!(
-                    "--init {path}: model has {} components, --components is {}",
-                    m.n_components(),
+                    "--init {path}: a given model fixes K, so --components {} cannot choose it",
                     args.components
+                )));
+            }
+            if m.n_components() != k {
+                return Err(CliError::input(format!(
+                    "--init {path}: model has {} components, --components is {k}",
+                    m.n_components(),
                 )));
             }
             Init::Given(m)
         }
     };
-    Ok(EmConfig {
-        components: args.components,
+    let cfg = EmConfig {
+        components: k,
         max_iter: args.max_iter,
         tol: args.tol,
         reg: args.reg,
         init,
         n_init: args.n_init,
         seed: args.seed,
-    })
+    };
+    Ok((cfg, components))
 }
 
 fn finite(name: &str, v: f64) -> Result<f64, CliError> {
@@ -166,22 +230,47 @@ fn finite(name: &str, v: f64) -> Result<f64, CliError> {
 /// Runs `gmm fit`.
 pub fn fit(args: &FitArgs) -> Result<(), CliError> {
     let table = read_table(&args.data)?;
-    let cfg = fit_config(args, table.rows, table.cols)?;
+    let (cfg, components) = fit_config(args, table.rows, table.cols)?;
     let data = table.to_mat();
     let start = Instant::now();
-    let res = gmm_em::fit(data.as_ref(), &cfg).map_err(gmm_error)?;
+    let (res, selection) = match components {
+        Components::Fixed(_) => (gmm_em::fit(data.as_ref(), &cfg).map_err(gmm_error)?, None),
+        Components::Auto { min, max } => {
+            let sel = Selection {
+                range: min..=max,
+                criterion: Criterion::Bic,
+                em: cfg,
+                chain: DEFAULT_CHAIN,
+            };
+            let r = gmm_em::select_components(data.as_ref(), &sel).map_err(gmm_error)?;
+            let mut scores = serde_json::Map::new();
+            for (k, score) in &r.scores {
+                scores.insert(k.to_string(), json!(finite("a BIC score", *score)?));
+            }
+            let summary = json!({
+                "criterion": r.criterion.name(),
+                "scores": scores,
+                "chosen": r.chosen,
+            });
+            (r.fit, Some(summary))
+        }
+    };
     let fit_seconds = start.elapsed().as_secs_f64();
     let ll = finite("the average log-likelihood", res.avg_log_likelihood)?;
     let bic = gmm_em::bic(ll, table.rows, res.model.n_components(), res.model.dim());
     write_gmm(&args.out, &res.model, Some(&table.header))?;
-    print_summary(&json!({
+    let mut summary = json!({
         "components": res.model.n_components(),
         "iterations": res.iterations,
         "converged": res.converged,
         "avg_log_likelihood": ll,
         "bic": bic,
         "fit_seconds": fit_seconds,
-    }))
+    });
+    if let (Some(sel), Some(obj)) = (selection, summary.as_object_mut()) {
+        obj.insert("selection".into(), sel);
+    }
+    print_summary(&summary)
 }
 
 fn loglik_of(model: &GaussianMixture, args: &LoglikArgs) -> Result<(usize, f64), CliError> {
