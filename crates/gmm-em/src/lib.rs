@@ -64,4 +64,4 @@ pub use error::GmmError;
 pub use init::{KMEANS_MAX_ITER, KMEANS_TOL};
 pub use io::{FORMAT_NAME, FORMAT_VERSION, ModelFile, from_cbor, from_json, to_cbor, to_json};
 pub use model::{GaussianMixture, SYMMETRY_RTOL, WEIGHT_SUM_TOL, cholesky_lower};
-pub use select::{Criterion, DEFAULT_CHAIN, Selection, SelectionResult, aic, select_components};
+pub use select::{Criterion, Selection, SelectionResult, WarmStart, aic, select_components};

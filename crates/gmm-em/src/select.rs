@@ -43,8 +43,20 @@ pub fn aic(avg_log_likelihood: f64, n: usize, k: usize, d: usize) -> f64 {
     -2.0 * n as f64 * avg_log_likelihood + 2.0 * n_parameters(k, d) as f64
 }
 
-/// Default length of a warm-start chain in [`Selection::chain`].
-pub const DEFAULT_CHAIN: usize = 8;
+/// How the fits of the K range start (see [`select_components`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum WarmStart {
+    /// Every K from `em.init`, all K in parallel.
+    Cold,
+    /// One chain from MAX down: MAX from `em.init`, every smaller K from the
+    /// fit of K + 1 with its lightest component removed. Sequential over K
+    /// (each EM runs in parallel over the rows).
+    #[default]
+    Chain,
+    /// The range cut from MAX down into chains of this many K (>= 1), each
+    /// as [`WarmStart::Chain`], the chains in parallel.
+    Chains(usize),
+}
 
 /// Settings of [`select_components`].
 #[derive(Debug, Clone)]
@@ -56,22 +68,18 @@ pub struct Selection {
     /// EM settings of every fit (`components` is ignored; `init` must be
     /// [`Init::KMeans`] or [`Init::Time`]: a given model fixes K).
     pub em: EmConfig,
-    /// Length of a warm-start chain (>= 1; 1 = every K from a cold start).
-    /// The range is cut, from MAX down, into chains of this many K; the
-    /// largest K of each chain is fitted from `em.init`, every other K from
-    /// the fit of K + 1 with its lightest component removed. Chains run in
-    /// parallel.
-    pub chain: usize,
+    /// How the fits start.
+    pub warm_start: WarmStart,
 }
 
 impl Default for Selection {
-    /// K from 5 to 40, BIC, the default [`EmConfig`], chains of 8.
+    /// K from 5 to 40, BIC, the default [`EmConfig`], one warm-start chain.
     fn default() -> Self {
         Self {
             range: 5..=40,
             criterion: Criterion::Bic,
             em: EmConfig::default(),
-            chain: DEFAULT_CHAIN,
+            warm_start: WarmStart::Chain,
         }
     }
 }
@@ -128,8 +136,8 @@ fn check(data: MatRef<'_, f64>, sel: &Selection) -> Result<(), GmmError> {
             data.nrows()
         )));
     }
-    if sel.chain == 0 {
-        return bad("chain must be at least 1".into());
+    if sel.warm_start == WarmStart::Chains(0) {
+        return bad("warm-start chains need at least one K each".into());
     }
     if matches!(sel.em.init, Init::Given(_)) {
         return bad(
@@ -172,30 +180,40 @@ fn run_chain(
 }
 
 /// Fits a mixture for every K in `sel.range` and keeps the one with the
-/// lowest criterion (PAPER.md leaves K to the user; this is the usual
+/// lowest criterion (the paper leaves K to the user; this is the usual
 /// scikit-learn practice of choosing K by BIC over a range).
 ///
-/// Warm starts: the range is cut from MAX down into chains of `sel.chain`
-/// values of K; the largest K of a chain starts from `sel.em.init`, each
-/// smaller K from the previous fit with its lightest component removed
-/// (component annihilation, as in Figueiredo and Jain 2002: the remaining
-/// components already cover the data, so EM needs few iterations). Chains
-/// are fitted in parallel on rayon's current thread pool; their boundaries
-/// do not depend on the thread count, and EM is bit-identical on any thread
-/// count, so the result is too.
+/// Warm starts ([`WarmStart`], default one chain): K = MAX starts from
+/// `sel.em.init`; each smaller K starts from the fit of K + 1 with its
+/// lightest component removed, weights renormalised (component
+/// annihilation, as in Figueiredo and Jain 2002: the remaining components
+/// already cover the data, so EM needs few iterations, and every K gets a
+/// start at least as informed as a cold one). It is sound for the k-means
+/// and the time-based starts; a given model fixes K and is refused.
+/// Chains (and, with [`WarmStart::Cold`], single fits) run in parallel on
+/// rayon's current thread pool; their boundaries do not depend on the
+/// thread count, and EM is bit-identical on any thread count, so the result
+/// is too. docs/gmm-em.md compares the three on the pipeline's rows: several
+/// chains make the scores step at chain boundaries.
 ///
 /// Errors, before any fit: MIN > MAX, MIN = 0, MIN or MAX above the number
-/// of rows, `chain = 0`, a given initial model, or any invalid EM setting.
+/// of rows, `Chains(0)`, a given initial model; any invalid EM setting or
+/// data value is reported by the first fit, before it does any work.
 pub fn select_components(
     data: MatRef<'_, f64>,
     sel: &Selection,
 ) -> Result<SelectionResult, GmmError> {
     check(data, sel)?;
     let (lo, hi) = (*sel.range.start(), *sel.range.end());
+    let length = match sel.warm_start {
+        WarmStart::Cold => 1,
+        WarmStart::Chain => hi - lo + 1,
+        WarmStart::Chains(n) => n,
+    };
     let mut chains = Vec::new();
     let mut top = hi;
     loop {
-        let bottom = top.saturating_sub(sel.chain - 1).max(lo);
+        let bottom = top.saturating_sub(length - 1).max(lo);
         chains.push((top, bottom));
         if bottom == lo {
             break;
@@ -245,7 +263,7 @@ mod tests {
         .sample_seeded(n, 11)
     }
 
-    fn sel(range: RangeInclusive<usize>, chain: usize) -> Selection {
+    fn sel(range: RangeInclusive<usize>, warm_start: WarmStart) -> Selection {
         Selection {
             range,
             criterion: Criterion::Bic,
@@ -253,20 +271,26 @@ mod tests {
                 n_init: 2,
                 ..EmConfig::default()
             },
-            chain,
+            warm_start,
         }
     }
 
     #[test]
     fn bic_finds_three_blobs() {
         let x = three_blobs(1500);
-        let r = select_components(x.as_ref(), &sel(1..=6, 3)).unwrap();
+        let r = select_components(x.as_ref(), &sel(1..=6, WarmStart::Chain)).unwrap();
         assert_eq!(r.chosen, 3);
-        assert_eq!(r.scores.iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2, 3, 4, 5, 6]);
+        assert_eq!(
+            r.scores.iter().map(|s| s.0).collect::<Vec<_>>(),
+            vec![1, 2, 3, 4, 5, 6]
+        );
         assert_eq!(r.fit.model.n_components(), 3);
         let own = r.fit.model.bic(x.as_ref()).unwrap();
         let listed = r.scores[2].1;
-        assert!((own - listed).abs() <= 1e-9 * own.abs(), "{own} vs {listed}");
+        assert!(
+            (own - listed).abs() <= 1e-9 * own.abs(),
+            "{own} vs {listed}"
+        );
     }
 
     #[test]
@@ -280,7 +304,7 @@ mod tests {
     #[test]
     fn cold_chain_equals_separate_fits() {
         let x = three_blobs(600);
-        let r = select_components(x.as_ref(), &sel(2..=4, 1)).unwrap();
+        let r = select_components(x.as_ref(), &sel(2..=4, WarmStart::Cold)).unwrap();
         for &(k, score) in &r.scores {
             let cfg = EmConfig {
                 components: k,
@@ -295,39 +319,68 @@ mod tests {
     #[test]
     fn same_result_on_any_thread_count() {
         let x = three_blobs(800);
-        let s = sel(1..=7, 2);
-        let run = |threads: usize| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| select_components(x.as_ref(), &s).unwrap())
-        };
-        let (a, b) = (run(1), run(3));
-        assert_eq!(a.scores, b.scores);
-        assert_eq!(a.chosen, b.chosen);
-        assert_eq!(a.fit.model.means(), b.fit.model.means());
+        for mode in [WarmStart::Cold, WarmStart::Chain, WarmStart::Chains(2)] {
+            let s = sel(1..=7, mode);
+            let run = |threads: usize| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap()
+                    .install(|| select_components(x.as_ref(), &s).unwrap())
+            };
+            let (a, b) = (run(1), run(3));
+            assert_eq!(a.scores, b.scores, "{mode:?}");
+            assert_eq!(a.chosen, b.chosen);
+            assert_eq!(a.fit.model.means(), b.fit.model.means());
+        }
+    }
+
+    #[test]
+    fn chains_share_their_fits() {
+        // Chains of 3 over 2..=7 are [5, 7] and [2, 4]: the upper chain's
+        // scores equal one chain's from 7 down, as the lower chain's top is cold.
+        let x = three_blobs(500);
+        let one = select_components(x.as_ref(), &sel(2..=7, WarmStart::Chain)).unwrap();
+        let three = select_components(x.as_ref(), &sel(2..=7, WarmStart::Chains(3))).unwrap();
+        let cold = select_components(x.as_ref(), &sel(2..=7, WarmStart::Cold)).unwrap();
+        assert_eq!(one.scores[3..], three.scores[3..]);
+        assert_eq!(three.scores[2], cold.scores[2]);
+        assert_eq!(one.scores[5], cold.scores[5]);
     }
 
     #[test]
     fn bad_ranges_are_errors_before_work() {
         let x = three_blobs(50);
-        for (range, what) in [(5..=3, "reversed"), (0..=3, "at least 1"), (51..=60, "exceeds")] {
-            let e = select_components(x.as_ref(), &sel(range, 4)).unwrap_err();
+        for (range, what) in [
+            (5..=3, "reversed"),
+            (0..=3, "at least 1"),
+            (51..=60, "exceeds"),
+        ] {
+            let e = select_components(x.as_ref(), &sel(range, WarmStart::Chain)).unwrap_err();
             assert!(e.to_string().contains(what), "{e}");
         }
-        assert!(select_components(x.as_ref(), &sel(2..=3, 0)).is_err());
+        assert!(select_components(x.as_ref(), &sel(2..=3, WarmStart::Chains(0))).is_err());
         let given = Selection {
             em: EmConfig {
-                init: Init::Given(GaussianMixture::new(vec![1.0], vec![vec![0.0, 0.0]], vec![mat![[1.0, 0.0], [0.0, 1.0]]]).unwrap()),
+                init: Init::Given(
+                    GaussianMixture::new(
+                        vec![1.0],
+                        vec![vec![0.0, 0.0]],
+                        vec![mat![[1.0, 0.0], [0.0, 1.0]]],
+                    )
+                    .unwrap(),
+                ),
                 ..EmConfig::default()
             },
-            ..sel(1..=2, 2)
+            ..sel(1..=2, WarmStart::Chain)
         };
         assert!(select_components(x.as_ref(), &given).is_err());
         let bad_tol = Selection {
-            em: EmConfig { tol: -1.0, ..EmConfig::default() },
-            ..sel(1..=2, 2)
+            em: EmConfig {
+                tol: -1.0,
+                ..EmConfig::default()
+            },
+            ..sel(1..=2, WarmStart::Chain)
         };
         assert!(select_components(x.as_ref(), &bad_tol).is_err());
     }

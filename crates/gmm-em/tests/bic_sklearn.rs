@@ -8,7 +8,9 @@ use faer::Mat;
 use gmm_em::{Criterion, aic, bic, from_json};
 
 fn case_dir(case: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/bic").join(case)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/bic")
+        .join(case)
 }
 
 fn read_data(case: &str) -> Mat<f64> {
@@ -44,13 +46,22 @@ fn check(case: &str) {
         expect["bic"].as_f64().unwrap(),
         expect["aic"].as_f64().unwrap(),
     );
-    assert!(rel(ll, sk_ll) < 1e-9, "{case}: avg ll {ll} vs sklearn {sk_ll}");
+    assert!(
+        rel(ll, sk_ll) < 1e-9,
+        "{case}: avg ll {ll} vs sklearn {sk_ll}"
+    );
     let ours = bic(ll, n, k, d);
-    assert!(rel(ours, sk_bic) < 1e-9, "{case}: bic {ours} vs sklearn {sk_bic}");
+    assert!(
+        rel(ours, sk_bic) < 1e-9,
+        "{case}: bic {ours} vs sklearn {sk_bic}"
+    );
     assert!(rel(model.bic(x.as_ref()).unwrap(), sk_bic) < 1e-9);
     assert!(rel(Criterion::Bic.score(ll, n, k, d), sk_bic) < 1e-9);
     let ours = aic(ll, n, k, d);
-    assert!(rel(ours, sk_aic) < 1e-9, "{case}: aic {ours} vs sklearn {sk_aic}");
+    assert!(
+        rel(ours, sk_aic) < 1e-9,
+        "{case}: aic {ours} vs sklearn {sk_aic}"
+    );
     assert!(rel(Criterion::Aic.score(ll, n, k, d), sk_aic) < 1e-9);
 }
 

@@ -51,7 +51,10 @@ fn auto_range_selects_by_bic() {
     assert_eq!(best.0.parse::<u64>().unwrap(), chosen);
     let bic = s["bic"].as_f64().unwrap();
     let listed = scores[&chosen.to_string()].as_f64().unwrap();
-    assert!((bic - listed).abs() <= 1e-9 * bic.abs(), "{bic} vs {listed}");
+    assert!(
+        (bic - listed).abs() <= 1e-9 * bic.abs(),
+        "{bic} vs {listed}"
+    );
     assert!(model.exists());
     // The written model scores the same BIC through `gmm loglik`.
     let o = Command::new(env!("CARGO_BIN_EXE_stiffness"))
@@ -91,7 +94,10 @@ fn bad_ranges_are_input_errors() {
         assert_eq!(o.status.code(), Some(2), "{components}: {err}");
         let lines: Vec<&str> = err.lines().collect();
         assert_eq!(lines.len(), 1, "{components}: {err}");
-        assert!(lines[0].starts_with("error:") && lines[0].contains("--"), "{err}");
+        assert!(
+            lines[0].starts_with("error:") && lines[0].contains("--"),
+            "{err}"
+        );
         assert!(o.stdout.is_empty(), "{components}");
         assert!(!out.exists(), "{components}: {} written", out.display());
     }

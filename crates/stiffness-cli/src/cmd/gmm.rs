@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Args;
-use gmm_em::{Criterion, DEFAULT_CHAIN, EmConfig, GaussianMixture, GmmError, Init, Selection};
+use gmm_em::{Criterion, EmConfig, GaussianMixture, GmmError, Init, Selection, WarmStart};
 use serde_json::json;
 
 use crate::CliError;
@@ -110,10 +110,15 @@ fn parse_components(text: &str, rows: usize, data: &Path) -> Result<Components, 
         Some(range) => {
             let parsed = range.strip_prefix(':').and_then(|r| {
                 let (a, b) = r.split_once('-')?;
-                Some((a.trim().parse::<usize>().ok()?, b.trim().parse::<usize>().ok()?))
+                Some((
+                    a.trim().parse::<usize>().ok()?,
+                    b.trim().parse::<usize>().ok()?,
+                ))
             });
             let Some((min, max)) = parsed else {
-                return Err(bad("expected auto:MIN-MAX with whole numbers, e.g. auto:5-40"));
+                return Err(bad(
+                    "expected auto:MIN-MAX with whole numbers, e.g. auto:5-40",
+                ));
             };
             if min == 0 {
                 return Err(bad("MIN must be at least 1"));
@@ -240,7 +245,7 @@ pub fn fit(args: &FitArgs) -> Result<(), CliError> {
                 range: min..=max,
                 criterion: Criterion::Bic,
                 em: cfg,
-                chain: DEFAULT_CHAIN,
+                warm_start: WarmStart::Chain,
             };
             let r = gmm_em::select_components(data.as_ref(), &sel).map_err(gmm_error)?;
             let mut scores = serde_json::Map::new();
