@@ -351,12 +351,12 @@ mod tests {
     #[test]
     fn bad_ranges_are_errors_before_work() {
         let x = three_blobs(50);
-        for (range, what) in [
-            (5..=3, "reversed"),
-            (0..=3, "at least 1"),
-            (51..=60, "exceeds"),
+        for ((lo, hi), what) in [
+            ((5, 3), "reversed"),
+            ((0, 3), "at least 1"),
+            ((51, 60), "exceeds"),
         ] {
-            let e = select_components(x.as_ref(), &sel(range, WarmStart::Chain)).unwrap_err();
+            let e = select_components(x.as_ref(), &sel(lo..=hi, WarmStart::Chain)).unwrap_err();
             assert!(e.to_string().contains(what), "{e}");
         }
         assert!(select_components(x.as_ref(), &sel(2..=3, WarmStart::Chains(0))).is_err());

@@ -14,12 +14,12 @@ fn case_dir(case: &str) -> PathBuf {
 }
 
 fn read_data(case: &str) -> Mat<f64> {
-    let text = std::fs::read_to_string(case_dir(case).join("data.csv")).unwrap();
+    let text = std::fs::read_to_string(case_dir(case).join("data.csv")).expect("fixture data.csv");
     let rows: Vec<Vec<f64>> = text
         .lines()
         .skip(1)
         .filter(|l| !l.is_empty())
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .map(|l| l.split(',').map(|v| v.parse().expect("a number")).collect())
         .collect();
     Mat::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
 }
@@ -30,21 +30,25 @@ fn rel(a: f64, b: f64) -> f64 {
 
 fn check(case: &str) {
     let dir = case_dir(case);
-    let model = from_json(&std::fs::read_to_string(dir.join("model.json")).unwrap())
-        .unwrap()
+    let model = from_json(&std::fs::read_to_string(dir.join("model.json")).expect("model.json"))
+        .expect("a valid model")
         .model;
-    let expect: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("expect.json")).unwrap()).unwrap();
+    let expect: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("expect.json")).expect("expect.json"),
+    )
+    .expect("valid JSON");
     let x = read_data(case);
     let (n, k, d) = (x.nrows(), model.n_components(), model.dim());
-    assert_eq!(n as u64, expect["n"].as_u64().unwrap());
-    assert_eq!(k as u64, expect["k"].as_u64().unwrap());
-    assert_eq!(d as u64, expect["d"].as_u64().unwrap());
-    let ll = model.avg_log_likelihood(x.as_ref()).unwrap();
+    assert_eq!(n as u64, expect["n"].as_u64().expect("n"));
+    assert_eq!(k as u64, expect["k"].as_u64().expect("k"));
+    assert_eq!(d as u64, expect["d"].as_u64().expect("d"));
+    let ll = model.avg_log_likelihood(x.as_ref()).expect("finite data");
     let (sk_ll, sk_bic, sk_aic) = (
-        expect["avg_log_likelihood"].as_f64().unwrap(),
-        expect["bic"].as_f64().unwrap(),
-        expect["aic"].as_f64().unwrap(),
+        expect["avg_log_likelihood"]
+            .as_f64()
+            .expect("avg_log_likelihood"),
+        expect["bic"].as_f64().expect("bic"),
+        expect["aic"].as_f64().expect("aic"),
     );
     assert!(
         rel(ll, sk_ll) < 1e-9,
@@ -55,7 +59,7 @@ fn check(case: &str) {
         rel(ours, sk_bic) < 1e-9,
         "{case}: bic {ours} vs sklearn {sk_bic}"
     );
-    assert!(rel(model.bic(x.as_ref()).unwrap(), sk_bic) < 1e-9);
+    assert!(rel(model.bic(x.as_ref()).expect("finite data"), sk_bic) < 1e-9);
     assert!(rel(Criterion::Bic.score(ll, n, k, d), sk_bic) < 1e-9);
     let ours = aic(ll, n, k, d);
     assert!(

@@ -11,7 +11,7 @@ fn data() -> PathBuf {
 fn out_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("stiffness-gmm-auto-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
+    std::fs::create_dir_all(&d).expect("temporary folder");
     d
 }
 
@@ -24,7 +24,7 @@ fn fit(components: &str, out: &Path, extra: &[&str]) -> std::process::Output {
         .args(["--threads", "2", "--n-init", "2"])
         .args(extra)
         .output()
-        .unwrap()
+        .expect("the stiffness binary runs")
 }
 
 #[test]
