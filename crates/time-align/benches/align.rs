@@ -74,14 +74,7 @@ fn bench(c: &mut Criterion) {
             black_box(retime(&warps))
         })
     });
-    let dtw_settings = DtwTimeline {
-        band: 0.2,
-        smoothing: PathSmoothing {
-            sigma: 0.08,
-            knots: 11,
-        },
-        recentre: true,
-    };
+    let dtw_settings = DtwTimeline::default();
     g.bench_function("dtw_reach_feature_medoid_recentre_retime", |b| {
         b.iter(|| {
             let feats: Vec<Series> = tips
@@ -96,8 +89,13 @@ fn bench(c: &mut Criterion) {
     g.bench_function("dtw_tip_400x400x3_band0.1_one_pair", |b| {
         b.iter(|| black_box(dtw(&tips[0], &tips[1], 0.1).map(|a| a.cost)))
     });
+    let tip_settings = DtwTimeline {
+        band: 0.1,
+        smoothing: PathSmoothing::default(),
+        recentre: true,
+    };
     g.bench_function("dtw_timeline_tip_400x3_band0.1", |b| {
-        b.iter(|| black_box(dtw_timeline(&tips, &DtwTimeline::default()).map(|t| t.reference)))
+        b.iter(|| black_box(dtw_timeline(&tips, &tip_settings).map(|t| t.reference)))
     });
     g.finish();
 }

@@ -3,6 +3,8 @@
 //!
 //! ```text
 //! # warp every demo onto a common timeline and write a new DEMOS.csv
+//! # (defaults: the recipes of docs/time-align.md; the samples keep their
+//! # positions, their times move: --output retime)
 //! cargo run --release -p time-align --example arm_timing -- align \
 //!     --demos fixtures/arm/warped_small/DEMOS.csv --out /tmp/aligned.csv --method landmarks
 //! # recordings with a wider timing spread: move each demo's exploration end
@@ -85,10 +87,13 @@ struct AlignArgs {
     out: PathBuf,
     #[arg(long, value_enum, default_value = "landmarks")]
     method: Method,
-    #[arg(long, value_enum, default_value = "resample")]
+    #[arg(long, value_enum, default_value = "retime")]
     output: Output,
-    /// Landmarks to use, in time order: settle, approach.
-    #[arg(long, value_delimiter = ',', default_value = "approach,settle")]
+    /// Landmarks, in time order: reach (= approach start and settle within
+    /// --near), approach, settle (--settle-tol), settle:TOL, reach:FRACTION
+    /// (remaining distance below FRACTION of that at the approach start),
+    /// explore_end, approach_end (from --meta).
+    #[arg(long, value_delimiter = ',', default_value = "reach")]
     landmarks: Vec<String>,
     /// Settle tolerance (metres) of the tip.
     #[arg(long, default_value_t = 0.015)]
@@ -105,21 +110,21 @@ struct AlignArgs {
     /// Pre-smoothing of the tip path for the landmarks (normalised time).
     #[arg(long, default_value_t = 0.0)]
     pre_smooth: f64,
-    #[arg(long, value_enum, default_value = "tip-dist")]
+    #[arg(long, value_enum, default_value = "reach")]
     feature: Feature,
     #[arg(long, default_value_t = 0.02)]
     squash: f64,
     /// Weight of normalised time appended to the DTW feature.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.3)]
     time_weight: f64,
     /// Every feature is resampled to this many samples before DTW (0: keep).
     #[arg(long, default_value_t = 200)]
     feature_len: usize,
     #[arg(long, default_value_t = time_align::DEFAULT_BAND)]
     band: f64,
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.08)]
     sigma: f64,
-    #[arg(long, default_value_t = 21)]
+    #[arg(long, default_value_t = 11)]
     knots: usize,
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     recentre: bool,

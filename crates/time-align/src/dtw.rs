@@ -2,9 +2,12 @@
 
 use crate::{AlignError, Series};
 
-/// Default Sakoe-Chiba band: 0.1 of the longer series' length on either side
-/// of the diagonal (Sakoe and Chiba's classic 10 %).
-pub const DEFAULT_BAND: f64 = 0.1;
+/// Default Sakoe-Chiba band: 0.2 of the longer series' length on either side
+/// of the diagonal. Wide enough for phases that start up to a fifth of the
+/// task apart (the arm recordings of docs/time-align.md: 0.1 was too narrow
+/// for the wider-spread ones), narrow enough to forbid matching the start of
+/// one series with the end of another.
+pub const DEFAULT_BAND: f64 = 0.2;
 
 /// The result of [`dtw`]: the total cost of the best monotone path and the
 /// path itself.

@@ -35,7 +35,7 @@
 //!     Series::new(v.collect(), 1).unwrap()
 //! };
 //! let (a, b) = (bump(0.4, 200), bump(0.5, 220));
-//! let al = dtw(&a, &b, 0.2)?;
+//! let al = dtw(&a, &b, DEFAULT_BAND)?;
 //! let w = Warp::from_path(&al.path, a.len(), b.len(), &PathSmoothing::default())?;
 //! assert!((w.eval(0.4)? - 0.5).abs() < 0.02);      // a's bump lands on b's
 //! assert!((w.inverse(w.eval(0.3)?)? - 0.3).abs() < 1e-12);

@@ -115,7 +115,8 @@ pub struct DtwTimeline {
 }
 
 impl Default for DtwTimeline {
-    /// Band [`crate::DEFAULT_BAND`], default smoothing, recentred.
+    /// Band [`crate::DEFAULT_BAND`] (0.2), default smoothing (sigma 0.08,
+    /// 11 knots), recentred: the `dtw` recipe of docs/time-align.md.
     fn default() -> Self {
         Self {
             band: crate::DEFAULT_BAND,

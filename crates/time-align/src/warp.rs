@@ -392,11 +392,13 @@ pub struct PathSmoothing {
 }
 
 impl Default for PathSmoothing {
-    /// sigma 0.05, 21 knots (one every 5 % of the series).
+    /// sigma 0.08, 11 knots (one every 10 % of the series): smooth enough
+    /// that a surface smoother fitted on the warped times keeps its fit
+    /// (docs/time-align.md; sigma 0.02 with 41 knots cost 5-10 mm).
     fn default() -> Self {
         Self {
-            sigma: 0.05,
-            knots: 21,
+            sigma: 0.08,
+            knots: 11,
         }
     }
 }
