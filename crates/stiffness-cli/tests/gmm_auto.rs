@@ -102,3 +102,36 @@ fn bad_ranges_are_input_errors() {
         assert!(!out.exists(), "{components}: {} written", out.display());
     }
 }
+
+#[test]
+fn max_above_the_rows_is_capped_with_a_warning() {
+    let dir = out_dir("cap");
+    let text = std::fs::read_to_string(data()).unwrap();
+    let small = dir.join("small.csv");
+    std::fs::write(
+        &small,
+        text.lines().take(31).collect::<Vec<_>>().join("\n") + "\n",
+    )
+    .unwrap();
+    for components in ["auto", "auto:5-100"] {
+        let out = dir.join("m.json");
+        let o = Command::new(env!("CARGO_BIN_EXE_stiffness"))
+            .args(["gmm", "fit", "--data"])
+            .arg(&small)
+            .args(["--components", components, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{components}: {err}");
+        assert!(
+            err.lines()
+                .any(|l| l.starts_with("warning:") && l.contains("30 rows")),
+            "{err}"
+        );
+        let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let scores = s["selection"]["scores"].as_object().unwrap();
+        assert_eq!(scores.len(), 26, "K = 5..=30");
+        assert!(scores.contains_key("30") && !scores.contains_key("31"));
+    }
+}

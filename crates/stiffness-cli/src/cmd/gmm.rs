@@ -105,7 +105,7 @@ fn parse_components(text: &str, rows: usize, data: &Path) -> Result<Components, 
     let c = match text.strip_prefix("auto") {
         Some("") => Components::Auto {
             min: AUTO_RANGE.0,
-            max: AUTO_RANGE.1.min(rows),
+            max: AUTO_RANGE.1,
         },
         Some(range) => {
             let parsed = range.strip_prefix(':').and_then(|r| {
