@@ -120,7 +120,11 @@ pub fn to_json(model: &GaussianMixture, columns: Option<&[String]>) -> Result<St
 }
 
 /// Reads and validates a JSON model (see [`GaussianMixture::new`] for the checks).
+///
+/// A leading UTF-8 byte order mark is accepted and skipped; anything but
+/// whitespace after the model's closing brace is an error.
 pub fn from_json(text: &str) -> Result<ModelFile, GmmError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let raw: RawModel =
         serde_json::from_str(text).map_err(|e| GmmError::Format(format!("JSON: {e}")))?;
     from_raw(raw)
@@ -134,11 +138,35 @@ pub fn to_cbor(model: &GaussianMixture, columns: Option<&[String]>) -> Result<Ve
     Ok(out)
 }
 
-/// Reads and validates a CBOR model. Truncated or malformed input is an error.
+/// Reads and validates a CBOR model. Truncated or malformed input, and any
+/// byte after the model's one top-level value, is an error that says so in
+/// words (with the byte offset where known). A byte order mark is not CBOR
+/// and is rejected like any other malformed start.
 pub fn from_cbor(bytes: &[u8]) -> Result<ModelFile, GmmError> {
-    let raw: RawModel =
-        ciborium::from_reader(bytes).map_err(|e| GmmError::Format(format!("CBOR: {e}")))?;
+    let mut rest = bytes;
+    let raw: RawModel = ciborium::from_reader(&mut rest).map_err(cbor_error)?;
+    if !rest.is_empty() {
+        return Err(GmmError::Format(format!(
+            "CBOR: {} byte(s) after the end of the model (at byte {}): not one model",
+            rest.len(),
+            bytes.len() - rest.len()
+        )));
+    }
     from_raw(raw)
+}
+
+fn cbor_error(e: ciborium::de::Error<std::io::Error>) -> GmmError {
+    use ciborium::de::Error;
+    GmmError::Format(match e {
+        Error::Io(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
+            "CBOR: the data ends in the middle of the model (truncated file)".into()
+        }
+        Error::Io(io) => format!("CBOR: cannot read the data: {io}"),
+        Error::Syntax(at) => format!("CBOR: malformed data at byte {at}"),
+        Error::Semantic(Some(at), m) => format!("CBOR: at byte {at}: {m}"),
+        Error::Semantic(None, m) => format!("CBOR: {m}"),
+        Error::RecursionLimitExceeded => "CBOR: values nested too deeply".into(),
+    })
 }
 
 #[cfg(test)]
@@ -179,11 +207,41 @@ mod tests {
     }
 
     #[test]
-    fn truncated_cbor_is_an_error() {
+    fn truncated_cbor_is_an_error_in_words() {
         let bytes = to_cbor(&sample(), None).unwrap();
         for n in 0..bytes.len() {
-            assert!(from_cbor(&bytes[..n]).is_err(), "prefix of {n} bytes");
+            let e = from_cbor(&bytes[..n]).unwrap_err().to_string();
+            assert!(!e.contains("Io(") && !e.contains("kind:"), "prefix of {n} bytes: {e}");
         }
+        let e = from_cbor(&bytes[..bytes.len() / 2]).unwrap_err().to_string();
+        assert!(e.contains("truncated"), "{e}");
+    }
+
+    #[test]
+    fn trailing_bytes_are_rejected_in_both_encodings() {
+        let m = sample();
+        let mut cbor = to_cbor(&m, None).unwrap();
+        assert!(from_cbor(&cbor).is_ok());
+        cbor.push(0x00);
+        let e = from_cbor(&cbor).unwrap_err().to_string();
+        assert!(e.contains("1 byte(s) after the end"), "{e}");
+        let json = to_json(&m, None).unwrap();
+        assert!(from_json(&format!("{json}\n  \n")).is_ok(), "trailing whitespace is fine");
+        let e = from_json(&format!("{json}x")).unwrap_err().to_string();
+        assert!(e.contains("trailing"), "{e}");
+        assert!(from_json(&format!("{json}{json}")).is_err());
+    }
+
+    #[test]
+    fn byte_order_mark_accepted_in_json_rejected_in_cbor() {
+        let m = sample();
+        let json = to_json(&m, None).unwrap();
+        let back = from_json(&format!("\u{feff}{json}")).unwrap();
+        assert!(same(&m, &back.model));
+        let mut cbor = vec![0xef, 0xbb, 0xbf];
+        cbor.extend(to_cbor(&m, None).unwrap());
+        let e = from_cbor(&cbor).unwrap_err().to_string();
+        assert!(e.starts_with("invalid model file: CBOR:"), "{e}");
     }
 
     #[test]

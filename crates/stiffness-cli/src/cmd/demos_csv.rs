@@ -1,4 +1,4 @@
-//! Reading DEMOS.csv (CONTRACT.md, `stiffness learn`): columns `demo`
+//! Reading DEMOS.csv (docs/cli.md, `stiffness learn`): columns `demo`
 //! (integer id), `time` (seconds), `marker` (integer, 0 at the base up to
 //! M-1 at the tip), `x`, `y`, `z` (metres), rows in any order.
 //!
@@ -11,7 +11,12 @@
 //!   missing column, a value that is not a finite number, a demo or marker
 //!   id that is not an integer (or a negative marker id), the same
 //!   (demo, time, marker) twice, fewer than 3 markers, a demo with fewer than
-//!   2 complete samples, two consecutive markers of a sample that coincide.
+//!   2 complete samples, two consecutive markers of a sample that coincide,
+//!   a coordinate beyond [`MAX_COORDINATE`] metres (distances would overflow),
+//!   a demo whose times span more than double precision holds, and a marker
+//!   far off the arm: two consecutive markers more than [`MAX_GAP_RATIO`]
+//!   times farther apart than the median distance of that marker pair over
+//!   all samples (an outlier or a unit error; the message names its line).
 //! - Warnings are printed only once the whole file has been validated, so for
 //!   bad input the `error:` line is the first line on standard error.
 
@@ -22,6 +27,13 @@ use nalgebra::Point3;
 
 use crate::CliError;
 use crate::table::{Table, read_table};
+
+/// Largest coordinate magnitude accepted, in metres.
+pub const MAX_COORDINATE: f64 = 1e6;
+
+/// Largest ratio of a marker pair's distance in one sample to its median
+/// distance over all samples (a chord cannot grow four-fold on an arm).
+pub const MAX_GAP_RATIO: f64 = 4.0;
 
 /// Largest magnitude at which every integer is exactly an `f64`.
 const MAX_EXACT_INT: f64 = 9_007_199_254_740_992.0;
@@ -71,6 +83,15 @@ pub fn parse_demos(table: &Table) -> Result<(Recordings, Vec<String>), CliError>
                     get(cm)
                 ))
             })?;
+        for (c, name) in [(cx, "x"), (cy, "y"), (cz, "z")] {
+            if get(c).abs() > MAX_COORDINATE {
+                return Err(CliError::input(format!(
+                    "{src}: line {line}, column '{name}': {} m is outside the supported range \
+                     of +-{MAX_COORDINATE} m (positions are in metres)",
+                    get(c)
+                )));
+            }
+        }
         rows.push(Row {
             demo,
             // -0.0 and 0.0 are the same time.
@@ -129,7 +150,72 @@ pub fn parse_demos(table: &Table) -> Result<(Recordings, Vec<String>), CliError>
         warnings.extend(warning);
         i = end;
     }
-    Ok((Recordings { demos, n_markers }, warnings))
+    let rec = Recordings { demos, n_markers };
+    check_gaps(src, &rec, &rows)?;
+    Ok((rec, warnings))
+}
+
+/// The outlier check of the module docs: every sample's distance between
+/// consecutive markers against the median of that pair over all samples.
+fn check_gaps(src: &str, rec: &Recordings, rows: &[Row]) -> Result<(), CliError> {
+    let pairs = rec.n_markers.saturating_sub(1);
+    let mut gaps: Vec<Vec<f64>> = vec![Vec::new(); pairs];
+    for d in &rec.demos {
+        for m in &d.markers {
+            for (j, g) in gaps.iter_mut().enumerate() {
+                g.push((m[j + 1] - m[j]).norm());
+            }
+        }
+    }
+    let medians: Vec<f64> = gaps
+        .iter_mut()
+        .map(|g| {
+            g.sort_by(f64::total_cmp);
+            g.get(g.len() / 2).copied().unwrap_or(0.0)
+        })
+        .collect();
+    let line_of = |demo: i64, time: f64, marker: usize| {
+        rows.binary_search_by(|r| {
+            r.demo
+                .cmp(&demo)
+                .then(r.time.total_cmp(&time))
+                .then(r.marker.cmp(&marker))
+        })
+        .ok()
+        .map_or(0, |i| rows[i].line)
+    };
+    for d in &rec.demos {
+        for (t, m) in d.times.iter().zip(&d.markers) {
+            let bad: Vec<bool> = (0..pairs)
+                .map(|j| (m[j + 1] - m[j]).norm() > MAX_GAP_RATIO * medians[j])
+                .collect();
+            let Some(j) = bad.iter().position(|&b| b) else {
+                continue;
+            };
+            let gap = (m[j + 1] - m[j]).norm();
+            // Both pairs around marker j + 1 too far: that marker is off.
+            let culprit = if bad.get(j + 1).copied().unwrap_or(false) {
+                format!(
+                    "marker {} (line {}) lies far off the arm",
+                    j + 1,
+                    line_of(d.id, *t, j + 1)
+                )
+            } else {
+                format!(
+                    "markers {j} and {} (lines {} and {}) are {gap} m apart",
+                    j + 1,
+                    line_of(d.id, *t, j),
+                    line_of(d.id, *t, j + 1)
+                )
+            };
+            return Err(CliError::input(format!(
+                "{src}: demo {}, time {t}: {culprit}, more than {MAX_GAP_RATIO} times the median \
+                 distance of that marker pair over all samples ({} m): an outlier or a unit error",
+                d.id, medians[j]
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// One demo from its rows (sorted by time, then marker).
@@ -180,6 +266,13 @@ fn build_demo(
         return Err(CliError::input(format!(
             "{src}: demo {id} has {} complete sample(s); at least 2 are needed",
             markers.len()
+        )));
+    }
+    if let (Some(first), Some(last)) = (times.first(), times.last())
+        && !(last - first).is_finite()
+    {
+        return Err(CliError::input(format!(
+            "{src}: demo {id}: its times run from {first} to {last}, a span beyond double precision"
         )));
     }
     let warning = example.map(|(t, m)| {
@@ -326,5 +419,42 @@ mod tests {
         let h = "demo,time,marker,x,y,z\n";
         let text = format!("{h}{}1,0,1e15,0,0,0\n", rows(1, 0.0, 3, 0.0));
         assert!(err(&text).contains("never appears"));
+    }
+
+    #[test]
+    fn coordinates_beyond_the_range_name_the_line() {
+        let h = "demo,time,marker,x,y,z\n";
+        let ok2 = format!("{}{}", rows(1, 0.0, 3, 0.0), rows(1, 1.0, 3, 0.0));
+        let m = err(&format!("{h}{ok2}1,2,0,0,0,0\n1,2,1,1e300,0,0\n1,2,2,2e300,0,0\n"));
+        assert!(m.contains("line 9, column 'x'") && m.contains("supported range"), "{m}");
+    }
+
+    #[test]
+    fn a_marker_far_off_the_arm_names_its_line() {
+        let h = "demo,time,marker,x,y,z\n";
+        let mut text = String::from(h);
+        for t in 0..6 {
+            text.push_str(&rows(1, t as f64, 4, 0.001 * t as f64));
+        }
+        assert!(parse(&text).is_ok());
+        // marker 2 of the sample at time 3 (line 2 + 3 * 4 + 2 = 16) at x = 1000
+        let mut lines: Vec<String> = text.lines().map(String::from).collect();
+        lines[15] = "1,3,2,1000,0,0".into();
+        let m = err(&lines.join("\n"));
+        assert!(m.contains("demo 1, time 3: marker 2 (line 16) lies far off"), "{m}");
+        // the tip marker: only one pair is off, both lines are named
+        let mut lines: Vec<String> = text.lines().map(String::from).collect();
+        lines[16] = "1,3,3,1000,0,0".into();
+        let m = err(&lines.join("\n"));
+        assert!(m.contains("markers 2 and 3 (lines 16 and 17)"), "{m}");
+    }
+
+    #[test]
+    fn time_spans_beyond_double_precision_are_errors() {
+        let h = "demo,time,marker,x,y,z\n";
+        let text = format!("{h}{}{}", rows(1, -1e308, 3, 0.0), rows(1, 1e308, 3, 0.0));
+        assert!(err(&text).contains("beyond double precision"));
+        let scaled = format!("{h}{}{}", rows(1, 1e160, 3, 0.0), rows(1, 2e160, 3, 0.0));
+        assert!(parse(&scaled).is_ok());
     }
 }

@@ -1,4 +1,4 @@
-//! `stiffness gmm fit` and `stiffness gmm loglik` (CONTRACT.md).
+//! `stiffness gmm fit` and `stiffness gmm loglik` (docs/cli.md).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -7,10 +7,10 @@ use clap::Args;
 use gmm_em::{EmConfig, GaussianMixture, GmmError, Init};
 use serde_json::json;
 
-use crate::CliError;
 use crate::cmd::model_io::{read_gmm, write_gmm};
-use crate::output::print_summary;
-use crate::table::read_table;
+use crate::output::{check_out_file, print_summary};
+use crate::table::{Table, read_table};
+use crate::{CliError, limits, memory};
 
 /// Arguments of `stiffness gmm fit`.
 #[derive(Debug, Args)]
@@ -18,7 +18,7 @@ pub struct FitArgs {
     /// Data table; every column is a dimension of the model.
     #[arg(long, value_name = "X.csv")]
     pub data: PathBuf,
-    /// Number of components K.
+    /// Number of components K. Range: 1 to 1000 (and at most the rows of X.csv).
     #[arg(long, value_name = "K")]
     pub components: usize,
     /// Output model (.json or .cbor).
@@ -28,16 +28,17 @@ pub struct FitArgs {
     /// column), or a model file to start from.
     #[arg(long, default_value = "kmeans", value_name = "kmeans|time|MODEL_FILE")]
     pub init: String,
-    /// Random seed.
-    #[arg(long, default_value_t = 0)]
+    /// Random seed. Range: 0 to 18446744073709551615.
+    #[arg(long, default_value_t = 0, value_name = "S")]
     pub seed: u64,
-    /// Number of seeded starts; the best final likelihood is kept.
+    /// Number of seeded starts; the best final likelihood is kept. Range: 1 to 100.
     #[arg(long, default_value_t = 1, value_name = "M")]
     pub n_init: usize,
-    /// Maximum number of EM iterations.
+    /// Maximum number of EM iterations. Range: 1 to 10000.
     #[arg(long, default_value_t = 100, value_name = "N")]
     pub max_iter: usize,
     /// Stop when the average log-likelihood changes by less than this.
+    /// Range: 0 to 1e10.
     #[arg(
         long,
         default_value_t = 1e-3,
@@ -45,7 +46,7 @@ pub struct FitArgs {
         allow_hyphen_values = true
     )]
     pub tol: f64,
-    /// Added to every covariance diagonal in each M-step.
+    /// Added to every covariance diagonal in each M-step. Range: 0 to 1e100.
     #[arg(
         long,
         default_value_t = 1e-6,
@@ -76,47 +77,42 @@ fn check_model_path(path: &Path) -> Result<(), CliError> {
     }
 }
 
-fn gmm_error(e: GmmError) -> CliError {
+/// Classifies a `gmm-em` error by cause: the data or the options (exit
+/// status 2, naming the data file) or anything else.
+fn gmm_error(e: GmmError, data: &str) -> CliError {
     match e {
         GmmError::SingularCovariance { .. }
         | GmmError::InvalidConfig(_)
         | GmmError::InvalidData(_)
         | GmmError::NoComponents
         | GmmError::DimensionMismatch { .. }
-        | GmmError::NonFinite { .. } => CliError::input(e),
+        | GmmError::NonFinite { .. } => CliError::input_at(data, e),
         other => CliError::other(other),
     }
 }
 
-/// Checks everything `gmm fit` can check before work, returning the config.
-fn fit_config(args: &FitArgs, rows: usize, cols: usize) -> Result<EmConfig, CliError> {
+/// Checks the options of `gmm fit` that need no data: the output path and
+/// every numeric option's range (docs/limits.md).
+fn check_fit_options(args: &FitArgs) -> Result<(), CliError> {
     check_model_path(&args.out)?;
-    if args.components == 0 {
-        return Err(CliError::input("--components must be at least 1"));
-    }
+    check_out_file("--out", &args.out)?;
+    limits::GMM_COMPONENTS.check_int(args.components)?;
+    limits::SEED.check_int(args.seed)?;
+    limits::GMM_N_INIT.check_int(args.n_init)?;
+    limits::GMM_MAX_ITER.check_int(args.max_iter)?;
+    limits::GMM_TOL.check_real(args.tol)?;
+    limits::GMM_REG.check_real(args.reg)?;
+    Ok(())
+}
+
+/// Checks what `gmm fit` can check once the data is read (after
+/// [`check_fit_options`]), returning the config.
+fn fit_config(args: &FitArgs, rows: usize, cols: usize) -> Result<EmConfig, CliError> {
     if args.components > rows {
         return Err(CliError::input(format!(
             "--components {} exceeds the {rows} rows of {}",
             args.components,
             args.data.display()
-        )));
-    }
-    if args.n_init == 0 {
-        return Err(CliError::input("--n-init must be at least 1"));
-    }
-    if args.max_iter == 0 {
-        return Err(CliError::input("--max-iter must be at least 1"));
-    }
-    if !(args.tol.is_finite() && args.tol >= 0.0) {
-        return Err(CliError::input(format!(
-            "--tol must be finite and >= 0 (got {})",
-            args.tol
-        )));
-    }
-    if !(args.reg.is_finite() && args.reg >= 0.0) {
-        return Err(CliError::input(format!(
-            "--reg must be finite and >= 0 (got {})",
-            args.reg
         )));
     }
     let init = match args.init.as_str() {
@@ -142,6 +138,13 @@ fn fit_config(args: &FitArgs, rows: usize, cols: usize) -> Result<EmConfig, CliE
             Init::Given(m)
         }
     };
+    memory::check(
+        &format!(
+            "--components {} with {rows} rows of {cols} columns",
+            args.components
+        ),
+        memory::gmm_fit(rows, cols, args.components),
+    )?;
     Ok(EmConfig {
         components: args.components,
         max_iter: args.max_iter,
@@ -153,25 +156,48 @@ fn fit_config(args: &FitArgs, rows: usize, cols: usize) -> Result<EmConfig, CliE
     })
 }
 
-fn finite(name: &str, v: f64) -> Result<f64, CliError> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(CliError::other(format!(
-            "{name} is {v}: some rows have zero density under every component"
-        )))
+/// The average log-likelihood when it is finite; otherwise the error names
+/// the first row of `table` that has zero density under every component of
+/// `model` (a row too far from the model for `f64`): bad input.
+fn finite_loglik(
+    ll: f64,
+    model: &GaussianMixture,
+    table: &Table,
+    model_name: &str,
+) -> Result<f64, CliError> {
+    if ll.is_finite() {
+        return Ok(ll);
     }
+    let data = table.to_mat();
+    let row = model
+        .log_density_batch(data.as_ref())
+        .ok()
+        .and_then(|d| d.iter().position(|v| !v.is_finite()));
+    Err(match row {
+        Some(i) => CliError::input(format!(
+            "{}: line {}: the row has zero density under every component of {model_name} \
+             (it lies too far from all of them for double precision)",
+            table.source,
+            table.lines.get(i).copied().unwrap_or(i + 2)
+        )),
+        None => CliError::other(format!(
+            "the average log-likelihood of {} is {ll}",
+            table.source
+        )),
+    })
 }
 
 /// Runs `gmm fit`.
 pub fn fit(args: &FitArgs) -> Result<(), CliError> {
+    check_fit_options(args)?;
+    memory::check_input_file("--data", &args.data, memory::CSV_FACTOR)?;
     let table = read_table(&args.data)?;
     let cfg = fit_config(args, table.rows, table.cols)?;
     let data = table.to_mat();
     let start = Instant::now();
-    let res = gmm_em::fit(data.as_ref(), &cfg).map_err(gmm_error)?;
+    let res = gmm_em::fit(data.as_ref(), &cfg).map_err(|e| gmm_error(e, &table.source))?;
     let fit_seconds = start.elapsed().as_secs_f64();
-    let ll = finite("the average log-likelihood", res.avg_log_likelihood)?;
+    let ll = finite_loglik(res.avg_log_likelihood, &res.model, &table, "the fitted model")?;
     let bic = gmm_em::bic(ll, table.rows, res.model.n_components(), res.model.dim());
     write_gmm(&args.out, &res.model, Some(&table.header))?;
     print_summary(&json!({
@@ -185,6 +211,7 @@ pub fn fit(args: &FitArgs) -> Result<(), CliError> {
 }
 
 fn loglik_of(model: &GaussianMixture, args: &LoglikArgs) -> Result<(usize, f64), CliError> {
+    memory::check_input_file("--data", &args.data, memory::CSV_FACTOR)?;
     let table = read_table(&args.data)?;
     if table.cols != model.dim() {
         return Err(CliError::input(format!(
@@ -195,9 +222,21 @@ fn loglik_of(model: &GaussianMixture, args: &LoglikArgs) -> Result<(usize, f64),
             model.dim()
         )));
     }
+    memory::check(
+        &format!(
+            "{} rows of {} with {} components",
+            table.rows,
+            table.source,
+            model.n_components()
+        ),
+        memory::gmm_loglik(table.rows, table.cols, model.n_components()),
+    )?;
     let data = table.to_mat();
-    let ll = model.avg_log_likelihood(data.as_ref()).map_err(gmm_error)?;
-    Ok((table.rows, finite("the average log-likelihood", ll)?))
+    let ll = model
+        .avg_log_likelihood(data.as_ref())
+        .map_err(|e| gmm_error(e, &table.source))?;
+    let name = args.model.display().to_string();
+    Ok((table.rows, finite_loglik(ll, model, &table, &name)?))
 }
 
 /// Runs `gmm loglik`.

@@ -1,4 +1,4 @@
-//! `stiffness gmr` (CONTRACT.md): Gaussian mixture regression of a model's
+//! `stiffness gmr` (docs/cli.md): Gaussian mixture regression of a model's
 //! output dimensions on its input dimensions, one moment-matched Gaussian per
 //! query row.
 
@@ -9,8 +9,8 @@ use clap::Args;
 use gmr::{Conditioner, GmrError};
 use serde_json::json;
 
-use crate::CliError;
-use crate::output::{print_summary, write_csv};
+use crate::output::{check_out_file, print_summary, write_csv};
+use crate::{CliError, memory};
 use crate::table::read_table;
 
 /// Arguments of `stiffness gmr`.
@@ -34,6 +34,7 @@ pub struct GmrArgs {
 /// any work, predicts all queries, writes P.csv atomically and prints
 /// `{"queries": n, "predict_seconds": x}`.
 pub fn run(args: &GmrArgs) -> Result<(), CliError> {
+    check_out_file("--out", &args.out)?;
     let (gmm, _columns) = crate::cmd::model_io::read_gmm(&args.model)?;
     let inputs = parse_inputs(&args.inputs, gmm.dim())?;
     let cond = Conditioner::new(&gmm, &inputs).map_err(|e| match e {
@@ -42,8 +43,23 @@ pub fn run(args: &GmrArgs) -> Result<(), CliError> {
         }
         other => CliError::input_at("--inputs", other),
     })?;
+    memory::check_input_file("--query", &args.query, memory::CSV_FACTOR)?;
     let table = read_table(&args.query)?;
     table.require_columns(cond.n_inputs(), "one per input dimension of --inputs")?;
+    memory::check(
+        &format!(
+            "{} queries of {} with {} output dimensions",
+            table.rows,
+            table.source,
+            cond.n_outputs()
+        ),
+        memory::gmr(
+            table.rows,
+            cond.n_inputs(),
+            cond.n_outputs(),
+            gmm.n_components(),
+        ),
+    )?;
 
     let start = Instant::now();
     let pred = cond

@@ -1,4 +1,4 @@
-//! `stiffness joints` (CONTRACT.md): joint variables of an N-link chain from
+//! `stiffness joints` (docs/cli.md): joint variables of an N-link chain from
 //! recorded marker positions, sample by sample, with no smoothing across
 //! samples.
 //!
@@ -14,13 +14,13 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
-use continuum_kinematics::{KinematicsError, extract_recordings, link_s};
+use continuum_kinematics::{KinematicsError, estimate_rest_length, extract_recordings, link_s};
 use rayon::prelude::*;
 use serde_json::json;
 
 use super::demos_csv::read_demos;
-use crate::CliError;
-use crate::output::{print_summary, write_csv};
+use crate::output::{check_out_file, print_summary, write_csv};
+use crate::{CliError, limits, memory};
 
 /// Arguments of `stiffness joints`.
 #[derive(Debug, Args)]
@@ -28,17 +28,42 @@ pub struct JointsArgs {
     /// Recorded markers: columns demo, time, marker, x, y, z.
     #[arg(long, value_name = "DEMOS.csv")]
     pub demos: PathBuf,
-    /// Number of links of the chain.
+    /// Number of links of the chain. Range: 1 to 1000.
     #[arg(long, value_name = "N")]
     pub links: usize,
     /// Output: one row per (demo, sample, link).
     #[arg(long, value_name = "JOINTS.csv")]
     pub out: PathBuf,
     /// Rest length of the arm in metres (default: estimated from the data,
-    /// the median arc length of the samples' marker curves).
+    /// the median arc length of the samples' marker curves). Range: > 0 and
+    /// <= 1000, and within a factor 10 of the estimate.
     #[arg(long, value_name = "METRES", allow_negative_numbers = true)]
     pub rest_length: Option<f64>,
 }
+
+/// Checks `--rest-length` against the recorded arm: within a factor
+/// [`REST_LENGTH_FACTOR`] of the median arc length of the samples' marker
+/// curves (a value farther off is a unit error, and the elongations `dl`
+/// would lose every digit to it).
+pub fn check_rest_length(
+    rest_length: f64,
+    rec: &continuum_kinematics::Recordings,
+    src: &str,
+) -> Result<(), CliError> {
+    let recorded = estimate_rest_length(rec).map_err(|e| CliError::input_at(src, e))?;
+    let ratio = rest_length / recorded;
+    if !(ratio.is_finite() && (1.0 / REST_LENGTH_FACTOR..=REST_LENGTH_FACTOR).contains(&ratio)) {
+        return Err(CliError::input(format!(
+            "--rest-length {rest_length} is out of range for {src}: the recorded arm is \
+             {recorded} m long (median arc length); the rest length must lie within a factor \
+             {REST_LENGTH_FACTOR} of it"
+        )));
+    }
+    Ok(())
+}
+
+/// How far `--rest-length` may lie from the recorded arm's length (a factor).
+pub const REST_LENGTH_FACTOR: f64 = 10.0;
 
 /// Output columns of JOINTS.csv.
 const COLUMNS: [&str; 9] = [
@@ -47,20 +72,23 @@ const COLUMNS: [&str; 9] = [
 
 /// Runs `joints`.
 pub fn run(args: &JointsArgs) -> Result<(), CliError> {
-    if args.links == 0 {
-        return Err(CliError::input("--links must be at least 1"));
+    limits::JOINTS_LINKS.check_int(args.links)?;
+    if let Some(l) = args.rest_length {
+        limits::REST_LENGTH.check_real(l)?;
     }
-    if let Some(l) = args.rest_length
-        && !(l.is_finite() && l > 0.0)
-    {
-        return Err(CliError::input(format!(
-            "--rest-length must be a positive number of metres, got {l}"
-        )));
-    }
+    check_out_file("--out", &args.out)?;
+    memory::check_input_file("--demos", &args.demos, memory::CSV_FACTOR)?;
     let rec = read_demos(&args.demos)?;
     let src = args.demos.display().to_string();
     let n = args.links;
-
+    let samples: usize = rec.demos.iter().map(|d| d.times.len()).sum();
+    memory::check(
+        &format!("--links {n} with {samples} samples of {src}"),
+        memory::joints(samples, rec.n_markers, n),
+    )?;
+    if let Some(l) = args.rest_length {
+        check_rest_length(l, &rec, &src)?;
+    }
     let start = Instant::now();
     let ext = extract_recordings(&rec, n, args.rest_length).map_err(|e| match e {
         KinematicsError::InSample {

@@ -1,4 +1,4 @@
-//! `stiffness learn`, `stiffness demo` and `stiffness reproduce` (CONTRACT.md).
+//! `stiffness learn`, `stiffness demo` and `stiffness reproduce` (docs/cli.md).
 //!
 //! The work is done by `stiffness_learn`; this module parses the options,
 //! validates the inputs before any work, writes every file atomically and
@@ -17,6 +17,8 @@ use stiffness_learn::{
 
 use crate::CliError;
 use crate::cmd::demos_csv::parse_demos;
+use crate::cmd::learn_limits;
+use crate::outdir::{self, FolderKind, OutDir};
 use crate::output::{format_csv, print_summary, write_atomic};
 
 /// Smoother of the joint-variable surfaces.
@@ -55,53 +57,58 @@ pub enum NormArg {
 /// The options of the method, shared by `learn` and `demo`.
 #[derive(Debug, Clone, Args)]
 pub struct MethodOptions {
-    /// Number of links N of the chain.
+    /// Number of links N of the chain. Range: 3 to 1000.
     #[arg(long, default_value_t = 20, value_name = "N")]
     pub links: usize,
     /// GMM components K (capped by the data: at most one per 60 training rows
-    /// and one per two grid times).
+    /// and one per two grid times). Range: 1 to 1000.
     #[arg(long, default_value_t = 25, value_name = "K")]
     pub components: usize,
     /// Total degree of the polynomial smoother (selects it with --smoother auto).
+    /// Range: 1 to 15.
     #[arg(long, value_name = "D")]
     pub degree: Option<usize>,
     /// Surface smoother.
     #[arg(long, value_enum, default_value_t = SmootherArg::Auto)]
     pub smoother: SmootherArg,
-    /// P-spline segments along t.
+    /// P-spline segments along t. Range: 1 to 1000.
     #[arg(long, default_value_t = 36, value_name = "N")]
     pub segments_t: usize,
-    /// P-spline segments along s.
+    /// P-spline segments along s. Range: 1 to 1000.
     #[arg(long, default_value_t = 9, value_name = "N")]
     pub segments_s: usize,
     /// Horizon of the minimal-intervention controller.
     #[arg(long, value_enum, default_value_t = HorizonArg::Finite)]
     pub horizon: HorizonArg,
     /// Control weight r (R = r I in standardised joint variables, time in seconds).
+    /// Range: 1e-12 to 1e6.
     #[arg(long, default_value_t = 1e-2, value_name = "R")]
     pub r: f64,
-    /// Number of t values of the grid.
+    /// Number of t values of the grid. Range: 2 to 100000.
     #[arg(long, default_value_t = 100, value_name = "N")]
     pub grid_t: usize,
     /// Number of links (evenly picked) whose grid rows train the GMM.
+    /// Range: 1 to 1000.
     #[arg(long, default_value_t = 10, value_name = "N")]
     pub train_s: usize,
     /// Scalar shown for the stiffness matrices in stiffness.csv and the report.
     #[arg(long, value_enum, default_value_t = NormArg::Spectral)]
     pub norm: NormArg,
     /// Rest length of the arm in metres (default: estimated from the data).
+    /// Range: > 0 and <= 1000, and within a factor 10 of the estimate.
     #[arg(long, value_name = "M")]
     pub rest_length: Option<f64>,
     /// Normalised time where the exploration ends (for the contrast figures).
+    /// Range: > 0 and < 0.8.
     #[arg(long, default_value_t = 0.45, value_name = "T")]
     pub explore_end: f64,
-    /// Maximum EM iterations.
+    /// Maximum EM iterations. Range: 1 to 10000.
     #[arg(long, default_value_t = 100, value_name = "N")]
     pub max_iter: usize,
-    /// EM tolerance on the average log-likelihood.
+    /// EM tolerance on the average log-likelihood. Range: 0 to 1e10.
     #[arg(long, default_value_t = 1e-3, value_name = "T")]
     pub tol: f64,
-    /// EM covariance regulariser (standardised units).
+    /// EM covariance regulariser (standardised units). Range: > 0 and <= 1e6.
     #[arg(long, default_value_t = 1e-4, value_name = "R")]
     pub reg: f64,
     /// No progress lines on standard error.
@@ -122,7 +129,8 @@ pub struct LearnArgs {
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Random seed (the default GMM initialisation is deterministic).
-    #[arg(long, default_value_t = 0)]
+    /// Range: 0 to 18446744073709551615.
+    #[arg(long, default_value_t = 0, value_name = "S")]
     pub seed: u64,
     /// Options of the method.
     #[command(flatten)]
@@ -135,19 +143,19 @@ pub struct DemoArgs {
     /// Output folder (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// Random seed of the synthetic demonstrations.
-    #[arg(long, default_value_t = 0)]
+    /// Random seed of the synthetic demonstrations. Range: 0 to 18446744073709551615.
+    #[arg(long, default_value_t = 0, value_name = "S")]
     pub seed: u64,
-    /// Number of synthetic demonstrations.
+    /// Number of synthetic demonstrations. Range: 1 to 1000.
     #[arg(long = "n-demos", default_value_t = 8, value_name = "N")]
     pub n_demos: usize,
-    /// Markers along the arm, base included.
+    /// Markers along the arm, base included. Range: 3 to 100.
     #[arg(long, default_value_t = 8, value_name = "M")]
     pub markers: usize,
-    /// Sampling rate in Hz.
+    /// Sampling rate in Hz. Range: 2 to 1000.
     #[arg(long, default_value_t = 40.0, value_name = "HZ")]
     pub rate: f64,
-    /// Marker noise (standard deviation, metres).
+    /// Marker noise (standard deviation, metres). Range: 0 to 0.01.
     #[arg(long, default_value_t = 1e-3, value_name = "M")]
     pub noise: f64,
     /// Options of the method.
@@ -175,7 +183,8 @@ pub struct ReproduceArgs {
     pub out: PathBuf,
     /// Initial offset of the joint variables: `NAME=VALUE[,NAME=VALUE...][@S0:S1]`
     /// with NAME in theta_x, theta_y, theta_z (rad), dl (m), optionally only on
-    /// the links with S0 <= s <= S1, e.g. "theta_y=0.2@0.5:1".
+    /// the links with S0 <= s <= S1, e.g. "theta_y=0.2@0.5:1". Angles within
+    /// +-pi, dl within +-0.5 times a link's rest length (docs/limits.md).
     #[arg(long, default_value = "", value_name = "SPEC")]
     pub perturb: String,
     /// Controller to run.
@@ -264,16 +273,14 @@ impl Drop for Progress {
     }
 }
 
-fn create_dir(dir: &Path) -> Result<(), CliError> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| CliError::other(format!("cannot create the folder {}: {e}", dir.display())))
-}
-
-/// Learns into `out` and prints the summary; `extra` is merged into the summary.
+/// Learns into the folder `out` (written as a unit, see [`outdir`]) and
+/// prints the summary; `files` are written into the folder too, and `extra`
+/// is merged into the summary.
 fn learn_into(
     rec: &Recordings,
     settings: &LearnSettings,
-    out: &Path,
+    out: (&Path, &FolderKind),
+    files: Vec<(&str, Vec<u8>)>,
     method: &MethodOptions,
     extra: Value,
 ) -> Result<(), CliError> {
@@ -281,7 +288,10 @@ fn learn_into(
     for w in &warnings {
         eprintln!("warning: {w}");
     }
-    create_dir(out)?;
+    let mut dir = OutDir::begin(out.0, out.1)?;
+    if let Some(w) = dir.foreign_warning() {
+        eprintln!("warning: {w}");
+    }
     let progress = Progress::new(method.quiet);
     let learned =
         stiffness_learn::learn(rec, settings, &mut |s| progress.stage(s)).map_err(learn_error)?;
@@ -292,7 +302,7 @@ fn learn_into(
     }
     let model_bytes = learned.model.to_cbor().map_err(CliError::other)?;
     let (header, rows) = stiffness_learn::stiffness_table(&learned, settings.norm);
-    let csv = format_csv(&header, rows.iter().map(Vec::as_slice));
+    let csv = format_csv("stiffness.csv", &header, rows.iter().map(Vec::as_slice))?;
     let report = if method.no_report {
         None
     } else {
@@ -307,19 +317,15 @@ fn learn_into(
         Some(r)
     };
     drop(progress);
-    write_atomic(&out.join("model.cbor"), &model_bytes)?;
-    write_atomic(&out.join("stiffness.csv"), csv.as_bytes())?;
-    if let Some(files) = report {
-        for (name, bytes) in files {
-            let path = out.join(name);
-            if let Some(parent) = path.parent() {
-                create_dir(parent)?;
-            }
-            write_atomic(&path, &bytes)?;
-        }
+    for (name, bytes) in files {
+        dir.write(name, &bytes)?;
     }
-    let text = serde_json::to_string_pretty(&summary).map_err(CliError::other)?;
-    write_atomic(&out.join("summary.json"), text.as_bytes())?;
+    dir.write("model.cbor", &model_bytes)?;
+    dir.write("stiffness.csv", csv.as_bytes())?;
+    for (name, bytes) in report.into_iter().flatten() {
+        dir.write(&name, &bytes)?;
+    }
+    dir.commit(&mut summary)?;
     print_summary(&summary)
 }
 
@@ -386,21 +392,25 @@ fn summary_of(l: &Learned, settings: &LearnSettings) -> Value {
 
 /// Runs `learn`.
 pub fn learn(args: &LearnArgs) -> Result<(), CliError> {
+    learn_limits::check_learn(args)?;
     let settings = settings_from(&args.method, args.seed);
     settings.validate().map_err(learn_error)?;
     // Reader warnings wait until the whole input is validated, so that for bad
     // input the `error:` line is the first line on standard error.
     let table = crate::table::read_table(&args.demos)?;
     let (rec, reader_warnings) = parse_demos(&table)?;
+    learn_limits::check_learn_data(&args.method, &rec, &table.source)?;
     stiffness_learn::validate(&rec, &settings).map_err(learn_error)?;
     for w in reader_warnings {
         eprintln!("warning: {w}");
     }
-    learn_into(&rec, &settings, &args.out, &args.method, json!({}))
+    let out = (args.out.as_path(), &outdir::LEARN);
+    learn_into(&rec, &settings, out, Vec::new(), &args.method, json!({}))
 }
 
 /// Runs `demo`.
 pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
+    learn_limits::check_demo(args)?;
     let mut settings = settings_from(&args.method, args.seed);
     settings.validate().map_err(learn_error)?;
     let cfg = synthetic::SyntheticConfig {
@@ -418,22 +428,20 @@ pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
     if args.method.explore_end == 0.45 {
         settings.explore_end = syn.mean_explore_end();
     }
-    create_dir(&args.out)?;
-    write_atomic(
-        &args.out.join("demos.csv"),
-        demos_csv(&syn.recordings).as_bytes(),
-    )?;
+    let recordings = demos_csv(&syn.recordings)?.into_bytes();
     let extra = json!({
         "synthetic_seconds": synth_seconds,
         "seed": args.seed,
         "explore_end_fraction": syn.mean_explore_end(),
         "demos_csv": args.out.join("demos.csv").display().to_string(),
     });
-    learn_into(&syn.recordings, &settings, &args.out, &args.method, extra)
+    let out = (args.out.as_path(), &outdir::DEMO);
+    let files = vec![("demos.csv", recordings)];
+    learn_into(&syn.recordings, &settings, out, files, &args.method, extra)
 }
 
 /// DEMOS.csv text of recordings.
-fn demos_csv(rec: &Recordings) -> String {
+fn demos_csv(rec: &Recordings) -> Result<String, CliError> {
     let header: Vec<String> = ["demo", "time", "marker", "x", "y", "z"]
         .iter()
         .map(|s| s.to_string())
@@ -446,7 +454,7 @@ fn demos_csv(rec: &Recordings) -> String {
             }
         }
     }
-    format_csv(&header, rows.iter().map(|r| r.as_slice()))
+    format_csv("demos.csv", &header, rows.iter().map(|r| r.as_slice()))
 }
 
 /// Reads a model file (CBOR, or JSON when the name ends in .json).
@@ -458,8 +466,10 @@ fn read_model(path: &Path) -> Result<Model, CliError> {
 
 /// Runs `reproduce`.
 pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
+    learn_limits::check_reproduce(args)?;
     let perturb: Perturbation = args.perturb.parse().map_err(learn_error)?;
     let model = read_model(&args.model)?;
+    learn_limits::check_perturbation(&perturb, &model)?;
     let clock = Instant::now();
     let traj = match args.system {
         SystemArg::Time => stiffness_learn::reproduce(&model, &perturb).map_err(learn_error)?,
@@ -497,9 +507,10 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
         .and_then(|m| m.last())
         .copied()
         .unwrap_or([0.0; 3]);
+    let place = args.out.display().to_string();
     write_atomic(
         &args.out,
-        format_csv(&header, rows.iter().map(|r| r.as_slice())).as_bytes(),
+        format_csv(&place, &header, rows.iter().map(|r| r.as_slice()))?.as_bytes(),
     )?;
     print_summary(&json!({
         "times": traj.t.len(),

@@ -1,10 +1,11 @@
-//! One module per command of CONTRACT.md.
+//! One module per command (docs/cli.md), and the shared readers and checks.
 
 pub mod demos_csv;
 pub mod gmm;
 pub mod gmr;
 pub mod joints;
 pub mod learn;
+pub mod learn_limits;
 pub mod model_io;
 pub mod riccati;
 pub mod surface;

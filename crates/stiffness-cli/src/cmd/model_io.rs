@@ -1,5 +1,8 @@
-//! Reading and writing Gaussian mixture model files (CONTRACT.md, Files):
-//! JSON when the path ends in `.json`, CBOR when it ends in `.cbor`.
+//! Reading and writing Gaussian mixture model files (docs/cli.md, Files):
+//! JSON when the path ends in `.json`, CBOR when it ends in `.cbor`. Both are
+//! validated on read; trailing bytes after the model are rejected in both; a
+//! UTF-8 byte order mark is accepted (and skipped) in JSON, and rejected in
+//! CBOR, where it is not valid data (docs/limits.md).
 
 use std::path::Path;
 
@@ -30,16 +33,26 @@ fn encoding(path: &Path) -> Result<Encoding, CliError> {
 /// (when the file has them). A missing file, a malformed file or a model that
 /// fails validation is a [`CliError::Input`] naming the file.
 pub fn read_gmm(path: &Path) -> Result<(GaussianMixture, Option<Vec<String>>), CliError> {
-    let enc = encoding(path)?;
+    encoding(path)?;
+    crate::memory::check_input_file("model file", path, crate::memory::MODEL_FACTOR)?;
     let bytes = std::fs::read(path)
         .map_err(|e| CliError::input(format!("cannot read {}: {e}", path.display())))?;
-    let parsed = match enc {
+    parse_gmm(&bytes, path)
+}
+
+/// Parses and validates model bytes, JSON or CBOR by the extension of `path`
+/// (which also names the file in messages).
+pub fn parse_gmm(
+    bytes: &[u8],
+    path: &Path,
+) -> Result<(GaussianMixture, Option<Vec<String>>), CliError> {
+    let parsed = match encoding(path)? {
         Encoding::Json => {
-            let text = std::str::from_utf8(&bytes)
+            let text = std::str::from_utf8(bytes)
                 .map_err(|e| CliError::input(format!("{}: not UTF-8 text: {e}", path.display())))?;
             gmm_em::from_json(text)
         }
-        Encoding::Cbor => gmm_em::from_cbor(&bytes),
+        Encoding::Cbor => gmm_em::from_cbor(bytes),
     }
     .map_err(|e| CliError::input(format!("{}: {e}", path.display())))?;
     Ok((parsed.model, parsed.columns))

@@ -1,4 +1,4 @@
-//! `stiffness riccati` (CONTRACT.md).
+//! `stiffness riccati` (docs/cli.md).
 //!
 //! P.json is parsed into a `serde_json::Value` and validated by hand, so that
 //! every message names the field (and row, column, index) at fault; the solve
@@ -12,8 +12,8 @@ use clap::Args;
 use faer::Mat;
 use serde_json::{Map, Value, json};
 
-use crate::CliError;
-use crate::output::{print_summary, write_atomic};
+use crate::output::{check_json_finite, check_out_file, print_summary, write_atomic};
+use crate::{CliError, memory};
 
 /// Arguments of `stiffness riccati`.
 #[derive(Debug, Args)]
@@ -40,19 +40,41 @@ const KINDS: [(&str, &[&str], &[&str]); 4] = [
 
 /// Runs `riccati`.
 pub fn run(args: &RiccatiArgs) -> Result<(), CliError> {
+    check_out_file("--out", &args.out)?;
+    memory::check_input_file("--problem", &args.problem, memory::JSON_FACTOR)?;
     let place = args.problem.display().to_string();
     let text = std::fs::read_to_string(&args.problem)
         .map_err(|e| CliError::input(format!("cannot read {place}: {e}")))?;
     let value: Value = serde_json::from_str(&text)
         .map_err(|e| CliError::input_at(&place, format!("not valid JSON: {e}")))?;
-    let problem = Problem::parse(&value).map_err(|m| CliError::input_at(&place, m))?;
+    let problem = parse_problem(&value).map_err(|m| CliError::input_at(&place, m))?;
+    memory::check(
+        &format!(
+            "{place}: {} states, {} inputs, {} steps",
+            problem.a.nrows(),
+            problem.b.ncols(),
+            problem.q_seq.len()
+        ),
+        memory::riccati(problem.a.nrows(), problem.b.ncols(), problem.q_seq.len()),
+    )?;
     let start = Instant::now();
     let solution = problem.solve().map_err(|e| CliError::input_at(&place, e))?;
     let seconds = start.elapsed().as_secs_f64();
+    check_json_finite(&args.out.display().to_string(), &solution)?;
     let bytes = serde_json::to_vec(&solution)
         .map_err(|e| CliError::other(format!("cannot format the solution: {e}")))?;
     write_atomic(&args.out, &bytes)?;
     print_summary(&json!({"kind": problem.kind, "solve_seconds": seconds}))
+}
+
+/// Validates a parsed problem file (every field, row, column and index named
+/// in the message) without solving it; for the fuzz harness and tests.
+pub fn validate_problem(v: &Value) -> Result<(), String> {
+    parse_problem(v).map(|_| ())
+}
+
+fn parse_problem(v: &Value) -> Result<Problem, String> {
+    Problem::parse(v)
 }
 
 struct Problem {

@@ -1,0 +1,232 @@
+//! The limits of `learn`, `demo` and `reproduce` (docs/limits.md): every
+//! numeric option's range, and the memory estimate of the run, checked
+//! before any work and before any file is written.
+//!
+//! `learn` calls [`check_learn`] first (options alone), then
+//! [`check_learn_data`] once DEMOS.csv is read (the estimate needs the number
+//! of demos and samples; the rest length and the P-spline segments are
+//! checked against the data); `demo` calls [`check_demo`] (its data is
+//! synthetic, so everything is known up front); `reproduce` calls
+//! [`check_reproduce`], then [`check_perturbation`] once the model is read.
+
+use stiffness_learn::{Model, Perturbation, Recordings};
+
+use super::learn::{DemoArgs, LearnArgs, MethodOptions, ReproduceArgs};
+use crate::output::check_out_file;
+use crate::{CliError, limits, memory};
+
+/// Shortest and longest demonstration `learn` accepts, in seconds (the
+/// controller runs on the mean duration: gains scale with its inverse square).
+pub const DURATION_RANGE: (f64, f64) = (1e-3, 1e6);
+
+/// The longest demo `demo` synthesises (4 s mean, +-0.5 s), for its estimate.
+const DEMO_MAX_DURATION_S: f64 = 4.5;
+
+/// Checks the ranges of the method's options (shared by `learn` and `demo`).
+pub fn check_method(m: &MethodOptions) -> Result<(), CliError> {
+    limits::LEARN_LINKS.check_int(m.links)?;
+    limits::LEARN_COMPONENTS.check_int(m.components)?;
+    if let Some(d) = m.degree {
+        limits::LEARN_DEGREE.check_int(d)?;
+    }
+    limits::LEARN_SEGMENTS_T.check_int(m.segments_t)?;
+    limits::LEARN_SEGMENTS_S.check_int(m.segments_s)?;
+    limits::LEARN_R.check_real(m.r)?;
+    limits::LEARN_GRID_T.check_int(m.grid_t)?;
+    limits::LEARN_TRAIN_S.check_int(m.train_s)?;
+    if let Some(l) = m.rest_length {
+        limits::REST_LENGTH.check_real(l)?;
+    }
+    limits::LEARN_EXPLORE_END.check_real(m.explore_end)?;
+    limits::LEARN_MAX_ITER.check_int(m.max_iter)?;
+    limits::LEARN_TOL.check_real(m.tol)?;
+    limits::LEARN_REG.check_real(m.reg)?;
+    Ok(())
+}
+
+/// Coefficients of one smoothed surface with these options.
+fn surface_terms(m: &MethodOptions) -> usize {
+    use super::learn::SmootherArg;
+    let degree = match (m.smoother, m.degree) {
+        (SmootherArg::Polynomial, d) | (SmootherArg::Auto, d @ Some(_)) => Some(d.unwrap_or(7)),
+        _ => None,
+    };
+    match degree {
+        Some(d) => (d + 1) * (d + 2) / 2,
+        None => (m.segments_t + 3).saturating_mul(m.segments_s + 3),
+    }
+}
+
+/// The sizes of a learning run on `demos` demos of `samples` samples in all.
+fn learn_sizes(m: &MethodOptions, demos: usize, samples: usize, markers: usize) -> memory::LearnSizes {
+    memory::LearnSizes {
+        demos,
+        samples,
+        markers,
+        links: m.links,
+        grid_t: m.grid_t,
+        train_s: m.train_s,
+        components: m.components,
+        terms: surface_terms(m),
+        report: !m.no_report,
+    }
+}
+
+/// `--grid-t G, --links N, --components K (with ...)` for memory messages:
+/// the options that set a learning run's size.
+fn sizes_text(m: &MethodOptions, data: &str) -> String {
+    format!(
+        "--grid-t {} with --links {} and --components {} ({data})",
+        m.grid_t, m.links, m.components
+    )
+}
+
+/// `learn`, before reading anything: option ranges.
+pub fn check_learn(args: &LearnArgs) -> Result<(), CliError> {
+    limits::SEED.check_int(args.seed)?;
+    check_method(&args.method)?;
+    memory::check_input_file("--demos", &args.demos, memory::CSV_FACTOR)
+}
+
+/// `learn`, once DEMOS.csv is read: the memory estimate, the demos'
+/// durations, `--rest-length` against the recorded arm, and the P-spline
+/// segments along t against each demo's samples.
+pub fn check_learn_data(m: &MethodOptions, rec: &Recordings, src: &str) -> Result<(), CliError> {
+    let samples: usize = rec.demos.iter().map(|d| d.times.len()).sum();
+    let data = format!("{} demos, {samples} samples of {src}", rec.demos.len());
+    memory::check(
+        &sizes_text(m, &data),
+        memory::learn(&learn_sizes(m, rec.demos.len(), samples, rec.n_markers)),
+    )?;
+    for d in &rec.demos {
+        let (Some(first), Some(last)) = (d.times.first(), d.times.last()) else {
+            continue;
+        };
+        let duration = last - first;
+        if !(DURATION_RANGE.0..=DURATION_RANGE.1).contains(&duration) {
+            return Err(CliError::input(format!(
+                "{src}: demo {} lasts {duration} s; learn accepts demonstrations from {} to {} s \
+                 (are the times in seconds?)",
+                d.id, DURATION_RANGE.0, DURATION_RANGE.1
+            )));
+        }
+    }
+    if let Some(l) = m.rest_length {
+        super::joints::check_rest_length(l, rec, src)?;
+    }
+    Ok(())
+}
+
+/// `demo`, before anything is generated or written: option ranges and the
+/// memory of the recordings and of the learning run.
+pub fn check_demo(args: &DemoArgs) -> Result<(), CliError> {
+    limits::SEED.check_int(args.seed)?;
+    limits::DEMO_N_DEMOS.check_int(args.n_demos)?;
+    limits::DEMO_MARKERS.check_int(args.markers)?;
+    limits::DEMO_RATE.check_real(args.rate)?;
+    limits::DEMO_NOISE.check_real(args.noise)?;
+    check_method(&args.method)?;
+    let per_demo = (DEMO_MAX_DURATION_S * args.rate).round() as usize + 1;
+    let samples = per_demo.saturating_mul(args.n_demos);
+    let data = format!(
+        "--n-demos {} at --rate {} Hz with --markers {}: {samples} samples",
+        args.n_demos, args.rate, args.markers
+    );
+    let bytes = memory::demo_recordings(samples, args.markers)
+        + memory::learn(&learn_sizes(&args.method, args.n_demos, samples, args.markers));
+    memory::check(&sizes_text(&args.method, &data), bytes)
+}
+
+/// `reproduce`, before reading the model: the output path.
+pub fn check_reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
+    check_out_file("--out", &args.out)?;
+    memory::check_input_file("--model", &args.model, memory::MODEL_FACTOR)
+}
+
+/// `reproduce`, once the model is read: the perturbation's angles within
+/// [`limits::PERTURB_ANGLE`], its `dl` within [`limits::PERTURB_DL_FRACTION`]
+/// of the model's link rest length, and the memory of the trajectory.
+pub fn check_perturbation(p: &Perturbation, model: &Model) -> Result<(), CliError> {
+    for (name, v) in ["theta_x", "theta_y", "theta_z"].iter().zip(&p.offsets[..3]) {
+        if limits::PERTURB_ANGLE.check_real(*v).is_err() {
+            return Err(CliError::input(format!(
+                "--perturb {name}={v} is out of range: must be {} rad",
+                limits::PERTURB_ANGLE.bounds.text()
+            )));
+        }
+    }
+    let link = model.rest_length / model.links.max(1) as f64;
+    let dl = p.offsets[3];
+    if limits::PERTURB_DL_FRACTION.check_real(dl / link).is_err() {
+        return Err(CliError::input(format!(
+            "--perturb dl={dl} is out of range: must be {} times the model's link rest length \
+             ({link} m), so that every link keeps a positive length",
+            limits::PERTURB_DL_FRACTION.bounds.text()
+        )));
+    }
+    memory::check(
+        &format!(
+            "the model's {} grid times with {} markers",
+            model.grid_t.len(),
+            model.markers
+        ),
+        memory::reproduce(model.grid_t.len(), model.markers, model.links),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    fn parse(args: &[&str]) -> crate::Command {
+        let mut all = vec!["stiffness"];
+        all.extend_from_slice(args);
+        crate::Cli::try_parse_from(all).unwrap().command
+    }
+
+    fn demo_error(args: &[&str]) -> String {
+        let mut all = vec!["demo", "--out", "unused"];
+        all.extend_from_slice(args);
+        match parse(&all) {
+            crate::Command::Demo(a) => check_demo(&a).unwrap_err().to_string(),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn defaults_pass_and_the_issue_cases_are_refused_naming_the_option() {
+        let _serial = crate::memory::TEST_LOCK.lock().unwrap_or_else(|p| p.into_inner());
+        match parse(&["demo", "--out", "x"]) {
+            crate::Command::Demo(a) => check_demo(&a).unwrap(),
+            other => panic!("{other:?}"),
+        }
+        for (args, option) in [
+            (&["--rate", "1e9"][..], "--rate"),
+            (&["--rate", "1e-300"], "--rate"),
+            (&["--n-demos", "100000"], "--n-demos"),
+            (&["--markers", "2"], "--markers"),
+            (&["--noise", "1e300"], "--noise"),
+            (&["--links", "100000"], "--links"),
+            (&["--links", "1"], "--links"),
+            (&["--grid-t", "100000000"], "--grid-t"),
+            (&["--segments-t", "100000"], "--segments-t"),
+            (&["--segments-s", "1001"], "--segments-s"),
+            (&["--rest-length", "1e300"], "--rest-length"),
+            (&["--max-iter", "1000000000"], "--max-iter"),
+        ] {
+            let m = demo_error(args);
+            assert!(m.starts_with(option), "{args:?}: {m}");
+        }
+    }
+
+    #[test]
+    fn large_but_valid_sizes_are_refused_by_the_memory_estimate() {
+        let _serial = crate::memory::TEST_LOCK.lock().unwrap_or_else(|p| p.into_inner());
+        crate::memory::set_limit(Some(1 << 30)).unwrap();
+        let m = demo_error(&["--grid-t", "100000", "--links", "1000"]);
+        assert!(m.contains("--grid-t 100000 with --links 1000") && m.contains("needs an estimated"), "{m}");
+        assert!(m.contains("1.0 GiB set by --max-memory"), "{m}");
+        crate::memory::set_limit(None).unwrap();
+    }
+}
