@@ -321,6 +321,32 @@ fn check_run(run: &Run, exp: &Value, work: &Path) -> Result<(), Fail> {
                 ));
             }
         }
+        let strings = |key: &str| -> Vec<String> {
+            exp.get(key)
+                .and_then(Value::as_array)
+                .into_iter()
+                .flatten()
+                .filter_map(Value::as_str)
+                .map(String::from)
+                .collect()
+        };
+        for want in strings("stderr_contains") {
+            if !first_err.contains(&want)
+                && !run
+                    .stderr
+                    .lines()
+                    .next()
+                    .unwrap_or_default()
+                    .contains(&want)
+            {
+                return Err(format!("first stderr line lacks '{want}': '{first_err}'"));
+            }
+        }
+        for bad in strings("stderr_lacks") {
+            if run.stderr.contains(&bad) {
+                return Err(format!("stderr contains '{bad}': '{first_err}'"));
+            }
+        }
         for a in exp
             .get("absent")
             .and_then(Value::as_array)

@@ -1,6 +1,7 @@
 //! Project tasks behind `cargo xtask`: the regression suite over the oracle
 //! cases of `fixtures/oracle/` ([`cases`], a Rust port of
-//! `check_contract.py`), benchmarks and the CI sequence ([`tasks`]).
+//! `check_contract.py`), benchmarks and the CI sequence ([`tasks`]), and the
+//! fuzz harness ([`fuzz`]).
 //!
 //! ```no_run
 //! use std::path::Path;
@@ -17,6 +18,7 @@
 pub mod cases;
 pub mod cbor;
 pub mod check;
+pub mod fuzz;
 pub mod model;
 pub mod outputs;
 pub mod tasks;

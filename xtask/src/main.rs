@@ -1,5 +1,6 @@
 //! `cargo xtask regress [--filter S] [--bin PATH] [--cases DIR] [--timeout S] [--keep]`,
-//! `cargo xtask bench [--quick] [-p CRATE]...`, `cargo xtask ci`.
+//! `cargo xtask bench [--quick] [-p CRATE]...`, `cargo xtask ci`,
+//! `cargo xtask fuzz [--seconds N] [--target NAME]... [--seed S] [--bin PATH]`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -9,7 +10,8 @@ use xtask::tasks::{Regress, bench, ci, regress};
 const USAGE: &str =
     "usage: cargo xtask regress [--filter S] [--bin PATH] [--cases DIR] [--timeout S] [--keep]
        cargo xtask bench [--quick] [-p CRATE]...
-       cargo xtask ci";
+       cargo xtask ci
+       cargo xtask fuzz [--seconds N] [--target NAME]... [--seed S] [--bin PATH]";
 
 fn value(args: &mut impl Iterator<Item = String>, flag: &str) -> Result<String, String> {
     args.next().ok_or_else(|| format!("{flag} needs a value"))
@@ -51,6 +53,7 @@ fn run() -> Result<bool, String> {
             bench(quick, &packages).map(|()| true)
         }
         "ci" => ci(),
+        "fuzz" => xtask::fuzz::fuzz(&xtask::fuzz::parse_args(args)?),
         "-h" | "--help" | "help" => {
             eprintln!("{USAGE}");
             Ok(true)

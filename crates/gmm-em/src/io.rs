@@ -211,9 +211,14 @@ mod tests {
         let bytes = to_cbor(&sample(), None).unwrap();
         for n in 0..bytes.len() {
             let e = from_cbor(&bytes[..n]).unwrap_err().to_string();
-            assert!(!e.contains("Io(") && !e.contains("kind:"), "prefix of {n} bytes: {e}");
+            assert!(
+                !e.contains("Io(") && !e.contains("kind:"),
+                "prefix of {n} bytes: {e}"
+            );
         }
-        let e = from_cbor(&bytes[..bytes.len() / 2]).unwrap_err().to_string();
+        let e = from_cbor(&bytes[..bytes.len() / 2])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("truncated"), "{e}");
     }
 
@@ -226,7 +231,10 @@ mod tests {
         let e = from_cbor(&cbor).unwrap_err().to_string();
         assert!(e.contains("1 byte(s) after the end"), "{e}");
         let json = to_json(&m, None).unwrap();
-        assert!(from_json(&format!("{json}\n  \n")).is_ok(), "trailing whitespace is fine");
+        assert!(
+            from_json(&format!("{json}\n  \n")).is_ok(),
+            "trailing whitespace is fine"
+        );
         let e = from_json(&format!("{json}x")).unwrap_err().to_string();
         assert!(e.contains("trailing"), "{e}");
         assert!(from_json(&format!("{json}{json}")).is_err());

@@ -44,7 +44,9 @@ static REGISTRY: Mutex<Registry> = Mutex::new(Registry {
 /// The lock under which a run changes anything on disk; a signal's cleanup
 /// waits for it.
 pub fn lock() -> MutexGuard<'static, Registry> {
-    REGISTRY.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+    REGISTRY
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
 impl Registry {
@@ -170,7 +172,8 @@ mod tests {
     use super::*;
 
     fn scratch(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("stiffness-cleanup-{name}-{}", std::process::id()));
+        let d =
+            std::env::temp_dir().join(format!("stiffness-cleanup-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         d

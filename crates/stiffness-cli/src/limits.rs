@@ -123,6 +123,18 @@ impl Bounds {
     }
 }
 
+/// A number as written in messages: plainly, or in exponent form (`1e308`,
+/// `4.4e160`, `1e-300`) when that is much shorter.
+pub fn show(v: f64) -> String {
+    let plain = format!("{v}");
+    let exp = format!("{v:e}");
+    if plain.len() > exp.len() + 4 {
+        exp
+    } else {
+        plain
+    }
+}
+
 /// A number as written in ranges: integers plainly, powers of ten as `1e6`.
 fn num(v: f64) -> String {
     let lg = v.abs().log10();
@@ -169,7 +181,7 @@ impl Limit {
         if self.bounds.contains_real(value) {
             Ok(value)
         } else {
-            Err(self.error(value, ""))
+            Err(self.error(show(value), ""))
         }
     }
 }
@@ -300,17 +312,9 @@ pub const LEARN_EXPLORE_END: Limit = limit(
     "must end before the final window t >= 0.8",
 );
 /// `learn --max-iter`.
-pub const LEARN_MAX_ITER: Limit = limit(
-    "--max-iter",
-    Bounds::int(1, 10_000),
-    "EM iterations",
-);
+pub const LEARN_MAX_ITER: Limit = limit("--max-iter", Bounds::int(1, 10_000), "EM iterations");
 /// `learn --tol`.
-pub const LEARN_TOL: Limit = limit(
-    "--tol",
-    Bounds::closed(0.0, 1e10),
-    "EM tolerance",
-);
+pub const LEARN_TOL: Limit = limit("--tol", Bounds::closed(0.0, 1e10), "EM tolerance");
 /// `learn --reg`.
 pub const LEARN_REG: Limit = limit(
     "--reg",
@@ -389,7 +393,14 @@ pub fn check_threads(n: usize) -> Result<usize, CliError> {
 pub const TABLE: &[(&str, &[Limit])] = &[
     (
         "gmm fit",
-        &[GMM_COMPONENTS, SEED, GMM_N_INIT, GMM_MAX_ITER, GMM_TOL, GMM_REG],
+        &[
+            GMM_COMPONENTS,
+            SEED,
+            GMM_N_INIT,
+            GMM_MAX_ITER,
+            GMM_TOL,
+            GMM_REG,
+        ],
     ),
     ("surface fit", &[SURFACE_DEGREE]),
     ("joints", &[JOINTS_LINKS, REST_LENGTH]),
@@ -464,7 +475,10 @@ mod tests {
     fn values_outside_are_errors_naming_option_value_and_range() {
         assert_eq!(JOINTS_LINKS.check_int(1usize).ok(), Some(1));
         let m = JOINTS_LINKS.check_int(usize::MAX).unwrap_err().to_string();
-        assert!(m.starts_with("--links 18446744073709551615 is out of range"), "{m}");
+        assert!(
+            m.starts_with("--links 18446744073709551615 is out of range"),
+            "{m}"
+        );
         assert!(m.contains("1 to 1000"), "{m}");
         assert!(JOINTS_LINKS.check_int(0usize).is_err());
         for bad in [f64::NAN, f64::INFINITY, -1e-300, 1e300, 0.0] {
@@ -473,8 +487,19 @@ mod tests {
         assert!(REST_LENGTH.check_real(1000.0).is_ok());
         assert!(LEARN_EXPLORE_END.check_real(0.8).is_err());
         assert!(LEARN_EXPLORE_END.check_real(0.45).is_ok());
-        assert!(DEMO_RATE.check_real(1e9).unwrap_err().to_string().contains("2 to 1000"));
+        assert!(
+            DEMO_RATE
+                .check_real(1e9)
+                .unwrap_err()
+                .to_string()
+                .contains("2 to 1000")
+        );
         assert!(SEED.check_int(u64::MAX).is_ok());
+        let m = REST_LENGTH.check_real(1e308).unwrap_err().to_string();
+        assert!(m.starts_with("--rest-length 1e308 is out of range"), "{m}");
+        assert_eq!(show(0.25), "0.25");
+        assert_eq!(show(4.4e160), "4.4e160");
+        assert_eq!(show(1e-300), "1e-300");
     }
 
     #[test]
@@ -510,7 +535,11 @@ mod tests {
                     .map(|h| h.to_string())
                     .unwrap_or_default();
                 let want = format!("Range: {}", l.bounds.text());
-                assert!(help.contains(&want), "{command} {}: help '{help}' lacks '{want}'", l.option);
+                assert!(
+                    help.contains(&want),
+                    "{command} {}: help '{help}' lacks '{want}'",
+                    l.option
+                );
             }
         }
     }
@@ -534,12 +563,17 @@ mod tests {
             for arg in cmd.get_arguments() {
                 let Some(long) = arg.get_long() else { continue };
                 let help = arg.get_help().map(|h| h.to_string()).unwrap_or_default();
-                let numeric = arg
-                    .get_value_names()
-                    .is_some_and(|v| v.iter().any(|n| ["N", "K", "M", "S", "T", "R", "D", "HZ", "METRES"].contains(&n.as_str())));
+                let numeric = arg.get_value_names().is_some_and(|v| {
+                    v.iter().any(|n| {
+                        ["N", "K", "M", "S", "T", "R", "D", "HZ", "METRES"].contains(&n.as_str())
+                    })
+                });
                 if numeric && !["threads", "max-memory"].contains(&long) {
                     assert!(
-                        help.contains("Range:") || arg.get_long_help().is_some_and(|h| h.to_string().contains("Range:")),
+                        help.contains("Range:")
+                            || arg
+                                .get_long_help()
+                                .is_some_and(|h| h.to_string().contains("Range:")),
                         "{name} --{long}: numeric option without a documented range"
                     );
                     let listed = of(&name).iter().any(|l| l.option == format!("--{long}"));

@@ -79,7 +79,10 @@ impl Limit {
 
     fn describe(&self) -> String {
         match self.source {
-            Source::Option => format!("the limit of {} set by --max-memory", format_bytes(self.bytes as f64)),
+            Source::Option => format!(
+                "the limit of {} set by --max-memory",
+                format_bytes(self.bytes as f64)
+            ),
             Source::Machine(total) => format!(
                 "the limit of {} (half of this machine's {}; --max-memory SIZE changes it)",
                 format_bytes(self.bytes as f64),
@@ -145,7 +148,11 @@ pub fn check_input_file(option: &str, path: &Path, factor: f64) -> Result<(), Cl
         return Ok(());
     };
     check(
-        &format!("{option} {} ({})", path.display(), format_bytes(meta.len() as f64)),
+        &format!(
+            "{option} {} ({})",
+            path.display(),
+            format_bytes(meta.len() as f64)
+        ),
         meta.len() as f64 * factor,
     )
 }
@@ -216,7 +223,9 @@ pub fn parse_size(text: &str) -> Result<u64, String> {
         .map_err(|_| format!("'{text}' is not a size (e.g. 512M, 4G, 1073741824)"))?;
     let bytes = value * scale;
     if !(bytes.is_finite() && bytes >= MIN_LIMIT as f64 && bytes <= MAX_LIMIT as f64) {
-        return Err(format!("'{text}' is out of range: must be between 1M and 1024T"));
+        return Err(format!(
+            "'{text}' is out of range: must be between 1M and 1024T"
+        ));
     }
     check_size(bytes.round() as u64)
 }
@@ -227,10 +236,13 @@ pub fn physical_memory() -> Option<u64> {
     let total = std::fs::read_to_string("/proc/meminfo")
         .ok()
         .and_then(|t| meminfo_total(&t));
-    let cgroup = ["/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"]
-        .iter()
-        .find_map(|p| std::fs::read_to_string(p).ok())
-        .and_then(|t| t.trim().parse::<u64>().ok());
+    let cgroup = [
+        "/sys/fs/cgroup/memory.max",
+        "/sys/fs/cgroup/memory/memory.limit_in_bytes",
+    ]
+    .iter()
+    .find_map(|p| std::fs::read_to_string(p).ok())
+    .and_then(|t| t.trim().parse::<u64>().ok());
     match (total, cgroup) {
         (Some(a), Some(b)) => Some(a.min(b)),
         (a, b) => a.or(b),
@@ -450,10 +462,19 @@ mod tests {
         assert!(e > 1e6 && e < 1e9, "{e}");
         let bigger = [
             LearnSizes { demos: 80, ..base },
-            LearnSizes { samples: 13000, ..base },
+            LearnSizes {
+                samples: 13000,
+                ..base
+            },
             LearnSizes { links: 200, ..base },
-            LearnSizes { grid_t: 1000, ..base },
-            LearnSizes { components: 250, ..base },
+            LearnSizes {
+                grid_t: 1000,
+                ..base
+            },
+            LearnSizes {
+                components: 250,
+                ..base
+            },
         ];
         for b in bigger {
             assert!(learn(&b) > e, "{b:?}");

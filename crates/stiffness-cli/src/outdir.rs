@@ -91,7 +91,14 @@ pub const DEMO: FolderKind = FolderKind {
 pub const GAINS: FolderKind = FolderKind {
     command: "gains",
     owned: &[
-        "t.npy", "s.npy", "kp_t.npy", "kv_t.npy", "kp_s.npy", "kv_s.npy", "gains.csv", SUMMARY,
+        "t.npy",
+        "s.npy",
+        "kp_t.npy",
+        "kv_t.npy",
+        "kp_s.npy",
+        "kv_s.npy",
+        "gains.csv",
+        SUMMARY,
     ],
 };
 
@@ -190,10 +197,7 @@ impl OutDir {
                     target.display()
                 ))
             })?;
-        let parent = resolved
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_default();
+        let parent = resolved.parent().map(Path::to_path_buf).unwrap_or_default();
         let foreign = if target.is_dir() {
             foreign_files(target, kind)
         } else {
@@ -276,7 +280,9 @@ impl OutDir {
     pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<(), CliError> {
         let valid = !name.is_empty()
             && !name.starts_with('/')
-            && name.split('/').all(|c| !c.is_empty() && c != "." && c != "..");
+            && name
+                .split('/')
+                .all(|c| !c.is_empty() && c != "." && c != "..");
         if !valid || name == SUMMARY || !self.kind.owns(name) {
             return Err(CliError::other(format!(
                 "internal error: {} does not write a file named '{name}'",
@@ -300,7 +306,9 @@ impl OutDir {
     /// place (see the module docs).
     pub fn commit(mut self, summary: &mut Value) -> Result<(), CliError> {
         let Value::Object(map) = summary else {
-            return Err(CliError::other("internal error: the summary is not a JSON object"));
+            return Err(CliError::other(
+                "internal error: the summary is not a JSON object",
+            ));
         };
         map.insert(
             "manifest".into(),
@@ -347,7 +355,12 @@ impl OutDir {
                 let _ = fs::remove_dir(self.target.join(dir));
             }
         }
-        for m in self.manifest.iter().map(|m| m.file.as_str()).chain([SUMMARY]) {
+        for m in self
+            .manifest
+            .iter()
+            .map(|m| m.file.as_str())
+            .chain([SUMMARY])
+        {
             let (from, to) = (self.temp.join(m), self.target.join(m));
             if let Some(parent) = to.parent() {
                 fs::create_dir_all(parent)
@@ -403,7 +416,9 @@ fn list_files(dir: &Path) -> Vec<String> {
     let mut stack = vec![(dir.to_path_buf(), String::new())];
     let mut seen = 0usize;
     while let Some((path, rel)) = stack.pop() {
-        let Ok(rd) = fs::read_dir(&path) else { continue };
+        let Ok(rd) = fs::read_dir(&path) else {
+            continue;
+        };
         for e in rd.filter_map(Result::ok) {
             seen += 1;
             if seen > MAX_LISTED {
@@ -426,7 +441,10 @@ fn list_files(dir: &Path) -> Vec<String> {
 }
 
 fn owned_files(dir: &Path, kind: &FolderKind) -> Vec<String> {
-    list_files(dir).into_iter().filter(|f| kind.owns(f)).collect()
+    list_files(dir)
+        .into_iter()
+        .filter(|f| kind.owns(f))
+        .collect()
 }
 
 fn foreign_files(dir: &Path, kind: &FolderKind) -> Vec<String> {
@@ -460,7 +478,10 @@ pub fn verify(dir: &Path) -> Result<Vec<ManifestEntry>, String> {
         let bytes = item.get("bytes").and_then(Value::as_u64);
         let sha = item.get("sha256").and_then(Value::as_str);
         let (Some(file), Some(bytes), Some(sha)) = (file, bytes, sha) else {
-            return Err(format!("{}: malformed manifest entry {item}", path.display()));
+            return Err(format!(
+                "{}: malformed manifest entry {item}",
+                path.display()
+            ));
         };
         let data = fs::read(dir.join(file))
             .map_err(|e| format!("{}: manifest file {file}: {e}", dir.display()))?;
@@ -488,7 +509,8 @@ mod tests {
     };
 
     fn scratch(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("stiffness-outdir-{name}-{}", std::process::id()));
+        let d =
+            std::env::temp_dir().join(format!("stiffness-outdir-{name}-{}", std::process::id()));
         let _ = fs::remove_dir_all(&d);
         fs::create_dir_all(&d).unwrap();
         d
@@ -537,7 +559,10 @@ mod tests {
             serde_json::from_str(&fs::read_to_string(target.join(SUMMARY)).unwrap()).unwrap();
         assert_eq!(on_disk, summary);
         // Nothing else beside the target.
-        assert_eq!(names(&d.join("a/b")), vec!["out/figures/k.svg", "out/model.cbor", "out/summary.json"]);
+        assert_eq!(
+            names(&d.join("a/b")),
+            vec!["out/figures/k.svg", "out/model.cbor", "out/summary.json"]
+        );
         fs::remove_dir_all(&d).unwrap();
     }
 
@@ -558,7 +583,9 @@ mod tests {
         assert_eq!(second.foreign(), ["extra/data.bin", "notes.txt"]);
         let w = second.foreign_warning().unwrap();
         assert!(
-            w.ends_with("already holds files learn does not write: extra/data.bin, notes.txt; left alone"),
+            w.ends_with(
+                "already holds files learn does not write: extra/data.bin, notes.txt; left alone"
+            ),
             "{w}"
         );
         second.write("model.cbor", b"new model").unwrap();
@@ -578,7 +605,11 @@ mod tests {
         assert_eq!(fs::read(target.join("model.cbor")).unwrap(), b"new model");
         assert_eq!(fs::read(target.join("notes.txt")).unwrap(), b"mine");
         assert_eq!(verify(&target).unwrap().len(), 2);
-        assert!(names(&d).iter().all(|n| n.starts_with("out/")), "{:?}", names(&d));
+        assert!(
+            names(&d).iter().all(|n| n.starts_with("out/")),
+            "{:?}",
+            names(&d)
+        );
         fs::remove_dir_all(&d).unwrap();
     }
 
@@ -594,7 +625,11 @@ mod tests {
             assert!(dir.write("other.txt", b"x").is_err());
             // dropped without commit: the run failed
         }
-        assert!(names(&d).is_empty() && !d.join("a").exists(), "{:?}", names(&d));
+        assert!(
+            names(&d).is_empty() && !d.join("a").exists(),
+            "{:?}",
+            names(&d)
+        );
         // An existing target keeps its old, complete run when the new one fails.
         let target = d.join("out");
         let mut first = OutDir::begin(&target, &KIND).unwrap();
@@ -616,7 +651,9 @@ mod tests {
         let target = d.join("out");
         let mut dir = OutDir::begin(&target, &KIND).unwrap();
         dir.write("model.cbor", b"x").unwrap();
-        let e = dir.commit(&mut json!({"kp_t_contrast_distal": f64::NAN})).unwrap_err();
+        let e = dir
+            .commit(&mut json!({"kp_t_contrast_distal": f64::NAN}))
+            .unwrap_err();
         assert!(e.to_string().contains("kp_t_contrast_distal"), "{e}");
         assert!(names(&d).is_empty(), "{:?}", names(&d));
         fs::remove_dir_all(&d).unwrap();

@@ -86,7 +86,9 @@ where
     for (i, row) in rows.into_iter().enumerate() {
         for (j, v) in row.iter().enumerate() {
             if !v.is_finite() {
-                let column = header.get(j).map_or_else(|| format!("#{}", j + 1), Clone::clone);
+                let column = header
+                    .get(j)
+                    .map_or_else(|| format!("#{}", j + 1), Clone::clone);
                 return Err(CliError::other(format!(
                     "internal error: {place}: data row {}, column '{column}' would be {v}; \
                      nothing was written",
@@ -143,7 +145,11 @@ pub fn check_json_finite(place: &str, value: &Value) -> Result<(), CliError> {
         Some(at) => Err(CliError::other(format!(
             "internal error: {place}: {} is not a finite number (NaN or infinity); \
              nothing was written",
-            if at.is_empty() { "the value".to_string() } else { format!("field {at}") }
+            if at.is_empty() {
+                "the value".to_string()
+            } else {
+                format!("field {at}")
+            }
         ))),
     }
 }
@@ -208,7 +214,10 @@ mod tests {
         let e = format_csv("V.csv", &header, rows.iter().map(|r| r.as_slice())).unwrap_err();
         let m = e.to_string();
         assert!(matches!(e, CliError::Other(_)));
-        assert!(m.contains("V.csv") && m.contains("row 2") && m.contains("'b'"), "{m}");
+        assert!(
+            m.contains("V.csv") && m.contains("row 2") && m.contains("'b'"),
+            "{m}"
+        );
         let rows: Vec<Vec<f64>> = vec![vec![f64::NEG_INFINITY, 1.0]];
         assert!(format_csv("V.csv", &header, rows.iter().map(|r| r.as_slice())).is_err());
     }

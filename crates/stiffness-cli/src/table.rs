@@ -1,6 +1,7 @@
-//! Reading numeric CSV tables (CONTRACT.md, Files): a header line of column
-//! names, then rows of decimal numbers; empty lines ignored; every error names
-//! the file, the line and the column.
+//! Reading numeric CSV tables (docs/cli.md, Files): a header line of column
+//! names, then rows of decimal numbers; empty lines ignored; `\n` or `\r\n`
+//! line ends; a leading UTF-8 byte order mark (as spreadsheets write) is
+//! skipped; every error names the file, the line and the column.
 
 use std::path::Path;
 
@@ -80,6 +81,7 @@ pub fn read_table(path: &Path) -> Result<Table, CliError> {
 
 /// Parses CSV text (see [`read_table`]); `source` names it in messages.
 pub fn parse_table(bytes: &[u8], source: &str) -> Result<Table, CliError> {
+    let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
@@ -202,5 +204,13 @@ mod tests {
         assert!(err("a,b\n1\n").contains("line 2 has 1 fields"));
         assert!(err("a,b\n").contains("no data rows"));
         assert!(err("").contains("empty file"));
+    }
+
+    #[test]
+    fn byte_order_mark_and_crlf_are_accepted() {
+        let t = parse_table(b"\xef\xbb\xbft,s\r\n1,2\r\n\r\n3,4\r\n", "X.csv").unwrap();
+        assert_eq!(t.header, vec!["t", "s"]);
+        assert_eq!(t.data, vec![1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(t.lines, vec![2, 4]);
     }
 }

@@ -26,6 +26,7 @@ use continuum_kinematics::{Demo, Recordings, check_markers};
 use nalgebra::Point3;
 
 use crate::CliError;
+use crate::limits::show;
 use crate::table::{Table, read_table};
 
 /// Largest coordinate magnitude accepted, in metres.
@@ -87,8 +88,9 @@ pub fn parse_demos(table: &Table) -> Result<(Recordings, Vec<String>), CliError>
             if get(c).abs() > MAX_COORDINATE {
                 return Err(CliError::input(format!(
                     "{src}: line {line}, column '{name}': {} m is outside the supported range \
-                     of +-{MAX_COORDINATE} m (positions are in metres)",
-                    get(c)
+                     of +-{} m (positions are in metres)",
+                    show(get(c)),
+                    show(MAX_COORDINATE)
                 )));
             }
         }
@@ -272,7 +274,9 @@ fn build_demo(
         && !(last - first).is_finite()
     {
         return Err(CliError::input(format!(
-            "{src}: demo {id}: its times run from {first} to {last}, a span beyond double precision"
+            "{src}: demo {id}: its times run from {} to {}, a span beyond double precision",
+            show(*first),
+            show(*last)
         )));
     }
     let warning = example.map(|(t, m)| {
@@ -425,8 +429,13 @@ mod tests {
     fn coordinates_beyond_the_range_name_the_line() {
         let h = "demo,time,marker,x,y,z\n";
         let ok2 = format!("{}{}", rows(1, 0.0, 3, 0.0), rows(1, 1.0, 3, 0.0));
-        let m = err(&format!("{h}{ok2}1,2,0,0,0,0\n1,2,1,1e300,0,0\n1,2,2,2e300,0,0\n"));
-        assert!(m.contains("line 9, column 'x'") && m.contains("supported range"), "{m}");
+        let m = err(&format!(
+            "{h}{ok2}1,2,0,0,0,0\n1,2,1,1e300,0,0\n1,2,2,2e300,0,0\n"
+        ));
+        assert!(
+            m.contains("line 9, column 'x'") && m.contains("supported range"),
+            "{m}"
+        );
     }
 
     #[test]
@@ -441,7 +450,10 @@ mod tests {
         let mut lines: Vec<String> = text.lines().map(String::from).collect();
         lines[15] = "1,3,2,1000,0,0".into();
         let m = err(&lines.join("\n"));
-        assert!(m.contains("demo 1, time 3: marker 2 (line 16) lies far off"), "{m}");
+        assert!(
+            m.contains("demo 1, time 3: marker 2 (line 16) lies far off"),
+            "{m}"
+        );
         // the tip marker: only one pair is off, both lines are named
         let mut lines: Vec<String> = text.lines().map(String::from).collect();
         lines[16] = "1,3,3,1000,0,0".into();

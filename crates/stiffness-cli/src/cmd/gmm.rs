@@ -197,7 +197,12 @@ pub fn fit(args: &FitArgs) -> Result<(), CliError> {
     let start = Instant::now();
     let res = gmm_em::fit(data.as_ref(), &cfg).map_err(|e| gmm_error(e, &table.source))?;
     let fit_seconds = start.elapsed().as_secs_f64();
-    let ll = finite_loglik(res.avg_log_likelihood, &res.model, &table, "the fitted model")?;
+    let ll = finite_loglik(
+        res.avg_log_likelihood,
+        &res.model,
+        &table,
+        "the fitted model",
+    )?;
     let bic = gmm_em::bic(ll, table.rows, res.model.n_components(), res.model.dim());
     write_gmm(&args.out, &res.model, Some(&table.header))?;
     print_summary(&json!({

@@ -10,8 +10,8 @@ use gmr::{Conditioner, GmrError};
 use serde_json::json;
 
 use crate::output::{check_out_file, print_summary, write_csv};
-use crate::{CliError, memory};
 use crate::table::read_table;
+use crate::{CliError, memory};
 
 /// Arguments of `stiffness gmr`.
 #[derive(Debug, Args)]

@@ -54,9 +54,10 @@ pub fn check_rest_length(
     let ratio = rest_length / recorded;
     if !(ratio.is_finite() && (1.0 / REST_LENGTH_FACTOR..=REST_LENGTH_FACTOR).contains(&ratio)) {
         return Err(CliError::input(format!(
-            "--rest-length {rest_length} is out of range for {src}: the recorded arm is \
+            "--rest-length {} is out of range for {src}: the recorded arm is \
              {recorded} m long (median arc length); the rest length must lie within a factor \
-             {REST_LENGTH_FACTOR} of it"
+             {REST_LENGTH_FACTOR} of it",
+            crate::limits::show(rest_length)
         )));
     }
     Ok(())

@@ -12,6 +12,7 @@
 use stiffness_learn::{Model, Perturbation, Recordings};
 
 use super::learn::{DemoArgs, LearnArgs, MethodOptions, ReproduceArgs};
+use crate::limits::show;
 use crate::output::check_out_file;
 use crate::{CliError, limits, memory};
 
@@ -58,7 +59,12 @@ fn surface_terms(m: &MethodOptions) -> usize {
 }
 
 /// The sizes of a learning run on `demos` demos of `samples` samples in all.
-fn learn_sizes(m: &MethodOptions, demos: usize, samples: usize, markers: usize) -> memory::LearnSizes {
+fn learn_sizes(
+    m: &MethodOptions,
+    demos: usize,
+    samples: usize,
+    markers: usize,
+) -> memory::LearnSizes {
     memory::LearnSizes {
         demos,
         samples,
@@ -105,9 +111,12 @@ pub fn check_learn_data(m: &MethodOptions, rec: &Recordings, src: &str) -> Resul
         let duration = last - first;
         if !(DURATION_RANGE.0..=DURATION_RANGE.1).contains(&duration) {
             return Err(CliError::input(format!(
-                "{src}: demo {} lasts {duration} s; learn accepts demonstrations from {} to {} s \
+                "{src}: demo {} lasts {} s; learn accepts demonstrations from {} to {} s \
                  (are the times in seconds?)",
-                d.id, DURATION_RANGE.0, DURATION_RANGE.1
+                d.id,
+                show(duration),
+                show(DURATION_RANGE.0),
+                show(DURATION_RANGE.1)
             )));
         }
     }
@@ -133,7 +142,12 @@ pub fn check_demo(args: &DemoArgs) -> Result<(), CliError> {
         args.n_demos, args.rate, args.markers
     );
     let bytes = memory::demo_recordings(samples, args.markers)
-        + memory::learn(&learn_sizes(&args.method, args.n_demos, samples, args.markers));
+        + memory::learn(&learn_sizes(
+            &args.method,
+            args.n_demos,
+            samples,
+            args.markers,
+        ));
     memory::check(&sizes_text(&args.method, &data), bytes)
 }
 
@@ -147,10 +161,14 @@ pub fn check_reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
 /// [`limits::PERTURB_ANGLE`], its `dl` within [`limits::PERTURB_DL_FRACTION`]
 /// of the model's link rest length, and the memory of the trajectory.
 pub fn check_perturbation(p: &Perturbation, model: &Model) -> Result<(), CliError> {
-    for (name, v) in ["theta_x", "theta_y", "theta_z"].iter().zip(&p.offsets[..3]) {
+    for (name, v) in ["theta_x", "theta_y", "theta_z"]
+        .iter()
+        .zip(&p.offsets[..3])
+    {
         if limits::PERTURB_ANGLE.check_real(*v).is_err() {
             return Err(CliError::input(format!(
-                "--perturb {name}={v} is out of range: must be {} rad",
+                "--perturb {name}={} is out of range: must be {} rad",
+                show(*v),
                 limits::PERTURB_ANGLE.bounds.text()
             )));
         }
@@ -159,8 +177,9 @@ pub fn check_perturbation(p: &Perturbation, model: &Model) -> Result<(), CliErro
     let dl = p.offsets[3];
     if limits::PERTURB_DL_FRACTION.check_real(dl / link).is_err() {
         return Err(CliError::input(format!(
-            "--perturb dl={dl} is out of range: must be {} times the model's link rest length \
+            "--perturb dl={} is out of range: must be {} times the model's link rest length \
              ({link} m), so that every link keeps a positive length",
+            show(dl),
             limits::PERTURB_DL_FRACTION.bounds.text()
         )));
     }
@@ -196,7 +215,9 @@ mod tests {
 
     #[test]
     fn defaults_pass_and_the_issue_cases_are_refused_naming_the_option() {
-        let _serial = crate::memory::TEST_LOCK.lock().unwrap_or_else(|p| p.into_inner());
+        let _serial = crate::memory::TEST_LOCK
+            .lock()
+            .unwrap_or_else(|p| p.into_inner());
         match parse(&["demo", "--out", "x"]) {
             crate::Command::Demo(a) => check_demo(&a).unwrap(),
             other => panic!("{other:?}"),
@@ -222,10 +243,15 @@ mod tests {
 
     #[test]
     fn large_but_valid_sizes_are_refused_by_the_memory_estimate() {
-        let _serial = crate::memory::TEST_LOCK.lock().unwrap_or_else(|p| p.into_inner());
+        let _serial = crate::memory::TEST_LOCK
+            .lock()
+            .unwrap_or_else(|p| p.into_inner());
         crate::memory::set_limit(Some(1 << 30)).unwrap();
         let m = demo_error(&["--grid-t", "100000", "--links", "1000"]);
-        assert!(m.contains("--grid-t 100000 with --links 1000") && m.contains("needs an estimated"), "{m}");
+        assert!(
+            m.contains("--grid-t 100000 with --links 1000") && m.contains("needs an estimated"),
+            "{m}"
+        );
         assert!(m.contains("1.0 GiB set by --max-memory"), "{m}");
         crate::memory::set_limit(None).unwrap();
     }

@@ -13,8 +13,8 @@ use clap::Args;
 use surface_fit::{Basis, PolynomialSmoother, Surface, SurfaceError};
 
 use crate::output::{check_out_file, print_summary, write_csv};
-use crate::{CliError, limits, memory};
 use crate::table::{Table, read_table};
+use crate::{CliError, limits, memory};
 
 /// How far outside the data's box an evaluation point may lie, in widths of
 /// the box (per axis): mapped onto [-1, 1], coordinates up to 1 + 2 x this.
@@ -91,15 +91,18 @@ pub fn fit(args: &FitArgs) -> Result<(), CliError> {
     if let Some(j) = surface.rmse().iter().position(|r| !r.is_finite()) {
         return Err(CliError::input(format!(
             "{}: column '{}': the values are too large for a least-squares fit in double precision",
-            data.source,
-            data.header[value_cols[j]]
+            data.source, data.header[value_cols[j]]
         )));
     }
     let m = value_cols.len();
     let mut out = vec![0.0; eval.rows * m];
     let mut outside = 0usize;
     let reach = 1.0 + 2.0 * MAX_EXTRAPOLATION;
-    for ((row, chunk), &line) in eval.iter_rows().zip(out.chunks_exact_mut(m)).zip(&eval.lines) {
+    for ((row, chunk), &line) in eval
+        .iter_rows()
+        .zip(out.chunks_exact_mut(m))
+        .zip(&eval.lines)
+    {
         let (pt, ps) = (row[et], row[es]);
         if !domain.contains(pt, ps) {
             outside += 1;
@@ -120,8 +123,7 @@ pub fn fit(args: &FitArgs) -> Result<(), CliError> {
             return Err(CliError::input(format!(
                 "{}: line {line}: the surface of column '{}' is not finite at (t, s) = ({pt}, {ps}): \
                  the data's values are too large for double precision",
-                eval.source,
-                data.header[value_cols[j]]
+                eval.source, data.header[value_cols[j]]
             )));
         }
     }

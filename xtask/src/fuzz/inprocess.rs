@@ -1,0 +1,260 @@
+//! The in-process targets: the parsers of the command line called on mutated
+//! bytes, each call under `catch_unwind`. A call fails when it panics, or
+//! when it accepts an input that breaks what acceptance promises (a table
+//! with a non-finite number, a model that does not survive a write and a
+//! read), or when its error message is not in words (a serde `Debug` dump).
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::Path;
+use std::sync::Mutex;
+
+use super::mutate::Kind;
+
+/// An in-process target.
+#[derive(Debug, Clone, Copy)]
+pub struct Target {
+    /// Name for `--target`.
+    pub name: &'static str,
+    /// Kind of its inputs (for the mutations).
+    pub kind: Kind,
+    /// File extension of its inputs (for saved reproducers).
+    pub ext: &'static str,
+    /// The call: `Ok(())` for a run that passed (an input error is a pass),
+    /// `Err(why)` for a broken promise.
+    pub run: fn(&[u8]) -> Result<(), String>,
+}
+
+/// Every in-process target.
+pub const TARGETS: &[Target] = &[
+    Target {
+        name: "demos-csv",
+        kind: Kind::Csv,
+        ext: "csv",
+        run: demos_csv,
+    },
+    Target {
+        name: "table",
+        kind: Kind::Csv,
+        ext: "csv",
+        run: table,
+    },
+    Target {
+        name: "gmm-json",
+        kind: Kind::Json,
+        ext: "json",
+        run: gmm_json,
+    },
+    Target {
+        name: "gmm-cbor",
+        kind: Kind::Binary,
+        ext: "cbor",
+        run: gmm_cbor,
+    },
+    Target {
+        name: "riccati-problem",
+        kind: Kind::Json,
+        ext: "json",
+        run: riccati_problem,
+    },
+    Target {
+        name: "stiffness-model",
+        kind: Kind::Binary,
+        ext: "cbor",
+        run: stiffness_model,
+    },
+];
+
+/// The target named `name`.
+pub fn find(name: &str) -> Option<&'static Target> {
+    TARGETS.iter().find(|t| t.name == name)
+}
+
+/// Text that betrays a `Debug` dump instead of a message in words.
+const NOT_WORDS: [&str; 4] = ["Io(Error", "kind: ", "Error {", "Some("];
+
+fn words(msg: &str) -> Result<(), String> {
+    if msg.trim().is_empty() {
+        return Err("empty error message".into());
+    }
+    match NOT_WORDS.iter().find(|p| msg.contains(*p)) {
+        Some(p) => Err(format!("error message not in words ({p:?}): {msg}")),
+        None => Ok(()),
+    }
+}
+
+fn demos_csv(bytes: &[u8]) -> Result<(), String> {
+    let table = match stiffness_cli::table::parse_table(bytes, "DEMOS.csv") {
+        Ok(t) => t,
+        Err(e) => return words(&e.to_string()),
+    };
+    match stiffness_cli::cmd::demos_csv::parse_demos(&table) {
+        Ok((rec, _)) => {
+            if rec.n_markers < 3 {
+                return Err(format!("accepted {} markers", rec.n_markers));
+            }
+            for d in &rec.demos {
+                if d.times.len() < 2 || d.times.len() != d.markers.len() {
+                    return Err(format!(
+                        "demo {} accepted with {} samples",
+                        d.id,
+                        d.times.len()
+                    ));
+                }
+                if d.times.windows(2).any(|w| !(w[0] < w[1])) {
+                    return Err(format!("demo {}: times not increasing", d.id));
+                }
+                let finite = d
+                    .markers
+                    .iter()
+                    .flatten()
+                    .all(|p| p.coords.iter().all(|v| v.is_finite()));
+                if !finite {
+                    return Err(format!("demo {}: a non-finite marker accepted", d.id));
+                }
+            }
+            Ok(())
+        }
+        Err(e) => words(&e.to_string()),
+    }
+}
+
+fn table(bytes: &[u8]) -> Result<(), String> {
+    match stiffness_cli::table::parse_table(bytes, "X.csv") {
+        Ok(t) => {
+            if t.data.len() != t.rows * t.cols || t.lines.len() != t.rows {
+                return Err(format!("inconsistent table {} x {}", t.rows, t.cols));
+            }
+            match t.data.iter().position(|v| !v.is_finite()) {
+                Some(i) => Err(format!("non-finite value accepted at index {i}")),
+                None => Ok(()),
+            }
+        }
+        Err(e) => words(&e.to_string()),
+    }
+}
+
+fn gmm_model(bytes: &[u8], name: &str) -> Result<(), String> {
+    let path = Path::new(name);
+    match stiffness_cli::cmd::model_io::parse_gmm(bytes, path) {
+        Ok((model, columns)) => {
+            // A model that was accepted writes and reads back identically.
+            let again = if name.ends_with(".json") {
+                gmm_em::to_json(&model, columns.as_deref())
+                    .map_err(|e| e.to_string())
+                    .and_then(|t| gmm_em::from_json(&t).map_err(|e| e.to_string()))
+            } else {
+                gmm_em::to_cbor(&model, columns.as_deref())
+                    .map_err(|e| e.to_string())
+                    .and_then(|b| gmm_em::from_cbor(&b).map_err(|e| e.to_string()))
+            }
+            .map_err(|e| format!("accepted model does not round-trip: {e}"))?;
+            if again.model.means() != model.means() || again.model.weights() != model.weights() {
+                return Err("accepted model changes in a round trip".into());
+            }
+            Ok(())
+        }
+        Err(e) => words(&e.to_string()),
+    }
+}
+
+fn gmm_json(bytes: &[u8]) -> Result<(), String> {
+    gmm_model(bytes, "model.json")
+}
+
+fn gmm_cbor(bytes: &[u8]) -> Result<(), String> {
+    gmm_model(bytes, "model.cbor")
+}
+
+fn riccati_problem(bytes: &[u8]) -> Result<(), String> {
+    let text = String::from_utf8_lossy(bytes);
+    match serde_json::from_str::<serde_json::Value>(&text) {
+        Ok(v) => match stiffness_cli::cmd::riccati::validate_problem(&v) {
+            Ok(()) => Ok(()),
+            Err(m) => words(&m),
+        },
+        Err(e) => words(&e.to_string()),
+    }
+}
+
+/// The slot for the learned model: today `Model::from_cbor`, which must not
+/// panic. Its validation on read and the wording of its CBOR errors belong to
+/// stiffness-learn; once they are in words, check them here with [`words`]
+/// as for the mixture models.
+fn stiffness_model(bytes: &[u8]) -> Result<(), String> {
+    let _ = stiffness_learn::Model::from_cbor(bytes);
+    Ok(())
+}
+
+/// The message of the last panic on this process's threads (set by the
+/// silent hook installed while fuzzing).
+static LAST_PANIC: Mutex<Option<String>> = Mutex::new(None);
+
+/// Runs `f` under a silent panic hook; a panic becomes `Err("panic: ...")`.
+pub fn call(target: &Target, input: &[u8]) -> Result<(), String> {
+    match catch_unwind(AssertUnwindSafe(|| (target.run)(input))) {
+        Ok(r) => r,
+        Err(_) => {
+            let msg = LAST_PANIC
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .take()
+                .unwrap_or_else(|| "unknown".into());
+            Err(format!("panic: {msg}"))
+        }
+    }
+}
+
+/// Installs the silent panic hook that records the message (for [`call`]).
+pub fn silence_panics() {
+    std::panic::set_hook(Box::new(|info| {
+        let payload = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| (*s).to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown".into());
+        let at = info
+            .location()
+            .map(|l| format!(" at {}:{}", l.file(), l.line()))
+            .unwrap_or_default();
+        *LAST_PANIC.lock().unwrap_or_else(|p| p.into_inner()) = Some(format!("{payload}{at}"));
+    }));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panicking_target_is_reported_with_its_message() {
+        fn boom(_: &[u8]) -> Result<(), String> {
+            panic!("boom {}", 42)
+        }
+        let t = Target {
+            name: "boom",
+            kind: Kind::Binary,
+            ext: "bin",
+            run: boom,
+        };
+        silence_panics();
+        let r = call(&t, b"");
+        let _ = std::panic::take_hook();
+        let m = r.unwrap_err();
+        assert!(m.starts_with("panic: boom 42"), "{m}");
+    }
+
+    #[test]
+    fn targets_pass_good_input_and_flag_debug_text() {
+        assert!(call(find("table").unwrap(), b"a,b\n1,2\n").is_ok());
+        assert!(
+            call(find("table").unwrap(), b"a,b\n1,nan\n").is_ok(),
+            "an input error is a pass"
+        );
+        assert!(words("Io(Error { kind: UnexpectedEof })").is_err());
+        assert!(words("CBOR: the data ends early").is_ok());
+        let json =
+            br#"{"format":"gmm","version":1,"weights":[1],"means":[[0]],"covariances":[[[1]]]}"#;
+        assert!(call(find("gmm-json").unwrap(), json).is_ok());
+        assert!(call(find("gmm-cbor").unwrap(), b"\xa1").is_ok());
+    }
+}
