@@ -551,6 +551,7 @@ mod tests {
         // command gains one that TABLE does not list.
         let root = crate::Cli::command();
         let mut stack: Vec<(String, &clap::Command)> = vec![(String::new(), &root)];
+        let mut checked = 0;
         while let Some((name, cmd)) = stack.pop() {
             for sub in cmd.get_subcommands() {
                 let full = if name.is_empty() {
@@ -578,8 +579,35 @@ mod tests {
                     );
                     let listed = of(&name).iter().any(|l| l.option == format!("--{long}"));
                     assert!(listed, "{name} --{long}: not in limits::TABLE");
+                    checked += 1;
                 }
             }
         }
+        assert!(checked >= 30, "only {checked} numeric options found");
+    }
+
+    #[test]
+    fn docs_list_every_range() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/limits.md");
+        let doc = std::fs::read_to_string(path).unwrap();
+        for (command, limits) in TABLE {
+            for l in *limits {
+                let cell = format!("| `{}` | {} |", l.option, l.bounds.text());
+                let found = doc.lines().any(|line| {
+                    line.contains(&cell)
+                        && line
+                            .trim_start_matches('|')
+                            .split('|')
+                            .next()
+                            .is_some_and(|c| c.split(',').any(|x| x.trim() == *command))
+                });
+                assert!(found, "docs/limits.md has no row '{command} {cell}'");
+            }
+        }
+        let t = format!(
+            "{} x the available parallelism, at most {}",
+            THREADS_PER_CORE, MAX_THREADS
+        );
+        assert!(doc.contains(&t), "docs/limits.md: --threads");
     }
 }

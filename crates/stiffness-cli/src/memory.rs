@@ -125,10 +125,15 @@ pub fn limit() -> Limit {
     *guard.get_or_insert_with(Limit::default_for_machine)
 }
 
-/// Refuses a run whose estimated memory `bytes` exceeds the limit; `sizes`
-/// names the options (and data sizes) that set it, e.g.
+/// Memory of the process before any data: the binary, its libraries and
+/// thread stacks (about 8 MiB measured; counted twice for margin).
+pub const BASE: f64 = 16.0 * 1024.0 * 1024.0;
+
+/// Refuses a run whose estimated memory `bytes` (plus [`BASE`]) exceeds the
+/// limit; `sizes` names the options (and data sizes) that set it, e.g.
 /// `"--grid-t 100000 with --links 20 and 3 demos"`.
 pub fn check(sizes: &str, bytes: f64) -> Result<(), CliError> {
+    let bytes = bytes + BASE;
     let limit = limit();
     if bytes.is_finite() && bytes <= limit.bytes as f64 {
         return Ok(());
@@ -157,9 +162,10 @@ pub fn check_input_file(option: &str, path: &Path, factor: f64) -> Result<(), Cl
     )
 }
 
-/// Bytes of memory per byte of a CSV table file: the text, its parsed
-/// numbers (at most one per two bytes) and their copies.
-pub const CSV_FACTOR: f64 = 12.0;
+/// Bytes of memory per byte of a CSV table file: the text, and its parsed
+/// numbers (8 bytes each, at most one per two bytes of text) with a copy as
+/// a matrix; typical files (numbers of 6-20 characters) need less.
+pub const CSV_FACTOR: f64 = 6.0;
 /// Bytes of memory per byte of a JSON file parsed into a tree of values.
 pub const JSON_FACTOR: f64 = 40.0;
 /// Bytes of memory per byte of a CBOR or JSON model read into typed arrays.
@@ -352,13 +358,14 @@ pub struct LearnSizes {
     pub links: usize,
     /// `--grid-t`.
     pub grid_t: usize,
-    /// `--train-s` (at most the links).
+    /// `--train-s` (at most the links are used).
     pub train_s: usize,
     /// `--components`.
     pub components: usize,
-    /// Coefficients of one smoothed surface (P-spline: (segments_t + 3) x
-    /// (segments_s + 3); polynomial: its terms).
-    pub terms: usize,
+    /// Numbers per sample of the smoother's design matrix (P-splines:
+    /// segments_t + 3, the t factor of the Kronecker product; the polynomial:
+    /// links x terms, one row per sample and link).
+    pub design_per_sample: usize,
     /// Whether report.html and its figures are written.
     pub report: bool,
 }
@@ -373,15 +380,14 @@ pub fn learn(z: &LearnSizes) -> f64 {
     let grid = z.grid_t as f64 * n;
     let train = z.grid_t as f64 * (z.train_s.min(z.links)) as f64;
     let k = z.components as f64;
-    let terms = z.terms as f64;
-    // joint variables (4 per link and sample, with frames and the own-time
-    // evaluation of the surfaces: ~40 numbers)
-    let joints = samples * n * 40.0 * F64 + samples * z.markers as f64 * 10.0 * F64;
-    // per demo: values and t-derivatives on the grid (8 numbers per point),
-    // the fit's design matrices (samples x terms)
-    let surfaces = d * grid * 8.0 * F64 + d * terms * 8.0 * F64 + samples * terms * F64;
-    // GMM rows (6 columns) with responsibilities
-    let gmm = d * train * (6.0 + 2.0 * k) * F64 * 2.0;
+    // joint variables with their frames and the own-time evaluation of the
+    // surfaces (~12 numbers per link and sample), the markers
+    let joints = samples * n * 12.0 * F64 + samples * z.markers as f64 * 6.0 * F64;
+    // per demo: values and t-derivatives on the grid (8 numbers per point);
+    // the smoother's design matrix and its factorisation
+    let surfaces = d * grid * 8.0 * F64 + samples * z.design_per_sample as f64 * 2.0 * F64;
+    // GMM rows (6 columns, standardised copy) with responsibilities
+    let gmm = d * train * (12.0 + 2.0 * k) * F64;
     // per grid point: GMR mean and covariance, gains of both systems (kp, kv:
     // 4 x 16), the Riccati workspaces, norms (~200 numbers); the model holds
     // them again and its CBOR text (~9 bytes per number); stiffness.csv
@@ -402,7 +408,7 @@ pub fn demo_recordings(samples: usize, markers: usize) -> f64 {
     let pts = samples as f64 * markers as f64;
     // points (3 numbers) and the generator's fine chain (40 links per sample,
     // once at a time), the CSV (6 numbers per row)
-    pts * 3.0 * F64 + pts * 6.0 * (F64 + CSV_NUMBER)
+    pts * 3.0 * F64 + pts * 6.0 * CSV_NUMBER
 }
 
 /// `reproduce`: T times of M markers (5 numbers per row and its CSV text),
@@ -455,7 +461,7 @@ mod tests {
             grid_t: 100,
             train_s: 10,
             components: 25,
-            terms: 39 * 12,
+            design_per_sample: 39,
             report: true,
         };
         let e = learn(&base);
@@ -494,6 +500,10 @@ mod tests {
         let _serial = TEST_LOCK.lock().unwrap_or_else(|p| p.into_inner());
         set_limit(Some(64 << 20)).unwrap();
         assert!(check("--links 3", 1e6).is_ok());
+        assert!(
+            check("--links 3", 60.0 * 1024.0 * 1024.0).is_err(),
+            "the base counts"
+        );
         let e = check("--links 100000 with 382 samples", 1e12).unwrap_err();
         let m = e.to_string();
         assert_eq!(e.exit_code(), 2);

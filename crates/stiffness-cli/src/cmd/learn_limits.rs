@@ -45,16 +45,17 @@ pub fn check_method(m: &MethodOptions) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Coefficients of one smoothed surface with these options.
-fn surface_terms(m: &MethodOptions) -> usize {
+/// Numbers per sample of the smoother's design matrix (see
+/// [`memory::LearnSizes::design_per_sample`]).
+fn design_per_sample(m: &MethodOptions) -> usize {
     use super::learn::SmootherArg;
     let degree = match (m.smoother, m.degree) {
         (SmootherArg::Polynomial, d) | (SmootherArg::Auto, d @ Some(_)) => Some(d.unwrap_or(7)),
         _ => None,
     };
     match degree {
-        Some(d) => (d + 1) * (d + 2) / 2,
-        None => (m.segments_t + 3).saturating_mul(m.segments_s + 3),
+        Some(d) => m.links.saturating_mul((d + 1) * (d + 2) / 2),
+        None => m.segments_t + 3,
     }
 }
 
@@ -73,7 +74,7 @@ fn learn_sizes(
         grid_t: m.grid_t,
         train_s: m.train_s,
         components: m.components,
-        terms: surface_terms(m),
+        design_per_sample: design_per_sample(m),
         report: !m.no_report,
     }
 }
