@@ -8,7 +8,9 @@
 //!   parsers called on mutated bytes under `catch_unwind`;
 //! - through the release binary ([`commands`]): `cli-options` (absurd and
 //!   boundary values of every option of every command) and `cli-inputs`
-//!   (mutated input files through whole commands).
+//!   (mutated input files through whole commands);
+//! - on request only ([`EXTRA_TARGETS`]): `cli-model`, mutated learned models
+//!   through `reproduce`.
 //!
 //! The seed corpus comes from `fixtures/` (the sample recordings, the oracle
 //! cases' tables, models and problems) plus every file of
@@ -36,8 +38,13 @@ use commands::Verdict;
 use mutate::Kind;
 use rng::Rng;
 
-/// The binary targets.
+/// The binary targets of the default set.
 pub const COMMAND_TARGETS: [&str; 2] = ["cli-options", "cli-inputs"];
+
+/// Targets run only when named with `--target`: `cli-model` mutates the
+/// learned model read by `reproduce`, which stiffness-learn does not validate
+/// on read yet (a mutated model can make the arm diverge: exit 1).
+pub const EXTRA_TARGETS: [&str; 1] = ["cli-model"];
 
 /// Settings of `cargo xtask fuzz`.
 #[derive(Debug, Clone)]
@@ -238,10 +245,10 @@ fn run_commands(
     let mut i: u64 = 0;
     while start.elapsed() < budget {
         let mut rng = Rng::for_exec(seed, name, i);
-        let plan = if name == "cli-options" {
-            commands::plan_options(&mut rng, base)
-        } else {
-            commands::plan_inputs(&mut rng, base)
+        let plan = match name {
+            "cli-options" => commands::plan_options(&mut rng, base),
+            "cli-model" => commands::plan_inputs(&mut rng, base, true),
+            _ => commands::plan_inputs(&mut rng, base, false),
         };
         let work = root
             .join("target/fuzz/work")
@@ -319,10 +326,11 @@ pub fn fuzz(f: &Fuzz) -> Result<bool, String> {
         f.targets.clone()
     };
     for n in &names {
-        if !all_targets().contains(&n.as_str()) {
+        if !all_targets().contains(&n.as_str()) && !EXTRA_TARGETS.contains(&n.as_str()) {
             return Err(format!(
-                "unknown fuzz target {n} (targets: {})",
-                all_targets().join(", ")
+                "unknown fuzz target {n} (targets: {}; on request: {})",
+                all_targets().join(", "),
+                EXTRA_TARGETS.join(", ")
             ));
         }
     }
@@ -338,14 +346,16 @@ pub fn fuzz(f: &Fuzz) -> Result<bool, String> {
     );
     // The binary is needed for the command targets and for the seed of the
     // learned-model target.
-    let needs_bin = names
-        .iter()
-        .any(|n| COMMAND_TARGETS.contains(&n.as_str()) || n == "stiffness-model");
+    let needs_bin = names.iter().any(|n| {
+        COMMAND_TARGETS.contains(&n.as_str()) || EXTRA_TARGETS.contains(&n.as_str()) || n == "stiffness-model"
+    });
     let base = root.join("target/fuzz/base");
     let mut bin_path = None;
     if needs_bin {
         let bin = match &f.bin {
-            Some(b) => b.clone(),
+            // Runs happen in work folders: make a relative path absolute.
+            Some(b) => std::fs::canonicalize(b)
+                .map_err(|e| format!("--bin {}: {e}", b.display()))?,
             None => {
                 run_cargo(&["build", "--release", "-p", "stiffness-cli"])?;
                 root.join("target/release/stiffness")

@@ -273,7 +273,7 @@ pub const LEARN_COMPONENTS: Limit = limit(
 pub const LEARN_DEGREE: Limit = limit(
     "--degree",
     Bounds::int(1, 15),
-    "degree of the polynomial smoother",
+    "degree of the polynomial smoother; also below --links",
 );
 /// `learn --segments-t`.
 pub const LEARN_SEGMENTS_T: Limit = limit(

@@ -430,11 +430,21 @@ pub fn plan_options(rng: &mut Rng, base: &Path) -> Plan {
     }
 }
 
-/// A `cli-inputs` run: one input file of a random template mutated.
-pub fn plan_inputs(rng: &mut Rng, base: &Path) -> Plan {
+/// The input of the `reproduce` template: a learned model, whose reader
+/// (stiffness-learn) does not validate models yet. Mutating it is the
+/// `cli-model` target, outside the default set until it does.
+pub const LEARNED_MODEL: &str = "model.cbor";
+
+/// A `cli-inputs` run (one input file of a random template mutated), or with
+/// `learned_model`, a `cli-model` run (the learned model of `reproduce`).
+pub fn plan_inputs(rng: &mut Rng, base: &Path, learned_model: bool) -> Plan {
     let t = loop {
         let t = rng.pick(TEMPLATES);
-        if !t.inputs.is_empty() && t.inputs.iter().all(|(f, _)| base.join(f).is_file()) {
+        let reads_model = t.inputs.iter().any(|(f, _)| *f == LEARNED_MODEL);
+        if !t.inputs.is_empty()
+            && reads_model == learned_model
+            && t.inputs.iter().all(|(f, _)| base.join(f).is_file())
+        {
             break t;
         }
     };

@@ -65,7 +65,7 @@ pub struct MethodOptions {
     #[arg(long, default_value_t = 25, value_name = "K")]
     pub components: usize,
     /// Total degree of the polynomial smoother (selects it with --smoother auto).
-    /// Range: 1 to 15.
+    /// Range: 1 to 15, and below --links.
     #[arg(long, value_name = "D")]
     pub degree: Option<usize>,
     /// Surface smoother.

@@ -42,18 +42,33 @@ pub fn check_method(m: &MethodOptions) -> Result<(), CliError> {
     limits::LEARN_MAX_ITER.check_int(m.max_iter)?;
     limits::LEARN_TOL.check_real(m.tol)?;
     limits::LEARN_REG.check_real(m.reg)?;
+    if let Some(degree) = polynomial_degree(m)
+        && degree >= m.links
+    {
+        return Err(CliError::input(format!(
+            "--degree {degree} (the polynomial smoother) needs at least {} links, --links is {}: \
+             along s the surface is fitted through the links' positions",
+            degree + 1,
+            m.links
+        )));
+    }
     Ok(())
+}
+
+/// The degree of the polynomial smoother, when it is the one chosen (7
+/// unless `--degree` says otherwise).
+fn polynomial_degree(m: &MethodOptions) -> Option<usize> {
+    use super::learn::SmootherArg;
+    match (m.smoother, m.degree) {
+        (SmootherArg::Polynomial, d) | (SmootherArg::Auto, d @ Some(_)) => Some(d.unwrap_or(7)),
+        _ => None,
+    }
 }
 
 /// Numbers per sample of the smoother's design matrix (see
 /// [`memory::LearnSizes::design_per_sample`]).
 fn design_per_sample(m: &MethodOptions) -> usize {
-    use super::learn::SmootherArg;
-    let degree = match (m.smoother, m.degree) {
-        (SmootherArg::Polynomial, d) | (SmootherArg::Auto, d @ Some(_)) => Some(d.unwrap_or(7)),
-        _ => None,
-    };
-    match degree {
+    match polynomial_degree(m) {
         Some(d) => m.links.saturating_mul((d + 1) * (d + 2) / 2),
         None => m.segments_t + 3,
     }
@@ -236,6 +251,8 @@ mod tests {
             (&["--segments-s", "1001"], "--segments-s"),
             (&["--rest-length", "1e300"], "--rest-length"),
             (&["--max-iter", "1000000000"], "--max-iter"),
+            (&["--links", "4", "--smoother", "polynomial"], "--degree 7"),
+            (&["--links", "5", "--degree", "5"], "--degree 5"),
         ] {
             let m = demo_error(args);
             assert!(m.starts_with(option), "{args:?}: {m}");
