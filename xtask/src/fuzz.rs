@@ -347,15 +347,18 @@ pub fn fuzz(f: &Fuzz) -> Result<bool, String> {
     // The binary is needed for the command targets and for the seed of the
     // learned-model target.
     let needs_bin = names.iter().any(|n| {
-        COMMAND_TARGETS.contains(&n.as_str()) || EXTRA_TARGETS.contains(&n.as_str()) || n == "stiffness-model"
+        COMMAND_TARGETS.contains(&n.as_str())
+            || EXTRA_TARGETS.contains(&n.as_str())
+            || n == "stiffness-model"
     });
     let base = root.join("target/fuzz/base");
     let mut bin_path = None;
     if needs_bin {
         let bin = match &f.bin {
             // Runs happen in work folders: make a relative path absolute.
-            Some(b) => std::fs::canonicalize(b)
-                .map_err(|e| format!("--bin {}: {e}", b.display()))?,
+            Some(b) => {
+                std::fs::canonicalize(b).map_err(|e| format!("--bin {}: {e}", b.display()))?
+            }
             None => {
                 run_cargo(&["build", "--release", "-p", "stiffness-cli"])?;
                 root.join("target/release/stiffness")

@@ -4,6 +4,7 @@
 //! whole, never a mix of the two.
 
 #![cfg(unix)]
+#![allow(clippy::unwrap_used)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};

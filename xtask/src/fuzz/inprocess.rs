@@ -100,7 +100,10 @@ fn demos_csv(bytes: &[u8]) -> Result<(), String> {
                         d.times.len()
                     ));
                 }
-                if d.times.windows(2).any(|w| !(w[0] < w[1])) {
+                if d.times
+                    .windows(2)
+                    .any(|w| w[0].partial_cmp(&w[1]) != Some(std::cmp::Ordering::Less))
+                {
                     return Err(format!("demo {}: times not increasing", d.id));
                 }
                 let finite = d

@@ -100,8 +100,8 @@ fn mutate_once(input: &[u8], kind: Kind, rng: &mut Rng) -> Vec<u8> {
         }
         5 => {
             // trailing bytes
-            let tail: &[u8] =
-                *rng.pick(&[&b"\x00"[..], b" ", b"\n\n", b"x", b"{}", b"\xf6", b"\xa0"]);
+            let tails: [&[u8]; 7] = [b"\x00", b" ", b"\n\n", b"x", b"{}", b"\xf6", b"\xa0"];
+            let tail = *rng.pick(&tails);
             out.extend_from_slice(tail);
         }
         6 => {
@@ -313,15 +313,16 @@ fn mangle_structure(input: &[u8], kind: Kind, rng: &mut Rng) -> Vec<u8> {
             }
             1 => out.insert(i, out[i]),
             2 => {
-                let v: &[u8] = *rng.pick(&[
-                    &b"null"[..],
+                let values: [&[u8]; 7] = [
+                    b"null",
                     b"\"x\"",
                     b"[]",
                     b"{}",
                     b"[[1e308]]",
                     b"true",
                     b"-1",
-                ]);
+                ];
+                let v = *rng.pick(&values);
                 out.splice(i + 1..i + 1, v.iter().copied().chain(*b","));
             }
             _ => {
@@ -340,7 +341,8 @@ fn mangle_structure(input: &[u8], kind: Kind, rng: &mut Rng) -> Vec<u8> {
             return out;
         }
         let i = *rng.pick(&sep);
-        let with: &[u8] = *rng.pick(&[&b";"[..], b",,", b"\t", b" ", b"\",\"", b""]);
+        let seps: [&[u8]; 6] = [b";", b",,", b"\t", b" ", b"\",\"", b""];
+        let with = *rng.pick(&seps);
         out.splice(i..=i, with.iter().copied());
     }
     out
