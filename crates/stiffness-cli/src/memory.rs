@@ -283,9 +283,10 @@ const JSON_NUMBER: f64 = 80.0;
 /// arrays live at a time, plus the best model).
 pub fn gmm_fit(rows: usize, dim: usize, components: usize) -> f64 {
     let (n, d, k) = (rows as f64, dim as f64, components as f64);
-    // data (table + matrix + sorted copy), responsibilities and log-densities,
-    // per-component covariances, Cholesky factors and accumulators.
-    F64 * (3.0 * n * d + 3.0 * n * k + 6.0 * k * d * d + 4.0 * k * d)
+    // data (table + matrix + sorted copy), the responsibilities (EM works
+    // through them in chunks: counted once), per-component covariances,
+    // Cholesky factors and accumulators.
+    F64 * (3.0 * n * d + n * k + 6.0 * k * d * d + 4.0 * k * d)
 }
 
 /// `gmm loglik`: N rows, D columns, K components.
@@ -330,9 +331,9 @@ pub fn surface_terms(degree: usize, tensor: bool) -> f64 {
 /// `surface fit`: N data rows with V value columns, E evaluation rows, P terms.
 pub fn surface_fit(rows: usize, values: usize, evals: usize, terms: f64) -> f64 {
     let (n, v, e) = (rows as f64, values as f64, evals as f64);
-    // design matrix and its QR, values and coefficients; the evaluations and
-    // their CSV text.
-    F64 * (3.0 * n * terms + 2.0 * n * (v + 2.0) + terms * terms + terms * v)
+    // design matrix (factorised in place), values and coefficients; the
+    // evaluations and their CSV text.
+    F64 * (1.2 * n * terms + 2.0 * n * (v + 2.0) + terms * terms + terms * v)
         + e * v * (F64 + CSV_NUMBER)
         + F64 * e * terms
 }
