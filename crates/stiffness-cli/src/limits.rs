@@ -318,8 +318,8 @@ pub const LEARN_TOL: Limit = limit("--tol", Bounds::closed(0.0, 1e10), "EM toler
 /// `learn --reg`.
 pub const LEARN_REG: Limit = limit(
     "--reg",
-    Bounds::above(0.0, 1e6),
-    "EM regulariser in standardised units",
+    Bounds::closed(1e-8, 1e6),
+    "EM regulariser in standardised units; below 1e-8 a collapsing component's covariance is not positive definite in double precision",
 );
 
 // demo
@@ -465,7 +465,8 @@ mod tests {
     fn ranges_read_plainly() {
         assert_eq!(JOINTS_LINKS.bounds.text(), "1 to 1000");
         assert_eq!(GMM_TOL.bounds.text(), "0 to 1e10");
-        assert_eq!(LEARN_REG.bounds.text(), "> 0 and <= 1e6");
+        assert_eq!(LEARN_REG.bounds.text(), "1e-8 to 1e6");
+        assert_eq!(REST_LENGTH.bounds.text(), "> 0 and <= 1000");
         assert_eq!(LEARN_EXPLORE_END.bounds.text(), "> 0 and < 0.8");
         assert_eq!(LEARN_R.bounds.text(), "1e-12 to 1e6");
         assert_eq!(DEMO_NOISE.bounds.text(), "0 to 0.01");

@@ -108,7 +108,7 @@ pub struct MethodOptions {
     /// EM tolerance on the average log-likelihood. Range: 0 to 1e10.
     #[arg(long, default_value_t = 1e-3, value_name = "T")]
     pub tol: f64,
-    /// EM covariance regulariser (standardised units). Range: > 0 and <= 1e6.
+    /// EM covariance regulariser (standardised units). Range: 1e-8 to 1e6.
     #[arg(long, default_value_t = 1e-4, value_name = "R")]
     pub reg: f64,
     /// No progress lines on standard error.
