@@ -1,4 +1,4 @@
-//! `stiffness gmm fit` and `stiffness gmm loglik` (CONTRACT.md).
+//! `stiffness gmm fit` and `stiffness gmm loglik` (docs/cli.md).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -7,10 +7,10 @@ use clap::Args;
 use gmm_em::{Criterion, EmConfig, GaussianMixture, GmmError, Init, Selection, WarmStart};
 use serde_json::json;
 
-use crate::CliError;
 use crate::cmd::model_io::{read_gmm, write_gmm};
-use crate::output::print_summary;
-use crate::table::read_table;
+use crate::output::{check_out_file, print_summary};
+use crate::table::{Table, read_table};
+use crate::{CliError, limits, memory};
 
 /// Arguments of `stiffness gmm fit`.
 #[derive(Debug, Args)]
@@ -20,6 +20,7 @@ pub struct FitArgs {
     pub data: PathBuf,
     /// Number of components K, or `auto` / `auto:MIN-MAX`: fit every K in
     /// MIN..=MAX (default 5-40, MAX capped at the rows) and keep the lowest BIC.
+    /// Range: 1 to 1000 (and at most the rows of X.csv).
     #[arg(long, value_name = "K|auto|auto:MIN-MAX")]
     pub components: String,
     /// Output model (.json or .cbor).
@@ -29,16 +30,17 @@ pub struct FitArgs {
     /// column), or a model file to start from.
     #[arg(long, default_value = "kmeans", value_name = "kmeans|time|MODEL_FILE")]
     pub init: String,
-    /// Random seed.
-    #[arg(long, default_value_t = 0)]
+    /// Random seed. Range: 0 to 18446744073709551615.
+    #[arg(long, default_value_t = 0, value_name = "S")]
     pub seed: u64,
-    /// Number of seeded starts; the best final likelihood is kept.
+    /// Number of seeded starts; the best final likelihood is kept. Range: 1 to 100.
     #[arg(long, default_value_t = 1, value_name = "M")]
     pub n_init: usize,
-    /// Maximum number of EM iterations.
+    /// Maximum number of EM iterations. Range: 1 to 10000.
     #[arg(long, default_value_t = 100, value_name = "N")]
     pub max_iter: usize,
     /// Stop when the average log-likelihood changes by less than this.
+    /// Range: 0 to 1e10.
     #[arg(
         long,
         default_value_t = 1e-3,
@@ -46,7 +48,7 @@ pub struct FitArgs {
         allow_hyphen_values = true
     )]
     pub tol: f64,
-    /// Added to every covariance diagonal in each M-step.
+    /// Added to every covariance diagonal in each M-step. Range: 0 to 1e100.
     #[arg(
         long,
         default_value_t = 1e-6,
@@ -77,14 +79,16 @@ fn check_model_path(path: &Path) -> Result<(), CliError> {
     }
 }
 
-fn gmm_error(e: GmmError) -> CliError {
+/// Classifies a `gmm-em` error by cause: the data or the options (exit
+/// status 2, naming the data file) or anything else.
+fn gmm_error(e: GmmError, data: &str) -> CliError {
     match e {
         GmmError::SingularCovariance { .. }
         | GmmError::InvalidConfig(_)
         | GmmError::InvalidData(_)
         | GmmError::NoComponents
         | GmmError::DimensionMismatch { .. }
-        | GmmError::NonFinite { .. } => CliError::input(e),
+        | GmmError::NonFinite { .. } => CliError::input_at(data, e),
         other => CliError::other(other),
     }
 }
@@ -99,8 +103,17 @@ enum Components {
     Auto { min: usize, max: usize },
 }
 
-/// Parses `K`, `auto` or `auto:MIN-MAX` and checks it against the rows.
-fn parse_components(text: &str, rows: usize, data: &Path) -> Result<Components, CliError> {
+impl Components {
+    /// The largest K it fits.
+    fn max(self) -> usize {
+        match self {
+            Self::Fixed(k) | Self::Auto { max: k, .. } => k,
+        }
+    }
+}
+
+/// Parses `K`, `auto` or `auto:MIN-MAX`, each K within its range.
+fn parse_components(text: &str) -> Result<Components, CliError> {
     let bad = |why: &str| CliError::input(format!("--components {text}: {why}"));
     let c = match text.strip_prefix("auto") {
         Some("") => Components::Auto {
@@ -134,6 +147,18 @@ fn parse_components(text: &str, rows: usize, data: &Path) -> Result<Components, 
             Err(_) => return Err(bad("expected a whole number K, auto or auto:MIN-MAX")),
         },
     };
+    limits::GMM_COMPONENTS.check_int(c.max())?;
+    Ok(c)
+}
+
+/// Checks `--components` against the rows of the data: K (or MIN) must not
+/// exceed them; MAX is capped there with a warning.
+fn fit_components(
+    c: Components,
+    text: &str,
+    rows: usize,
+    data: &Path,
+) -> Result<Components, CliError> {
     let too_many = |k: usize| {
         CliError::input(format!(
             "--components {text}: {k} exceeds the {rows} rows of {}",
@@ -151,37 +176,34 @@ fn parse_components(text: &str, rows: usize, data: &Path) -> Result<Components, 
     }
 }
 
-/// Checks everything `gmm fit` can check before work, returning the config
-/// (its `components` is MIN for `auto`) and what `--components` asks for.
+/// Checks the options of `gmm fit` that need no data: the output path and
+/// every numeric option's range (docs/limits.md).
+fn check_fit_options(args: &FitArgs) -> Result<Components, CliError> {
+    check_model_path(&args.out)?;
+    check_out_file("--out", &args.out)?;
+    let components = parse_components(&args.components)?;
+    limits::SEED.check_int(args.seed)?;
+    limits::GMM_N_INIT.check_int(args.n_init)?;
+    limits::GMM_MAX_ITER.check_int(args.max_iter)?;
+    limits::GMM_TOL.check_real(args.tol)?;
+    limits::GMM_REG.check_real(args.reg)?;
+    Ok(components)
+}
+
+/// Checks what `gmm fit` can check once the data is read (after
+/// [`check_fit_options`]), returning the config (its `components` is MIN for
+/// `auto`) and the components to fit.
 fn fit_config(
     args: &FitArgs,
+    components: Components,
     rows: usize,
     cols: usize,
 ) -> Result<(EmConfig, Components), CliError> {
-    check_model_path(&args.out)?;
-    let components = parse_components(&args.components, rows, &args.data)?;
+    let components = fit_components(components, &args.components, rows, &args.data)?;
     let k = match components {
         Components::Fixed(k) => k,
         Components::Auto { min, .. } => min,
     };
-    if args.n_init == 0 {
-        return Err(CliError::input("--n-init must be at least 1"));
-    }
-    if args.max_iter == 0 {
-        return Err(CliError::input("--max-iter must be at least 1"));
-    }
-    if !(args.tol.is_finite() && args.tol >= 0.0) {
-        return Err(CliError::input(format!(
-            "--tol must be finite and >= 0 (got {})",
-            args.tol
-        )));
-    }
-    if !(args.reg.is_finite() && args.reg >= 0.0) {
-        return Err(CliError::input(format!(
-            "--reg must be finite and >= 0 (got {})",
-            args.reg
-        )));
-    }
     let init = match args.init.as_str() {
         "kmeans" => Init::KMeans,
         "time" => Init::Time { column: 0 },
@@ -210,6 +232,13 @@ fn fit_config(
             Init::Given(m)
         }
     };
+    memory::check(
+        &format!(
+            "--components {} with {rows} rows of {cols} columns",
+            args.components
+        ),
+        memory::gmm_fit(rows, cols, components.max()),
+    )?;
     let cfg = EmConfig {
         components: k,
         max_iter: args.max_iter,
@@ -222,24 +251,48 @@ fn fit_config(
     Ok((cfg, components))
 }
 
-fn finite(name: &str, v: f64) -> Result<f64, CliError> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(CliError::other(format!(
-            "{name} is {v}: some rows have zero density under every component"
-        )))
+/// The average log-likelihood when it is finite; otherwise the error names
+/// the first row of `table` that has zero density under every component of
+/// `model` (a row too far from the model for `f64`): bad input.
+fn finite_loglik(
+    ll: f64,
+    model: &GaussianMixture,
+    table: &Table,
+    model_name: &str,
+) -> Result<f64, CliError> {
+    if ll.is_finite() {
+        return Ok(ll);
     }
+    let data = table.to_mat();
+    let row = model
+        .log_density_batch(data.as_ref())
+        .ok()
+        .and_then(|d| d.iter().position(|v| !v.is_finite()));
+    Err(match row {
+        Some(i) => CliError::input(format!(
+            "{}: line {}: the row has zero density under every component of {model_name} \
+             (it lies too far from all of them for double precision)",
+            table.source,
+            table.lines.get(i).copied().unwrap_or(i + 2)
+        )),
+        None => CliError::other(format!(
+            "the average log-likelihood of {} is {ll}",
+            table.source
+        )),
+    })
 }
 
 /// Runs `gmm fit`.
 pub fn fit(args: &FitArgs) -> Result<(), CliError> {
+    let components = check_fit_options(args)?;
+    memory::check_input_file("--data", &args.data, memory::CSV_FACTOR)?;
     let table = read_table(&args.data)?;
-    let (cfg, components) = fit_config(args, table.rows, table.cols)?;
+    let (cfg, components) = fit_config(args, components, table.rows, table.cols)?;
     let data = table.to_mat();
+    let gmm_err = |e| gmm_error(e, &table.source);
     let start = Instant::now();
     let (res, selection) = match components {
-        Components::Fixed(_) => (gmm_em::fit(data.as_ref(), &cfg).map_err(gmm_error)?, None),
+        Components::Fixed(_) => (gmm_em::fit(data.as_ref(), &cfg).map_err(gmm_err)?, None),
         Components::Auto { min, max } => {
             let sel = Selection {
                 range: min..=max,
@@ -247,22 +300,33 @@ pub fn fit(args: &FitArgs) -> Result<(), CliError> {
                 em: cfg,
                 warm_start: WarmStart::Chain,
             };
-            let r = gmm_em::select_components(data.as_ref(), &sel).map_err(gmm_error)?;
-            let mut scores = serde_json::Map::new();
-            for (k, score) in &r.scores {
-                scores.insert(k.to_string(), json!(finite("a BIC score", *score)?));
-            }
-            let summary = json!({
-                "criterion": r.criterion.name(),
-                "scores": scores,
-                "chosen": r.chosen,
-            });
-            (r.fit, Some(summary))
+            let r = gmm_em::select_components(data.as_ref(), &sel).map_err(gmm_err)?;
+            (r.fit, Some((r.criterion, r.scores, r.chosen)))
         }
     };
     let fit_seconds = start.elapsed().as_secs_f64();
-    let ll = finite("the average log-likelihood", res.avg_log_likelihood)?;
+    let ll = finite_loglik(
+        res.avg_log_likelihood,
+        &res.model,
+        &table,
+        "the fitted model",
+    )?;
     let bic = gmm_em::bic(ll, table.rows, res.model.n_components(), res.model.dim());
+    let selection = match selection {
+        None => None,
+        Some((criterion, scores, chosen)) => {
+            let mut map = serde_json::Map::new();
+            for (k, score) in scores {
+                if !score.is_finite() {
+                    return Err(CliError::other(format!(
+                        "the BIC score of K = {k} is {score}"
+                    )));
+                }
+                map.insert(k.to_string(), json!(score));
+            }
+            Some(json!({"criterion": criterion.name(), "scores": map, "chosen": chosen}))
+        }
+    };
     write_gmm(&args.out, &res.model, Some(&table.header))?;
     let mut summary = json!({
         "components": res.model.n_components(),
@@ -279,6 +343,7 @@ pub fn fit(args: &FitArgs) -> Result<(), CliError> {
 }
 
 fn loglik_of(model: &GaussianMixture, args: &LoglikArgs) -> Result<(usize, f64), CliError> {
+    memory::check_input_file("--data", &args.data, memory::CSV_FACTOR)?;
     let table = read_table(&args.data)?;
     if table.cols != model.dim() {
         return Err(CliError::input(format!(
@@ -289,9 +354,21 @@ fn loglik_of(model: &GaussianMixture, args: &LoglikArgs) -> Result<(usize, f64),
             model.dim()
         )));
     }
+    memory::check(
+        &format!(
+            "{} rows of {} with {} components",
+            table.rows,
+            table.source,
+            model.n_components()
+        ),
+        memory::gmm_loglik(table.rows, table.cols, model.n_components()),
+    )?;
     let data = table.to_mat();
-    let ll = model.avg_log_likelihood(data.as_ref()).map_err(gmm_error)?;
-    Ok((table.rows, finite("the average log-likelihood", ll)?))
+    let ll = model
+        .avg_log_likelihood(data.as_ref())
+        .map_err(|e| gmm_error(e, &table.source))?;
+    let name = args.model.display().to_string();
+    Ok((table.rows, finite_loglik(ll, model, &table, &name)?))
 }
 
 /// Runs `gmm loglik`.
