@@ -16,7 +16,7 @@ pub fn link_s(i: usize, n: usize) -> f64 {
     }
 }
 
-/// A continuum arm approximated by `n_links` rigid links (PAPER.md, section 3).
+/// A continuum arm approximated by `n_links` rigid links (docs/method.md, "represent").
 ///
 /// Link `i` turns by its joint's rotation `Rx Ry Rz` relative to the frame
 /// of link `i - 1` (the base frame for link 0), then runs along its new
@@ -193,7 +193,7 @@ impl ArmShape {
         }
     }
 
-    /// The frame along the arm at arc length `sigma` (PAPER.md Fig. 2,
+    /// The frame along the arm at arc length `sigma` (the paper's Fig. 2,
     /// right): origin at [`ArmShape::point_at_arclength`], orientation of the
     /// link that holds the point (x axis = the arm's tangent there). Clamped
     /// like `point_at_arclength`.

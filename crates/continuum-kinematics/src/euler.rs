@@ -1,6 +1,6 @@
 //! Joint variables of one link and the intrinsic x-y-z Euler angles.
 //!
-//! `R = Rx(theta_x) Ry(theta_y) Rz(theta_z)` (DESIGN.md, conventions): the
+//! `R = Rx(theta_x) Ry(theta_y) Rz(theta_z)` (docs/continuum-kinematics.md, conventions): the
 //! local x axis is the arm's tangent, so `theta_x` is torsion and `theta_y`,
 //! `theta_z` are bending about the local y and z axes.
 

@@ -80,7 +80,7 @@ impl GaussianMixture {
     }
 
     /// Posterior probabilities h_{n,k} (N x K, rows sum to 1), the E-step of
-    /// PAPER.md section 2.1, by log-sum-exp.
+    /// the GMM (docs/method.md), by log-sum-exp.
     pub fn responsibilities(&self, data: MatRef<'_, f64>) -> Result<Mat<f64>, GmmError> {
         let blocked = self.check_data(data)?;
         let p = Prepared::new(self);

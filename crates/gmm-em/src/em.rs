@@ -1,5 +1,5 @@
-//! Expectation-maximisation (PAPER.md section 2.1) with scikit-learn's
-//! iteration semantics (CONTRACT.md, `gmm fit`).
+//! Expectation-maximisation (docs/method.md, the GMM of section 2.1) with
+//! scikit-learn's iteration semantics (docs/cli.md, `gmm fit`).
 
 use faer::{Mat, MatRef};
 use rand::rngs::StdRng;

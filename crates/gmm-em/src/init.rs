@@ -9,10 +9,10 @@ use crate::kernel::{BLOCK, Blocked, map_chunks};
 use crate::{GaussianMixture, GmmError};
 
 /// Most Lloyd iterations of the k-means initialisation.
-pub const KMEANS_MAX_ITER: usize = 300;
+pub(crate) const KMEANS_MAX_ITER: usize = 300;
 /// Lloyd stops when the squared centre shift falls below this times the mean
 /// per-column variance of the data (as scikit-learn's KMeans).
-pub const KMEANS_TOL: f64 = 1e-4;
+pub(crate) const KMEANS_TOL: f64 = 1e-4;
 
 /// Mixture from hard labels (each row's component), as scikit-learn's
 /// initialisation does: n_k = count + 10 ε, weight n_k / Σ n_k, mean and

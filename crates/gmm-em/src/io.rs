@@ -1,4 +1,4 @@
-//! The model file schema of CONTRACT.md (`{"format":"gmm","version":1,...}`),
+//! The model file schema of docs/cli.md (`{"format":"gmm","version":1,...}`),
 //! in JSON and CBOR, on strings and bytes (no file I/O here).
 
 use faer::Mat;

@@ -208,7 +208,7 @@ fn check_symmetric(component: usize, a: MatRef<'_, f64>) -> Result<(), GmmError>
 
 /// Lower Cholesky factor of a symmetric matrix (reads the lower triangle), or
 /// `None` when it is not positive definite or the factor is not finite.
-pub fn cholesky_lower(a: MatRef<'_, f64>) -> Option<Mat<f64>> {
+pub(crate) fn cholesky_lower(a: MatRef<'_, f64>) -> Option<Mat<f64>> {
     let llt = a.llt(Side::Lower).ok()?;
     let l = llt.L();
     let d = l.nrows();

@@ -81,7 +81,7 @@ impl Workspace {
     }
 }
 
-/// The moment-matched Gaussian of one query (CONTRACT.md, `stiffness gmr`).
+/// The moment-matched Gaussian of one query (docs/cli.md, `stiffness gmr`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Prediction {
     /// Mean, length O.

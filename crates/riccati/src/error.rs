@@ -4,7 +4,7 @@ use thiserror::Error;
 
 /// Why a Riccati problem could not be solved.
 ///
-/// Matrix names are the ones of CONTRACT.md (`A`, `B`, `Q`, `R`, `terminal`,
+/// Matrix names are the ones of docs/cli.md (`A`, `B`, `Q`, `R`, `terminal`,
 /// `Q_seq[t]`, `sigmas[t]`), so a command line can pass the message on as is.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum RiccatiError {

@@ -1,7 +1,7 @@
 //! Finite horizon: the discrete backward recursion and the continuous Riccati
 //! ODE, both with time-varying state weights.
 //!
-//! Discrete (CONTRACT.md): `P_T = terminal`, and for t = T−1, …, 0
+//! Discrete (docs/cli.md, `stiffness riccati`): `P_T = terminal`, and for t = T−1, …, 0
 //! `K_t = (R + BᵀP_{t+1}B)⁻¹BᵀP_{t+1}A`, `P_t = Q_t + AᵀP_{t+1}(A − BK_t)`
 //! (symmetrised after each step). K_t uses P_{t+1}.
 //!
@@ -117,7 +117,7 @@ impl DiscreteStep {
     }
 }
 
-/// Discrete finite-horizon LQR: the backward recursion of CONTRACT.md over
+/// Discrete finite-horizon LQR: the backward recursion of docs/cli.md over
 /// `T = q_seq.len()` steps from `P_T = terminal` (zero when `None`).
 ///
 /// Returns `P_0 … P_T` (T+1) and `K_0 … K_{T−1}` (T), K_t computed from P_{t+1}.
@@ -351,7 +351,7 @@ pub(crate) fn gain_matrix(b: MatRef<'_, f64>, chol_r: &mut Chol) -> Mat<f64> {
     g
 }
 
-/// Continuous finite-horizon LQR: the Riccati ODE of CONTRACT.md integrated
+/// Continuous finite-horizon LQR: the Riccati ODE of docs/cli.md integrated
 /// backwards from `P((T−1)dt) = terminal` (zero when `None`), Q linear between
 /// the `T = q_seq.len()` samples spaced `dt` apart.
 ///

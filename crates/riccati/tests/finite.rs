@@ -1,4 +1,4 @@
-//! Finite horizon: the recursion as written in CONTRACT.md, the ODE against
+//! Finite horizon: the recursion as written in docs/cli.md, the ODE against
 //! a closed form and an independent fine-step integrator, and convergence of
 //! long horizons to the algebraic solutions.
 #![allow(clippy::unwrap_used)] // tests may unwrap
@@ -11,7 +11,7 @@ use proptest::prelude::*;
 use riccati::double_integrator::{self, Horizon, min_intervention_gains};
 use riccati::{RiccatiError, finite_continuous, finite_discrete, solve_care, solve_dare};
 
-/// The recursion of CONTRACT.md with plain faer operators.
+/// The recursion of docs/cli.md with plain faer operators.
 fn naive_recursion(
     a: &Mat<f64>,
     b: &Mat<f64>,

@@ -64,7 +64,7 @@ pub struct PSplineSmoother {
 }
 
 impl Default for PSplineSmoother {
-    /// 35 x 9 segments, cubic, second differences, GCV (DESIGN.md's defaults).
+    /// 35 x 9 segments, cubic, second differences, GCV (the defaults measured in docs/surface-fit.md).
     fn default() -> Self {
         Self::new(35, 9)
     }
