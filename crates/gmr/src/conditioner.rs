@@ -91,23 +91,44 @@ pub struct Prediction {
 }
 
 /// The full conditional distribution of eq. (1): a K-component mixture over
-/// the O output dimensions.
+/// the O output dimensions, built by [`Conditioner::conditional_mixture`]
+/// (so its parts always fit together).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConditionalMixture {
     /// Number of output dimensions O.
-    pub n_outputs: usize,
+    n_outputs: usize,
     /// Responsibilities h_i(x) of eq. (3), summing to 1.
-    pub weights: Vec<f64>,
+    weights: Vec<f64>,
     /// K x O row-major conditional means μ̂_i(x) of eq. (2).
-    pub means: Vec<f64>,
+    means: Vec<f64>,
     /// K x O x O row-major conditional covariances Σ̂_i^O (independent of x).
-    pub covariances: Vec<f64>,
+    covariances: Vec<f64>,
 }
 
 impl ConditionalMixture {
     /// Number of components K.
     pub fn n_components(&self) -> usize {
         self.weights.len()
+    }
+
+    /// Number of output dimensions O.
+    pub fn n_outputs(&self) -> usize {
+        self.n_outputs
+    }
+
+    /// Responsibilities h_i(x) of eq. (3) (length K, summing to 1).
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// All conditional means μ̂_i(x) of eq. (2), K x O row-major.
+    pub fn means(&self) -> &[f64] {
+        &self.means
+    }
+
+    /// All conditional covariances Σ̂_i^O, K x O x O row-major (each row-major).
+    pub fn covariances(&self) -> &[f64] {
+        &self.covariances
     }
 
     /// Conditional mean of component `i`, or `None` when `i >= K`.

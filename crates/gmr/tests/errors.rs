@@ -106,8 +106,8 @@ fn empty_batch_and_zero_weight_component() {
     assert!((p.mean[0] - (1.0 + 0.5 * -5.0)).abs() < 1e-12);
     assert!((p.cov[0] - 0.75).abs() < 1e-12);
     assert_eq!(
-        c.conditional_mixture(&[0.0]).unwrap().weights,
-        vec![0.0, 1.0]
+        c.conditional_mixture(&[0.0]).unwrap().weights(),
+        &[0.0, 1.0]
     );
 }
 

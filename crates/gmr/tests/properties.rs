@@ -54,7 +54,7 @@ proptest! {
         let mx = parts.iter().map(|p| p.2).fold(f64::NEG_INFINITY, f64::max);
         let tot: f64 = parts.iter().map(|p| (p.2 - mx).exp()).sum();
         let h: Vec<f64> = parts.iter().map(|p| (p.2 - mx).exp() / tot).collect();
-        assert_close("h", &mix.weights, &h, 1e-9, 1.0);
+        assert_close("h", mix.weights(), &h, 1e-9, 1.0);
         for c in 0..k {
             let scale = parts[c].0.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             assert_close("component mean", mix.mean(c).unwrap(), &parts[c].0, 1e-9, scale);
