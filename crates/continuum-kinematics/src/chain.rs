@@ -1,9 +1,7 @@
 //! The chain of N links and its forward kinematics.
 
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use serde::{Deserialize, Serialize};
-
 use crate::{KinematicsError, LinkJoint};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 /// Normalised arm index `s` of link `i` of `n`: `i / (n - 1)`, so the base
 /// link has `s = 0` and the tip link `s = 1`. A single link (`n = 1`) has
@@ -21,14 +19,45 @@ pub fn link_s(i: usize, n: usize) -> f64 {
 /// Link `i` turns by its joint's rotation `Rx Ry Rz` relative to the frame
 /// of link `i - 1` (the base frame for link 0), then runs along its new
 /// local x axis for `rest_length / n_links + dl`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// Built by [`Chain::new`] (or read back with the `serde` feature), which
+/// checks it, so a value of this type always has at least one link, a
+/// finite positive rest length and a finite base frame.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(try_from = "ChainData", into = "ChainData"))]
 pub struct Chain {
-    /// Number of links N (>= 1).
-    pub n_links: usize,
-    /// Rest length L0 of the whole arm, metres.
-    pub rest_length: f64,
-    /// The base frame: origin at the arm's base, x axis along the arm.
-    pub base: Isometry3<f64>,
+    n_links: usize,
+    rest_length: f64,
+    base: Isometry3<f64>,
+}
+
+/// The stored form of a [`Chain`] (checked when read back).
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
+struct ChainData {
+    n_links: usize,
+    rest_length: f64,
+    base: Isometry3<f64>,
+}
+
+#[cfg(feature = "serde")]
+impl From<Chain> for ChainData {
+    fn from(c: Chain) -> Self {
+        Self {
+            n_links: c.n_links,
+            rest_length: c.rest_length,
+            base: c.base,
+        }
+    }
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<ChainData> for Chain {
+    type Error = KinematicsError;
+    fn try_from(d: ChainData) -> Result<Self, KinematicsError> {
+        Chain::new(d.n_links, d.rest_length, d.base)
+    }
 }
 
 impl Chain {
@@ -41,36 +70,42 @@ impl Chain {
         rest_length: f64,
         base: Isometry3<f64>,
     ) -> Result<Self, KinematicsError> {
-        let chain = Self {
-            n_links,
-            rest_length,
-            base,
-        };
-        chain.validate()?;
-        Ok(chain)
-    }
-
-    /// Checks the invariants of [`Chain::new`] (the fields are public, so a
-    /// deserialised chain is checked again before use).
-    pub fn validate(&self) -> Result<(), KinematicsError> {
-        if self.n_links == 0 {
+        if n_links == 0 {
             return Err(KinematicsError::NoLinks);
         }
-        if !(self.rest_length.is_finite() && self.rest_length > 0.0) {
-            return Err(KinematicsError::BadRestLength(self.rest_length));
+        if !(rest_length.is_finite() && rest_length > 0.0) {
+            return Err(KinematicsError::BadRestLength(rest_length));
         }
-        let b = &self.base;
-        if !(b.translation.vector.iter().all(|v| v.is_finite())
-            && b.rotation.coords.iter().all(|v| v.is_finite()))
+        if !(base.translation.vector.iter().all(|v| v.is_finite())
+            && base.rotation.coords.iter().all(|v| v.is_finite()))
         {
             return Err(KinematicsError::BadBase);
         }
-        Ok(())
+        Ok(Self {
+            n_links,
+            rest_length,
+            base,
+        })
+    }
+
+    /// Number of links N (>= 1).
+    pub fn n_links(&self) -> usize {
+        self.n_links
+    }
+
+    /// Rest length L0 of the whole arm, metres.
+    pub fn rest_length(&self) -> f64 {
+        self.rest_length
+    }
+
+    /// The base frame: origin at the arm's base, x axis along the arm.
+    pub fn base(&self) -> &Isometry3<f64> {
+        &self.base
     }
 
     /// Rest length of one link, `L0 / N`.
     pub fn link_rest_length(&self) -> f64 {
-        self.rest_length / self.n_links.max(1) as f64
+        self.rest_length / self.n_links as f64
     }
 
     /// Forward kinematics: the frame at the base and at the end of every link.
@@ -78,7 +113,6 @@ impl Chain {
     /// Errors: a number of joints other than `n_links`, a non-finite joint
     /// variable, a link whose length `L0/N + dl` is not positive.
     pub fn forward(&self, joints: &[LinkJoint]) -> Result<ArmShape, KinematicsError> {
-        self.validate()?;
         if joints.len() != self.n_links {
             return Err(KinematicsError::JointCount {
                 expected: self.n_links,
@@ -329,6 +363,7 @@ mod tests {
         ));
     }
 
+    #[cfg(feature = "serde")]
     #[test]
     fn chain_serialises_and_reads_back() {
         let base = Isometry3::new(Vector3::new(0.1, 0.0, -0.2), Vector3::new(0.0, 0.3, 0.1));
@@ -344,6 +379,10 @@ mod tests {
         };
         let back: LinkJoint = serde_json::from_str(&serde_json::to_string(&j).unwrap()).unwrap();
         assert_eq!(back, j);
+        // A stored chain is checked like a new one.
+        let bad = text.replace("\"n_links\":12", "\"n_links\":0");
+        assert_ne!(bad, text);
+        assert!(serde_json::from_str::<Chain>(&bad).is_err());
     }
 
     #[test]

@@ -5,13 +5,12 @@
 //! `theta_z` are bending about the local y and z axes.
 
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
-use serde::{Deserialize, Serialize};
-
 /// The four joint variables of one link: three Euler angles (radians) of the
 /// link's rotation relative to the previous link's frame (or the base frame
 /// for link 0), and the elongation `dl` (metres) of the link over its rest
 /// length `L0 / N`.
-#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct LinkJoint {
     /// Rotation about the local x axis (torsion), radians.
     pub theta_x: f64,
@@ -105,7 +104,7 @@ pub fn euler_from_rotation(r: &Rotation3<f64>) -> (f64, f64, f64) {
 ///
 /// For `v` along `-x` (a link folding back onto the previous one) the axis is not
 /// unique; the rotation by pi about z is returned.
-pub fn minimal_rotation_from_x(v: &Vector3<f64>) -> Rotation3<f64> {
+pub(crate) fn minimal_rotation_from_x(v: &Vector3<f64>) -> Rotation3<f64> {
     let norm = v.norm();
     if !(norm > 0.0 && norm.is_finite()) {
         return Rotation3::identity();
@@ -142,7 +141,7 @@ pub fn minimal_rotation_from_x(v: &Vector3<f64>) -> Rotation3<f64> {
 /// [`minimal_rotation_from_x`] of `v` and its Euler angles
 /// ([`euler_from_rotation`]), the angles read directly from `v` (the hot
 /// loop of joint extraction: no matrix, three `atan2`).
-pub fn minimal_rotation_with_euler(v: &Vector3<f64>) -> (Rotation3<f64>, (f64, f64, f64)) {
+pub(crate) fn minimal_rotation_with_euler(v: &Vector3<f64>) -> (Rotation3<f64>, (f64, f64, f64)) {
     let norm = v.norm();
     let u = v / norm;
     let cb = (u.x * u.x + u.y * u.y).sqrt();

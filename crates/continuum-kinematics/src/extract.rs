@@ -108,8 +108,8 @@ impl JointExtractor {
         markers: &[Point3<f64>],
         scratch: &mut Vec<Point3<f64>>,
     ) -> Result<SampleJoints, KinematicsError> {
-        let origin = Point3::from(self.chain.base.translation.vector);
-        let x = self.chain.base.rotation * Vector3::x();
+        let origin = Point3::from(self.chain.base().translation.vector);
+        let x = self.chain.base().rotation * Vector3::x();
         let tangent = self.clamp_base_tangent.then_some(&x);
         let curve = base_curve(&origin, tangent, self.natural_tip, markers, scratch)?;
         Ok(self.extract_from_curve(&curve, scratch))
@@ -123,9 +123,9 @@ impl JointExtractor {
         curve: &MarkerCurve,
         scratch: &mut Vec<Point3<f64>>,
     ) -> SampleJoints {
-        let n = self.chain.n_links;
+        let n = self.chain.n_links();
         let l0 = self.chain.link_rest_length();
-        let base = &self.chain.base;
+        let base = self.chain.base();
         curve.resample_into(n, scratch);
 
         let mut joints = Vec::with_capacity(n);

@@ -113,7 +113,7 @@ pub fn base_curve(
 
 /// The median of the values (mean of the two middle ones for an even count).
 /// `None` for an empty slice.
-pub fn median(values: &[f64]) -> Option<f64> {
+pub(crate) fn median(values: &[f64]) -> Option<f64> {
     let mut v = values.to_vec();
     let n = v.len();
     if n == 0 {

@@ -49,7 +49,7 @@ fn read(name: &str) -> Recordings {
 fn check(name: &str, links: usize) {
     let rec = read(name);
     let out = extract_recordings(&rec, links, None).unwrap();
-    let base = out.chain.base;
+    let base = *out.chain.base();
     assert!(
         base.translation.vector.norm() < 1e-3,
         "{name}: base at {}",
@@ -61,9 +61,9 @@ fn check(name: &str, links: usize) {
         base.rotation.angle()
     );
     assert!(
-        (out.chain.rest_length - 0.4).abs() < 0.004,
+        (out.chain.rest_length() - 0.4).abs() < 0.004,
         "{name}: L0 {}",
-        out.chain.rest_length
+        out.chain.rest_length()
     );
     let (mut sse, mut count) = (0.0, 0usize);
     for (d, samples) in rec.demos.iter().zip(&out.samples) {

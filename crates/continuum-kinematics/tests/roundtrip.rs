@@ -184,13 +184,13 @@ fn recordings_give_base_rest_length_and_joints_back() {
     let out = extract_recordings(&rec, n, None).unwrap();
     // Start tangents of the curves deviate from +x by half a link's bend.
     assert!(
-        out.chain.base.rotation.angle() < 0.05,
+        out.chain.base().rotation.angle() < 0.05,
         "{}",
-        out.chain.base.rotation.angle()
+        out.chain.base().rotation.angle()
     );
-    assert!((out.chain.rest_length - l0).abs() < 1e-4);
+    assert!((out.chain.rest_length() - l0).abs() < 1e-4);
     let given = extract_recordings(&rec, n, Some(l0)).unwrap();
-    assert_eq!(given.chain.rest_length, l0);
+    assert_eq!(given.chain.rest_length(), l0);
     assert_eq!(given.samples[0].len(), 9);
     assert!(extract_recordings(&rec, 0, None).is_err());
     assert!(extract_recordings(&rec, n, Some(-1.0)).is_err());

@@ -39,7 +39,9 @@ fn read_csv(path: &str) -> Result<(Vec<String>, Mat<f64>), Box<dyn Error>> {
 }
 
 fn main() -> Result<(), Box<dyn Error>> {
-    let path = std::env::args().nth(1).unwrap_or_else(|| SAMPLE.to_string());
+    let path = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| SAMPLE.to_string());
     let (columns, data) = read_csv(&path)?;
     println!("{path}: {} rows, columns {columns:?}", data.nrows());
 

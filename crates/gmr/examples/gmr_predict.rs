@@ -58,7 +58,9 @@ fn main() -> Result<(), Box<dyn Error>> {
     }
 
     // Many queries at once (on rayon's current pool).
-    let xs: Vec<f64> = (0..=100).map(|i| 0.3 + i as f64 * (2.0 * PI - 0.6) / 100.0).collect();
+    let xs: Vec<f64> = (0..=100)
+        .map(|i| 0.3 + i as f64 * (2.0 * PI - 0.6) / 100.0)
+        .collect();
     let batch = cond.predict_batch(&xs)?;
     let worst = xs
         .iter()

@@ -1,8 +1,6 @@
 //! The fitted domain: the data's bounding box in (t, s), mapped affinely to
 //! the normalised square [-1, 1]^2 where the bases live.
 
-use serde::{Deserialize, Serialize};
-
 use crate::SurfaceError;
 
 /// A box `[t_min, t_max] x [s_min, s_max]` and its affine map onto [-1, 1]^2.
@@ -10,7 +8,8 @@ use crate::SurfaceError;
 /// An axis of zero width (all points share one t, or one s) is given a
 /// half-width of 1 around its value, so the map stays finite; a fit of any
 /// degree above 0 along that axis is then rank-deficient (see the crate docs).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Domain {
     /// Smallest t of the data.
     pub t_min: f64,

@@ -1,12 +1,13 @@
 //! Legendre polynomials P_0..P_n and their derivatives by the three-term
 //! recurrence, on the normalised coordinate x in [-1, 1].
 
-/// Largest polynomial degree the crate supports.
+/// Largest polynomial degree the crate supports (exported as
+/// [`crate::MAX_POLYNOMIAL_DEGREE`]).
 pub const MAX_DEGREE: usize = 20;
 
 /// Writes P_0(x)..P_n(x) into `p[..=n]` (n = `p.len() - 1`), by
 /// (k + 1) P_{k+1} = (2k + 1) x P_k - k P_{k-1}.
-pub fn values(x: f64, p: &mut [f64]) {
+pub(crate) fn values(x: f64, p: &mut [f64]) {
     let Some(n) = p.len().checked_sub(1) else {
         return;
     };
@@ -22,7 +23,7 @@ pub fn values(x: f64, p: &mut [f64]) {
 
 /// Values into `p` and derivatives into `dp` (same length), using
 /// P'_{k+1} = P'_{k-1} + (2k + 1) P_k.
-pub fn values_and_derivatives(x: f64, p: &mut [f64], dp: &mut [f64]) {
+pub(crate) fn values_and_derivatives(x: f64, p: &mut [f64], dp: &mut [f64]) {
     values(x, p);
     let n = p.len().min(dp.len());
     if n == 0 {
@@ -39,7 +40,7 @@ pub fn values_and_derivatives(x: f64, p: &mut [f64], dp: &mut [f64]) {
 
 /// Column-wise Legendre values for many points: `out[k]` receives P_k(x_i) for
 /// every i (each `out[k]` has `x.len()` entries); used to build designs fast.
-pub fn columns(x: &[f64], n: usize) -> Vec<Vec<f64>> {
+pub(crate) fn columns(x: &[f64], n: usize) -> Vec<Vec<f64>> {
     let mut out: Vec<Vec<f64>> = Vec::with_capacity(n + 1);
     out.push(vec![1.0; x.len()]);
     if n >= 1 {

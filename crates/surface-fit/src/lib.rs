@@ -1,74 +1,47 @@
-//! Least-squares surfaces over (t, s): the smoothing stage of the method.
+#![doc = include_str!("../README.md")]
 //!
-//! PAPER.md (section on the continuum arm, before Fig. 2) smooths the joint
-//! variables theta_x, theta_y, theta_z and dL, sampled over task time t and
-//! arm index s, "through a two-dimensional polynomial fitting (surface
-//! fitting) with a 7-degree polynomial". The paper numbers no equation for
-//! this step; this crate implements it and a better default:
+//! ## API
 //!
-//! * [`PolynomialSmoother`]: least squares in the products P_i(u) P_j(v) of
-//!   Legendre polynomials on the data's bounding box mapped to [-1, 1]^2,
-//!   total degree (i + j <= d) or tensor degree (i, j <= d), optional ridge.
-//!   Solved by the corrected semi-normal equations (Cholesky of the
-//!   well-conditioned Legendre Gram matrix plus one refinement step, which is
-//!   as accurate as QR there) with a column-pivoted QR fallback; one
-//!   factorisation serves every value column.
-//! * [`PSplineSmoother`]: tensor-product B-splines with a difference penalty on
-//!   the coefficients (P-splines), the penalty chosen per value column by
-//!   generalised cross-validation; gridded data use the Kronecker structure
-//!   so every trial penalty costs O(coefficients).
-//!
-//! Both are [`Smoother`]s that return a [`Surface`] evaluable with its partial
-//! derivatives d/dt and d/ds (velocities along t and along s); every surface
-//! converts to a serialisable [`FittedSurface`].
-//!
-//! ```
-//! use faer::Mat;
-//! use surface_fit::{Basis, PolynomialSmoother, Smoother};
-//!
-//! // z = 1 + 2 t s - s^2 sampled on a 6 x 6 grid of [0, 1]^2.
-//! let (mut t, mut s) = (Vec::new(), Vec::new());
-//! for i in 0..6 {
-//!     for j in 0..6 {
-//!         t.push(i as f64 / 5.0);
-//!         s.push(j as f64 / 5.0);
-//!     }
-//! }
-//! let z = Mat::from_fn(36, 1, |r, _| 1.0 + 2.0 * t[r] * s[r] - s[r] * s[r]);
-//! let fit = PolynomialSmoother::new(2, Basis::Total).fit(&t, &s, z.as_ref())?;
-//! let (mut v, mut dt, mut ds) = ([0.0], [0.0], [0.0]);
-//! fit.eval_with_derivatives(0.5, 0.25, &mut v, &mut dt, &mut ds)?;
-//! assert!((v[0] - (1.0 + 0.25 - 0.0625)).abs() < 1e-12);
-//! assert!((dt[0] - 0.5).abs() < 1e-12 && (ds[0] - (1.0 - 0.5)).abs() < 1e-12);
-//! # Ok::<(), surface_fit::SurfaceError>(())
-//! ```
+//! * [`PolynomialSmoother`] ([`Basis::Total`] or [`Basis::Tensor`]) fits a
+//!   [`PolynomialSurface`]; [`PSplineSmoother`] ([`Lambda::Gcv`] or
+//!   [`Lambda::Fixed`]) fits a [`PSplineSurface`], with the chosen
+//!   [`ColumnPenalty`] per value column.
+//! * Both are [`Smoother`]s (scattered data with [`Smoother::fit`], full
+//!   grids with [`Smoother::fit_grid`]) returning a [`Surface`]: values and
+//!   d/dt, d/ds at a point or on a grid, the RMSE per column, the fitted
+//!   [`Domain`]; every surface converts to a [`FittedSurface`].
+//! * Option ranges: [`MAX_POLYNOMIAL_DEGREE`], [`MAX_SPLINE_DEGREE`],
+//!   [`MAX_SEGMENTS`]. Every failure is a [`SurfaceError`] that says what and
+//!   where.
+
+#![deny(missing_docs)]
 
 mod accumulate;
 mod bspline;
 mod domain;
 mod error;
 mod gcv;
-pub mod legendre;
+mod legendre;
 mod lstsq;
 mod polynomial;
 mod pspline;
 mod psurface;
 mod surface;
 
-use serde::{Deserialize, Serialize};
-
 pub use bspline::MAX_SPLINE_DEGREE;
 pub use domain::Domain;
 pub use error::SurfaceError;
+pub use legendre::MAX_DEGREE as MAX_POLYNOMIAL_DEGREE;
 pub use polynomial::{Basis, PolynomialSmoother, PolynomialSurface};
 pub use pspline::{GUARD_RIDGE, Lambda, MAX_SEGMENTS, PSplineSmoother};
 pub use psurface::{ColumnPenalty, PSplineSurface};
 pub use surface::{GridValues, Smoother, Surface};
 
-/// Any fitted surface of this crate, in a serialisable form
-/// (`{"kind": "polynomial", ...}` or `{"kind": "pspline", ...}`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase")]
+/// Any fitted surface of this crate as one value; with the `serde` feature it
+/// serialises as `{"kind": "polynomial", ...}` or `{"kind": "pspline", ...}`.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "lowercase"))]
 pub enum FittedSurface {
     /// A Legendre polynomial surface.
     Polynomial(PolynomialSurface),

@@ -3,19 +3,18 @@
 
 use std::str::FromStr;
 
-use faer::{Mat, MatRef};
-use serde::{Deserialize, Serialize};
-
 use crate::legendre::{self, MAX_DEGREE};
 use crate::lstsq::{self, BlockDesign, LstsqFailure};
 use crate::surface::{
     check_len, check_point, check_scattered, distinct_points_up_to, flatten_grid,
 };
 use crate::{Domain, FittedSurface, Smoother, Surface, SurfaceError};
+use faer::{Mat, MatRef};
 
 /// Which products P_i(u) P_j(v) span the surface.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum Basis {
     /// i + j <= degree: (d + 1)(d + 2) / 2 terms.
     Total,
@@ -61,7 +60,8 @@ impl FromStr for Basis {
 }
 
 /// Least-squares polynomial smoother (the paper's: degree 7, total basis).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PolynomialSmoother {
     /// Polynomial degree, 0..=20.
     pub degree: usize,
@@ -224,8 +224,12 @@ impl Smoother for PolynomialSmoother {
 }
 
 /// Fitted polynomial surfaces: Legendre coefficients on the normalised domain.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "PolynomialSurfaceData", into = "PolynomialSurfaceData")]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "PolynomialSurfaceData", into = "PolynomialSurfaceData")
+)]
 pub struct PolynomialSurface {
     degree: usize,
     basis: Basis,
@@ -237,7 +241,8 @@ pub struct PolynomialSurface {
 }
 
 /// The stored form of a [`PolynomialSurface`] (validated when read back).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg(feature = "serde")]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct PolynomialSurfaceData {
     degree: usize,
     basis: Basis,
@@ -248,6 +253,7 @@ struct PolynomialSurfaceData {
     rmse: Vec<f64>,
 }
 
+#[cfg(feature = "serde")]
 impl From<PolynomialSurface> for PolynomialSurfaceData {
     fn from(p: PolynomialSurface) -> Self {
         Self {
@@ -261,6 +267,7 @@ impl From<PolynomialSurface> for PolynomialSurfaceData {
     }
 }
 
+#[cfg(feature = "serde")]
 impl TryFrom<PolynomialSurfaceData> for PolynomialSurface {
     type Error = SurfaceError;
     fn try_from(d: PolynomialSurfaceData) -> Result<Self, SurfaceError> {

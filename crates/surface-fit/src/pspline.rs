@@ -14,17 +14,15 @@
 //! W_s = G_s / n_s, so with B = B_t (x) B_s the whole system diagonalises with
 //! the 1-D generalised eigenvectors of (P_t, G_t) and (P_s, G_s).
 
-use faer::linalg::matmul::matmul;
-use faer::linalg::solvers::Solve;
-use faer::{Accum, Mat, MatRef, Par, Side};
-use serde::{Deserialize, Serialize};
-
 use crate::accumulate::{CHUNK, accumulate};
 use crate::bspline::{Basis1d, MAX_SPLINE_DEGREE, difference_penalty};
 use crate::gcv::Criterion;
 use crate::psurface::{ColumnPenalty, PSplineSurface};
 use crate::surface::{check_grid, check_scattered, distinct_points_up_to};
 use crate::{Domain, Smoother, Surface, SurfaceError};
+use faer::linalg::matmul::matmul;
+use faer::linalg::solvers::Solve;
+use faer::{Accum, Mat, MatRef, Par, Side};
 
 /// Relative size of the ridge added to Gram matrices so that segments without
 /// data (whose basis functions vanish at every point) leave them invertible.
@@ -33,7 +31,8 @@ pub const GUARD_RIDGE: f64 = 1e-12;
 pub const MAX_SEGMENTS: usize = 1000;
 
 /// How the penalty weights are chosen.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Lambda {
     /// Per value column by generalised cross-validation over one weight
     /// lambda, with lambda_s = ratio * lambda_t fixed by
@@ -49,7 +48,8 @@ pub enum Lambda {
 }
 
 /// Tensor-product P-spline smoother.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PSplineSmoother {
     /// Segments (knot intervals) along t, 1..=1000.
     pub segments_t: usize,

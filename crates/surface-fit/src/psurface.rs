@@ -1,13 +1,12 @@
 //! The fitted tensor-product B-spline surfaces and their evaluation.
 
-use serde::{Deserialize, Serialize};
-
 use crate::bspline::{Basis1d, MAX_SPLINE_DEGREE};
 use crate::surface::{check_len, check_point};
 use crate::{Domain, FittedSurface, Surface, SurfaceError};
 
 /// The penalty used for one value column.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ColumnPenalty {
     /// Weight of the t-direction difference penalty.
     pub lambda_t: f64,
@@ -22,8 +21,12 @@ pub struct ColumnPenalty {
 
 /// Fitted P-spline surfaces: coefficients of the tensor B-spline basis on the
 /// normalised domain, one set per value column.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "PSplineSurfaceData", into = "PSplineSurfaceData")]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "PSplineSurfaceData", into = "PSplineSurfaceData")
+)]
 pub struct PSplineSurface {
     pub(crate) domain: Domain,
     pub(crate) bt: Basis1d,
@@ -36,7 +39,8 @@ pub struct PSplineSurface {
 }
 
 /// Stored form of a [`PSplineSurface`] (validated when read back).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[cfg(feature = "serde")]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct PSplineSurfaceData {
     domain: Domain,
     segments_t: usize,
@@ -48,6 +52,7 @@ struct PSplineSurfaceData {
     penalties: Vec<ColumnPenalty>,
 }
 
+#[cfg(feature = "serde")]
 impl From<PSplineSurface> for PSplineSurfaceData {
     fn from(p: PSplineSurface) -> Self {
         Self {
@@ -63,6 +68,7 @@ impl From<PSplineSurface> for PSplineSurfaceData {
     }
 }
 
+#[cfg(feature = "serde")]
 impl TryFrom<PSplineSurfaceData> for PSplineSurface {
     type Error = SurfaceError;
     fn try_from(d: PSplineSurfaceData) -> Result<Self, SurfaceError> {

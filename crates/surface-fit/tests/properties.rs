@@ -199,6 +199,7 @@ fn eval_grid_matches_pointwise_evaluation() {
     }
 }
 
+#[cfg(feature = "serde")]
 #[test]
 fn surfaces_round_trip_through_json() {
     let (ts, ss, vals) = noisy_grid(20, 8, 2, 1);

@@ -133,7 +133,7 @@ pub fn run(args: &JointsArgs) -> Result<(), CliError> {
         "samples": n_samples,
         "markers": rec.n_markers,
         "links": n,
-        "rest_length": chain.rest_length,
+        "rest_length": chain.rest_length(),
         "roundtrip_rmse": roundtrip_rmse,
         "joints_seconds": seconds,
     }))

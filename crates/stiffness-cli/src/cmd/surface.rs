@@ -11,7 +11,7 @@ use crate::output::{print_summary, write_csv};
 use crate::table::{Table, read_table};
 
 /// Largest degree the command accepts.
-const MAX_DEGREE: usize = surface_fit::legendre::MAX_DEGREE;
+const MAX_DEGREE: usize = surface_fit::MAX_POLYNOMIAL_DEGREE;
 
 /// Arguments of `stiffness surface fit`.
 #[derive(Debug, Args)]
