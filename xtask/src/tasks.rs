@@ -19,9 +19,15 @@ fn cargo() -> String {
 
 /// Runs `cargo ARGS` in the workspace root; error when it fails.
 pub fn run_cargo(args: &[&str]) -> Result<(), String> {
+    run_cargo_with_env(args, &[])
+}
+
+/// [`run_cargo`] with extra environment variables.
+pub fn run_cargo_with_env(args: &[&str], env: &[(&str, &str)]) -> Result<(), String> {
     eprintln!("xtask: cargo {}", args.join(" "));
     let status = Command::new(cargo())
         .args(args)
+        .envs(env.iter().copied())
         .current_dir(workspace_root())
         .status()
         .map_err(|e| format!("cannot run cargo: {e}"))?;
@@ -125,9 +131,128 @@ pub fn bench(quick: bool, packages: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-/// fmt --check, clippy -D warnings, the workspace tests, then the suite.
+/// The library crates: each must build without its default features.
+pub const LIBRARY_CRATES: &[&str] = &[
+    "gmm-em",
+    "gmr",
+    "riccati",
+    "surface-fit",
+    "continuum-kinematics",
+    "stiffness-learn",
+    "stiffness-report",
+];
+
+/// Arguments for the examples that are tools rather than demonstrations
+/// (the others run without arguments). `scratch` is a folder they may write to.
+fn example_args(name: &str, scratch: &Path) -> Vec<String> {
+    let root = workspace_root();
+    match name {
+        // N, K, iterations: a few milliseconds instead of the timing run's seconds.
+        "em_timing" => ["20000", "4", "2"].map(String::from).to_vec(),
+        "svg_to_png" => vec![
+            scratch.display().to_string(),
+            root.join("docs/figures/planar-stiffness_maps.svg")
+                .display()
+                .to_string(),
+        ],
+        _ => Vec::new(),
+    }
+}
+
+/// Builds every example of every workspace crate (the same build as the
+/// tests', so nothing is compiled again) and returns (name, executable).
+fn build_examples() -> Result<Vec<(String, PathBuf)>, String> {
+    let args = [
+        "build",
+        "--workspace",
+        "--examples",
+        "--message-format=json-render-diagnostics",
+    ];
+    eprintln!("xtask: cargo {}", args.join(" "));
+    let out = Command::new(cargo())
+        .args(args)
+        .current_dir(workspace_root())
+        .stderr(std::process::Stdio::inherit())
+        .output()
+        .map_err(|e| format!("cannot run cargo: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "`cargo {}` failed ({})",
+            args.join(" "),
+            out.status
+        ));
+    }
+    let mut found = Vec::new();
+    for line in String::from_utf8_lossy(&out.stdout).lines() {
+        let Ok(msg) = serde_json::from_str::<serde_json::Value>(line) else {
+            continue;
+        };
+        let is_example = msg["reason"] == "compiler-artifact"
+            && msg["target"]["kind"]
+                .as_array()
+                .is_some_and(|k| k.iter().any(|v| v == "example"));
+        if let (true, Some(name), Some(exe)) = (
+            is_example,
+            msg["target"]["name"].as_str(),
+            msg["executable"].as_str(),
+        ) {
+            found.push((name.to_string(), PathBuf::from(exe)));
+        }
+    }
+    found.sort();
+    if found.is_empty() {
+        return Err("no example was built".into());
+    }
+    Ok(found)
+}
+
+/// Runs every example once (from the workspace root); error on the first failure.
+pub fn run_examples() -> Result<(), String> {
+    let scratch = std::env::temp_dir().join(format!("xtask-examples-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch)
+        .map_err(|e| format!("cannot create {}: {e}", scratch.display()))?;
+    let result = build_examples().and_then(|examples| {
+        for (name, exe) in &examples {
+            let args = example_args(name, &scratch);
+            eprintln!("xtask: example {name} {}", args.join(" "));
+            let clock = std::time::Instant::now();
+            let status = Command::new(exe)
+                .args(&args)
+                .current_dir(workspace_root())
+                .status()
+                .map_err(|e| format!("cannot run example {name}: {e}"))?;
+            if !status.success() {
+                return Err(format!("example {name} failed ({status})"));
+            }
+            eprintln!(
+                "xtask: example {name} ok in {:.2} s",
+                clock.elapsed().as_secs_f64()
+            );
+        }
+        Ok(())
+    });
+    let _ = std::fs::remove_dir_all(&scratch);
+    result
+}
+
+/// The whole CI, in order: `cargo fmt --check`, clippy with `-D warnings`,
+/// `cargo test --workspace` (the README's test command), every example,
+/// each library crate built with `--no-default-features`, `cargo doc` with
+/// `-D warnings`, the regression suite (release binary), and
+/// `cargo package --workspace` (which builds every packaged crate from its
+/// package, sibling crates resolved from the packages just made). Stops at
+/// the first failure.
 pub fn ci() -> Result<bool, String> {
+    let clock = std::time::Instant::now();
+    let step = |name: &str| {
+        eprintln!(
+            "\n=== xtask ci: {name} ({:.0} s)",
+            clock.elapsed().as_secs_f64()
+        );
+    };
+    step("fmt");
     run_cargo(&["fmt", "--all", "--check"])?;
+    step("clippy");
     run_cargo(&[
         "clippy",
         "--workspace",
@@ -136,6 +261,141 @@ pub fn ci() -> Result<bool, String> {
         "-D",
         "warnings",
     ])?;
+    step("tests");
     run_cargo(&["test", "--workspace"])?;
-    regress(&Regress::default())
+    step("examples");
+    run_examples()?;
+    step("library crates without default features");
+    for krate in LIBRARY_CRATES {
+        run_cargo(&["build", "-p", krate, "--no-default-features"])?;
+    }
+    step("doc");
+    run_cargo_with_env(
+        &["doc", "--workspace", "--no-deps"],
+        &[("RUSTDOCFLAGS", "-D warnings")],
+    )?;
+    step("regress");
+    if !regress(&Regress::default())? {
+        return Ok(false);
+    }
+    step("package");
+    package_and_verify()?;
+    step("done");
+    Ok(true)
+}
+
+/// The target folder cargo uses (`CARGO_TARGET_DIR` or `target/`).
+fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map_or_else(|| workspace_root().join("target"), PathBuf::from)
+}
+
+/// The workspace crates, from `cargo metadata`.
+struct Members {
+    /// Name and version of every crate that may be published.
+    public: Vec<(String, String)>,
+    /// Names of the crates with `publish = false`.
+    private: Vec<String>,
+}
+
+fn workspace_crates() -> Result<Members, String> {
+    let out = Command::new(cargo())
+        .args(["metadata", "--no-deps", "--format-version", "1"])
+        .current_dir(workspace_root())
+        .output()
+        .map_err(|e| format!("cannot run cargo metadata: {e}"))?;
+    if !out.status.success() {
+        return Err(format!("`cargo metadata` failed ({})", out.status));
+    }
+    let meta: serde_json::Value =
+        serde_json::from_slice(&out.stdout).map_err(|e| format!("cargo metadata: {e}"))?;
+    let (mut public, mut private) = (Vec::new(), Vec::new());
+    for p in meta["packages"].as_array().into_iter().flatten() {
+        let (Some(name), Some(version)) = (p["name"].as_str(), p["version"].as_str()) else {
+            continue;
+        };
+        // `publish = false` shows as an empty list of registries.
+        if p["publish"].as_array().is_some_and(Vec::is_empty) {
+            private.push(name.to_string());
+        } else {
+            public.push((name.to_string(), version.to_string()));
+        }
+    }
+    public.sort();
+    private.sort();
+    Ok(Members { public, private })
+}
+
+/// `cargo package` for every publishable crate, then a build of all the
+/// packages together, each one compiled from the contents of its `.crate`
+/// file, its sibling dependencies resolved to the sibling packages.
+///
+/// `cargo package --workspace` verifies the same by building every package
+/// on its own; each of those builds resolves its own features, so faer,
+/// nalgebra and their dependencies are compiled once per package (about
+/// 9 CPU-minutes on this workspace, several times the rest of the
+/// packaging). One build of all packages catches the same faults (a file
+/// missing from a package, a sibling dependency without a version, a crate
+/// that only builds inside the workspace) at the cost of one dependency
+/// build; the builds without default features check each library crate's
+/// own features.
+pub fn package_and_verify() -> Result<(), String> {
+    let Members {
+        public: crates,
+        private: excluded,
+    } = workspace_crates()?;
+    let mut args = vec!["package", "--workspace", "--no-verify"];
+    for name in &excluded {
+        args.extend(["--exclude", name.as_str()]);
+    }
+    run_cargo(&args)?;
+    let packages = target_dir().join("package");
+    let verify = packages.join("verify");
+    if verify.exists() {
+        std::fs::remove_dir_all(&verify)
+            .map_err(|e| format!("cannot clear {}: {e}", verify.display()))?;
+    }
+    std::fs::create_dir_all(&verify)
+        .map_err(|e| format!("cannot create {}: {e}", verify.display()))?;
+    let mut members = String::new();
+    let mut patches = String::new();
+    for (name, version) in &crates {
+        let file = packages.join(format!("{name}-{version}.crate"));
+        let status = Command::new("tar")
+            .arg("-xzf")
+            .arg(&file)
+            .arg("-C")
+            .arg(&verify)
+            .status()
+            .map_err(|e| format!("cannot run tar: {e}"))?;
+        if !status.success() {
+            return Err(format!("cannot unpack {} ({status})", file.display()));
+        }
+        members.push_str(&format!("    \"{name}-{version}\",\n"));
+        patches.push_str(&format!("{name} = {{ path = \"{name}-{version}\" }}\n"));
+    }
+    let manifest = format!(
+        "# Written by `cargo xtask ci`: the packages of the workspace, built together.\n\
+         [workspace]\nresolver = \"3\"\nmembers = [\n{members}]\n\n\
+         [patch.crates-io]\n{patches}\n\
+         [profile.dev]\ndebug = false\n"
+    );
+    std::fs::write(verify.join("Cargo.toml"), manifest)
+        .map_err(|e| format!("cannot write the verification workspace: {e}"))?;
+    // The workspace's lock file: the packages build against the same versions.
+    std::fs::copy(
+        workspace_root().join("Cargo.lock"),
+        verify.join("Cargo.lock"),
+    )
+    .map_err(|e| format!("cannot copy Cargo.lock: {e}"))?;
+    let manifest_path = verify.join("Cargo.toml").display().to_string();
+    let target = packages.join("verify-target").display().to_string();
+    run_cargo(&[
+        "build",
+        "--workspace",
+        "--manifest-path",
+        &manifest_path,
+        "--target-dir",
+        &target,
+    ])
 }
