@@ -1,5 +1,5 @@
 //! Independent checks of a written Gaussian mixture model: validation as in
-//! CONTRACT.md (Files) and the average log-likelihood of data under it, with
+//! docs/cli.md (Files) and the average log-likelihood of data under it, with
 //! a small Cholesky of its own (deliberately not the `gmm-em` crate: this is
 //! the check of that crate's output).
 

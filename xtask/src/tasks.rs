@@ -131,15 +131,18 @@ pub fn bench(quick: bool, packages: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-/// The library crates: each must build without its default features.
-pub const LIBRARY_CRATES: &[&str] = &[
+/// The library crates with optional features: each must build without its
+/// default features. None of them turns on a feature of another (gmr uses
+/// gmm-em without its defaults), so one build of all of them gives each the
+/// features it would have alone, with one build of their dependencies
+/// instead of one per crate. (stiffness-learn and stiffness-report have no
+/// features.)
+pub const FEATURED_CRATES: &[&str] = &[
     "gmm-em",
     "gmr",
     "riccati",
     "surface-fit",
     "continuum-kinematics",
-    "stiffness-learn",
-    "stiffness-report",
 ];
 
 /// Arguments for the examples that are tools rather than demonstrations
@@ -266,9 +269,11 @@ pub fn ci() -> Result<bool, String> {
     step("examples");
     run_examples()?;
     step("library crates without default features");
-    for krate in LIBRARY_CRATES {
-        run_cargo(&["build", "-p", krate, "--no-default-features"])?;
+    let mut args = vec!["build", "--no-default-features"];
+    for krate in FEATURED_CRATES {
+        args.extend(["-p", krate]);
     }
+    run_cargo(&args)?;
     step("doc");
     run_cargo_with_env(
         &["doc", "--workspace", "--no-deps"],
