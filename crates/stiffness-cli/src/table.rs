@@ -1,4 +1,4 @@
-//! Reading numeric CSV tables (CONTRACT.md, Files): a header line of column
+//! Reading numeric CSV tables (docs/cli.md, Files): a header line of column
 //! names, then rows of decimal numbers; empty lines ignored; every error names
 //! the file, the line and the column.
 

@@ -1,4 +1,4 @@
-//! Reading DEMOS.csv (CONTRACT.md, `stiffness learn`): columns `demo`
+//! Reading DEMOS.csv (docs/cli.md, `stiffness learn`): columns `demo`
 //! (integer id), `time` (seconds), `marker` (integer, 0 at the base up to
 //! M-1 at the tip), `x`, `y`, `z` (metres), rows in any order.
 //!

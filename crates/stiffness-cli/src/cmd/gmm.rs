@@ -1,4 +1,4 @@
-//! `stiffness gmm fit` and `stiffness gmm loglik` (CONTRACT.md).
+//! `stiffness gmm fit` and `stiffness gmm loglik` (docs/cli.md).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;

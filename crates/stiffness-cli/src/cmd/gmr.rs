@@ -1,4 +1,4 @@
-//! `stiffness gmr` (CONTRACT.md): Gaussian mixture regression of a model's
+//! `stiffness gmr` (docs/cli.md): Gaussian mixture regression of a model's
 //! output dimensions on its input dimensions, one moment-matched Gaussian per
 //! query row.
 

@@ -1,4 +1,4 @@
-//! `stiffness joints` (CONTRACT.md): joint variables of an N-link chain from
+//! `stiffness joints` (docs/cli.md): joint variables of an N-link chain from
 //! recorded marker positions, sample by sample, with no smoothing across
 //! samples.
 //!

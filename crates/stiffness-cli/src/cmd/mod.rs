@@ -1,4 +1,4 @@
-//! One module per command of CONTRACT.md.
+//! One module per command of docs/cli.md.
 
 pub mod demos_csv;
 pub mod gmm;

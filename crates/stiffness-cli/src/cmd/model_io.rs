@@ -1,4 +1,4 @@
-//! Reading and writing Gaussian mixture model files (CONTRACT.md, Files):
+//! Reading and writing Gaussian mixture model files (docs/cli.md, Files):
 //! JSON when the path ends in `.json`, CBOR when it ends in `.cbor`.
 
 use std::path::Path;

@@ -1,4 +1,4 @@
-//! `stiffness riccati` (CONTRACT.md).
+//! `stiffness riccati` (docs/cli.md).
 //!
 //! P.json is parsed into a `serde_json::Value` and validated by hand, so that
 //! every message names the field (and row, column, index) at fault; the solve

@@ -1,4 +1,4 @@
-//! `stiffness surface fit` (CONTRACT.md).
+//! `stiffness surface fit` (docs/cli.md).
 
 use std::path::PathBuf;
 use std::time::Instant;
