@@ -240,11 +240,10 @@ pub fn run_examples() -> Result<(), String> {
 
 /// The whole CI, in order: `cargo fmt --check`, clippy with `-D warnings`,
 /// `cargo test --workspace` (the README's test command), every example,
-/// each library crate built with `--no-default-features`, `cargo doc` with
-/// `-D warnings`, the regression suite (release binary), and
-/// `cargo package --workspace` (which builds every packaged crate from its
-/// package, sibling crates resolved from the packages just made). Stops at
-/// the first failure.
+/// the library crates built with `--no-default-features`, `cargo doc` with
+/// `-D warnings`, the regression suite (release binary), and the packaging
+/// of every publishable crate ([`package_and_verify`]). Stops at the first
+/// failure.
 pub fn ci() -> Result<bool, String> {
     let clock = std::time::Instant::now();
     let step = |name: &str| {
