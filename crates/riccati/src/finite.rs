@@ -1,7 +1,7 @@
 //! Finite horizon: the discrete backward recursion and the continuous Riccati
 //! ODE, both with time-varying state weights.
 //!
-//! Discrete (as `stiffness riccati` documents it in docs/cli.md): `P_T = terminal`, and for t = T−1, …, 0
+//! Discrete (docs/cli.md, `stiffness riccati`): `P_T = terminal`, and for t = T−1, …, 0
 //! `K_t = (R + BᵀP_{t+1}B)⁻¹BᵀP_{t+1}A`, `P_t = Q_t + AᵀP_{t+1}(A − BK_t)`
 //! (symmetrised after each step). K_t uses P_{t+1}.
 //!

@@ -237,7 +237,7 @@ pub const GMM_REG: Limit = limit(
 /// `surface fit --degree`.
 pub const SURFACE_DEGREE: Limit = limit(
     "--degree",
-    Bounds::int(1, surface_fit::legendre::MAX_DEGREE as u64),
+    Bounds::int(1, surface_fit::MAX_POLYNOMIAL_DEGREE as u64),
     "the Legendre basis is accurate up to this degree",
 );
 

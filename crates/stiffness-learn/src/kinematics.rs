@@ -65,7 +65,7 @@ pub(crate) struct Extractor {
 
 impl Extractor {
     pub(crate) fn new(chain: &Chain) -> Result<Self, LearnError> {
-        let inner = JointExtractor::new(chain.n_links, chain.rest_length, chain.base)
+        let inner = JointExtractor::new(chain.n_links(), chain.rest_length(), *chain.base())
             .map_err(kin_error(Stage::JointVariables, "the chain"))?;
         Ok(Self {
             inner,

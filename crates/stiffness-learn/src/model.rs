@@ -128,9 +128,9 @@ impl Model {
     pub(crate) fn from_parts(p: ModelParts) -> Self {
         Self {
             settings: p.settings,
-            links: p.chain.n_links,
-            rest_length: p.chain.rest_length,
-            base: BasePose::of(&p.chain.base),
+            links: p.chain.n_links(),
+            rest_length: p.chain.rest_length(),
+            base: BasePose::of(p.chain.base()),
             markers: p.markers,
             marker_fractions: p.marker_fractions,
             duration_s: p.duration_s,
@@ -166,13 +166,9 @@ impl Model {
         &self.base
     }
 
-    /// The chain (links, rest length, base).
-    pub fn chain(&self) -> Chain {
-        Chain {
-            n_links: self.links,
-            rest_length: self.rest_length,
-            base: self.base.isometry(),
-        }
+    /// The chain (links, rest length, base), checked by [`Chain::new`].
+    pub fn chain(&self) -> Result<Chain, continuum_kinematics::KinematicsError> {
+        Chain::new(self.links, self.rest_length, self.base.isometry())
     }
 
     /// Markers per sample in the recordings.

@@ -169,8 +169,8 @@ impl Model {
 
 /// The validated chain of a model.
 fn chain_of(model: &Model) -> Result<Chain, LearnError> {
-    let c = model.chain();
-    Chain::new(c.n_links, c.rest_length, c.base)
+    model
+        .chain()
         .map_err(kinematics::kin_error(Stage::Reproduction, "the chain"))
 }
 

@@ -90,7 +90,7 @@ fn smooth_one(
             source,
         }
     };
-    let n = job.chain.n_links;
+    let n = job.chain.n_links();
     let ss: Vec<f64> = (0..n).map(|i| continuum_kinematics::link_s(i, n)).collect();
     let mut values = Vec::with_capacity(d.t.len() * n * 4);
     for sample in &d.joints {
