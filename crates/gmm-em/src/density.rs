@@ -3,7 +3,7 @@
 
 use faer::{Mat, MatRef};
 
-use crate::kernel::{self, BLOCK, Blocked, Prepared, Scratch};
+use crate::kernel::{self, Blocked, Prepared};
 use crate::{GaussianMixture, GmmError};
 
 /// Number of free parameters of a K-component full-covariance mixture in D
@@ -83,27 +83,14 @@ impl GaussianMixture {
     /// PAPER.md section 2.1, by log-sum-exp.
     pub fn responsibilities(&self, data: MatRef<'_, f64>) -> Result<Mat<f64>, GmmError> {
         let blocked = self.check_data(data)?;
-        let p = Prepared::new(self);
-        let k = self.n_components();
-        let mut out = Mat::<f64>::zeros(blocked.n, k);
-        let mut s = Scratch::new(k, self.dim());
-        for blk in 0..blocked.n_blocks {
-            let (x, rows) = blocked.block(blk);
-            kernel::weighted_log_probs(&p, x, &mut s);
-            kernel::normalise(k, &mut s);
-            for c in 0..k {
-                for b in 0..rows {
-                    out[(blk * BLOCK + b, c)] = s.lp[c * BLOCK + b];
-                }
-            }
-        }
-        Ok(out)
+        Ok(kernel::responsibilities(&Prepared::new(self), &blocked, false))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::BLOCK;
     use faer::mat;
 
     fn naive_log_density(m: &GaussianMixture, x: &[f64]) -> f64 {
