@@ -83,7 +83,11 @@ impl GaussianMixture {
     /// PAPER.md section 2.1, by log-sum-exp.
     pub fn responsibilities(&self, data: MatRef<'_, f64>) -> Result<Mat<f64>, GmmError> {
         let blocked = self.check_data(data)?;
-        Ok(kernel::responsibilities(&Prepared::new(self), &blocked, false))
+        Ok(kernel::responsibilities(
+            &Prepared::new(self),
+            &blocked,
+            false,
+        ))
     }
 }
 

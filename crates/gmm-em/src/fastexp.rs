@@ -9,7 +9,7 @@
 //! e⁻⁷⁰⁸ relative to the largest term changes no sum. NaN gives 0 too (a
 //! component whose log density is undefined takes no responsibility).
 
-use crate::kernel::simd::{Arith, Plain};
+use crate::kernel::simd::{Scalar, Simd};
 
 const LOG2E: f64 = std::f64::consts::LOG2_E;
 const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000); // ln 2, upper 32 bits
@@ -17,52 +17,101 @@ const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76); // ln 2 - LN2_HI
 const SHIFTER: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
 const MIN_ARG: f64 = -708.0;
 
-/// exp(x) for x <= 0 (values above 0 are not supported), with `a * b + c`
-/// evaluated as `A` says.
+/// Taylor coefficients 1/13!, 1/12!, ..., 1/1!, 1/0!.
+const COEFFS: [f64; 14] = [
+    1.0 / 6_227_020_800.0,
+    1.0 / 479_001_600.0,
+    1.0 / 39_916_800.0,
+    1.0 / 3_628_800.0,
+    1.0 / 362_880.0,
+    1.0 / 40_320.0,
+    1.0 / 5_040.0,
+    1.0 / 720.0,
+    1.0 / 120.0,
+    1.0 / 24.0,
+    1.0 / 6.0,
+    0.5,
+    1.0,
+    1.0,
+];
+
+/// exp(x) lane by lane for x <= 0 (values above 0 are not supported).
 #[inline(always)]
-pub(crate) fn exp_nonpos_with<A: Arith>(x: f64) -> f64 {
-    let xc = if x < MIN_ARG { MIN_ARG } else { x };
-    let t = A::fma(xc, LOG2E, SHIFTER);
-    let n = t - SHIFTER;
-    let r = A::fma(-n, LN2_LO, A::fma(-n, LN2_HI, xc));
-    let mut p = 1.0 / 6_227_020_800.0; // 1/13!
-    p = A::fma(p, r, 1.0 / 479_001_600.0);
-    p = A::fma(p, r, 1.0 / 39_916_800.0);
-    p = A::fma(p, r, 1.0 / 3_628_800.0);
-    p = A::fma(p, r, 1.0 / 362_880.0);
-    p = A::fma(p, r, 1.0 / 40_320.0);
-    p = A::fma(p, r, 1.0 / 5_040.0);
-    p = A::fma(p, r, 1.0 / 720.0);
-    p = A::fma(p, r, 1.0 / 120.0);
-    p = A::fma(p, r, 1.0 / 24.0);
-    p = A::fma(p, r, 1.0 / 6.0);
-    p = A::fma(p, r, 0.5);
-    p = A::fma(p, r, 1.0);
-    p = A::fma(p, r, 1.0);
-    // The low bits of t hold n (as a two's-complement integer offset).
-    let ni = (t.to_bits() as i64).wrapping_sub(SHIFTER.to_bits() as i64);
-    let scale = f64::from_bits((ni.wrapping_add(1023) as u64) << 52);
-    let v = p * scale;
-    if x >= MIN_ARG { v } else { 0.0 }
+pub(crate) fn exp_nonpos_simd<S: Simd>(s: S, x: S::V) -> S::V {
+    let xc = s.max(x, s.splat(MIN_ARG));
+    let t = s.fma(xc, s.splat(LOG2E), s.splat(SHIFTER));
+    // -n, exactly (t - SHIFTER is an integer).
+    let neg_n = s.sub(s.splat(SHIFTER), t);
+    let r = s.fma(neg_n, s.splat(LN2_LO), s.fma(neg_n, s.splat(LN2_HI), xc));
+    let mut p = s.splat(COEFFS[0]);
+    for &c in &COEFFS[1..] {
+        p = s.fma(p, r, s.splat(c));
+    }
+    let v = s.mul(p, s.pow2_from_shifted(t));
+    s.keep_from(x, MIN_ARG, v)
 }
 
 /// exp(x) for x <= 0 with separate multiplies and adds: the same bits on
 /// every CPU.
 #[inline(always)]
 pub(crate) fn exp_nonpos(x: f64) -> f64 {
-    exp_nonpos_with::<Plain>(x)
+    exp_nonpos_simd(Scalar, x)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::simd::Fused;
 
-    fn worst<A: Arith>() -> f64 {
+    /// Like [`Scalar`] but with one rounding per `a * b + c`, as on AVX2 + FMA.
+    #[derive(Clone, Copy)]
+    struct Fused;
+
+    impl Simd for Fused {
+        type V = f64;
+        const LANES: usize = 1;
+        fn splat(self, x: f64) -> f64 {
+            x
+        }
+        fn add(self, a: f64, b: f64) -> f64 {
+            a + b
+        }
+        fn sub(self, a: f64, b: f64) -> f64 {
+            a - b
+        }
+        fn mul(self, a: f64, b: f64) -> f64 {
+            a * b
+        }
+        fn div(self, a: f64, b: f64) -> f64 {
+            a / b
+        }
+        fn fma(self, a: f64, b: f64, c: f64) -> f64 {
+            a.mul_add(b, c)
+        }
+        fn max(self, a: f64, b: f64) -> f64 {
+            Scalar.max(a, b)
+        }
+        fn keep_from(self, x: f64, bound: f64, v: f64) -> f64 {
+            Scalar.keep_from(x, bound, v)
+        }
+        fn pow2_from_shifted(self, t: f64) -> f64 {
+            Scalar.pow2_from_shifted(t)
+        }
+        fn sum(self, v: f64) -> f64 {
+            v
+        }
+        fn vecs(self, x: &[f64]) -> &[f64] {
+            x
+        }
+        fn vecs_mut(self, x: &mut [f64]) -> &mut [f64] {
+            x
+        }
+    }
+
+    fn worst<S: Simd<V = f64>>(s: S) -> f64 {
         let mut worst: f64 = 0.0;
         let mut x = 0.0;
         while x > -707.9 {
-            let (a, b) = (exp_nonpos_with::<A>(x), x.exp());
+            let (a, b) = (exp_nonpos_simd(s, x), x.exp());
             worst = worst.max(((a - b) / b).abs());
             x -= 0.000_913_7;
         }
@@ -71,13 +120,14 @@ mod tests {
 
     #[test]
     fn matches_std_exp() {
-        for w in [worst::<Plain>(), worst::<Fused>()] {
+        for w in [worst(Scalar), worst(Fused)] {
             assert!(w < 5e-16, "worst relative error {w}");
         }
         assert_eq!(exp_nonpos(0.0), 1.0);
         assert_eq!(exp_nonpos(-800.0), 0.0);
         assert_eq!(exp_nonpos(f64::NEG_INFINITY), 0.0);
         assert_eq!(exp_nonpos(f64::NAN), 0.0);
-        assert_eq!(exp_nonpos_with::<Fused>(f64::NAN), 0.0);
+        assert_eq!(exp_nonpos_simd(Fused, f64::NAN), 0.0);
+        assert_eq!(exp_nonpos_simd(Fused, -800.0), 0.0);
     }
 }

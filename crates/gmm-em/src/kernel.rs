@@ -21,9 +21,8 @@ use std::ops::Range;
 use faer::{Mat, MatRef};
 use rayon::prelude::*;
 
-use self::simd::{Arith, ArithOp, dispatch};
+use self::simd::{Simd, SimdOp, dispatch};
 use crate::{GaussianMixture, GmmError};
-
 
 /// Rows per block (the vector loop length).
 pub(crate) const BLOCK: usize = 64;
@@ -207,7 +206,7 @@ where
     }
 }
 
-/// `fixed::$f::<A, D>(args)` for D = `$d` when specialised, else `$general`.
+/// `fixed::$f::<S, D>(args)` for D = `$d` when specialised, else `$general`.
 macro_rules! by_dim {
     ($d:expr, $f:ident::<$a:ty>($($arg:expr),*), $general:expr) => {
         match $d {
@@ -240,40 +239,55 @@ struct LogLikJob<'a>(Option<&'a mut Vec<f64>>);
 /// The responsibilities, row by row.
 struct RespJob<'a>(&'a mut Vec<f64>);
 
-impl ArithOp for Chunk<'_, StatsJob<'_>> {
+impl SimdOp for Chunk<'_, StatsJob<'_>> {
     type Output = Stats;
     #[inline(always)]
-    fn run<A: Arith>(self) -> Stats {
-        let Chunk { p, data, blocks, job: StatsJob(shift) } = self;
+    fn run<S: Simd>(self, s: S) -> Stats {
+        let Chunk {
+            p,
+            data,
+            blocks,
+            job: StatsJob(shift),
+        } = self;
         by_dim!(
             p.d,
-            stats_chunk::<A>(p, data, blocks, shift),
+            stats_chunk::<S>(s, p, data, blocks, shift),
             general::stats_chunk(p, data, blocks, shift)
         )
     }
 }
 
-impl ArithOp for Chunk<'_, LogLikJob<'_>> {
+impl SimdOp for Chunk<'_, LogLikJob<'_>> {
     type Output = f64;
     #[inline(always)]
-    fn run<A: Arith>(self) -> f64 {
-        let Chunk { p, data, blocks, job: LogLikJob(rows) } = self;
+    fn run<S: Simd>(self, s: S) -> f64 {
+        let Chunk {
+            p,
+            data,
+            blocks,
+            job: LogLikJob(rows),
+        } = self;
         by_dim!(
             p.d,
-            log_lik_chunk::<A>(p, data, blocks, rows),
+            log_lik_chunk::<S>(s, p, data, blocks, rows),
             general::log_lik_chunk(p, data, blocks, rows)
         )
     }
 }
 
-impl ArithOp for Chunk<'_, RespJob<'_>> {
+impl SimdOp for Chunk<'_, RespJob<'_>> {
     type Output = ();
     #[inline(always)]
-    fn run<A: Arith>(self) {
-        let Chunk { p, data, blocks, job: RespJob(out) } = self;
+    fn run<S: Simd>(self, s: S) {
+        let Chunk {
+            p,
+            data,
+            blocks,
+            job: RespJob(out),
+        } = self;
         by_dim!(
             p.d,
-            resp_chunk::<A>(p, data, blocks, out),
+            resp_chunk::<S>(s, p, data, blocks, out),
             general::resp_chunk(p, data, blocks, out)
         )
     }
@@ -283,7 +297,12 @@ impl ArithOp for Chunk<'_, RespJob<'_>> {
 /// sufficient statistics around `shift` (K x D), reduced in chunk order.
 pub(crate) fn e_step_stats(p: &Prepared, data: &Blocked, shift: &[f64], sequential: bool) -> Stats {
     let parts = map_chunks(data, sequential, |blocks| {
-        dispatch(Chunk { p, data, blocks, job: StatsJob(shift) })
+        dispatch(Chunk {
+            p,
+            data,
+            blocks,
+            job: StatsJob(shift),
+        })
     });
     let mut total = Stats::zeros(p.k, p.d);
     for part in &parts {
@@ -296,7 +315,12 @@ pub(crate) fn e_step_stats(p: &Prepared, data: &Blocked, shift: &[f64], sequenti
 pub(crate) fn log_densities(p: &Prepared, data: &Blocked, sequential: bool) -> Vec<f64> {
     let parts = map_chunks(data, sequential, |blocks| {
         let mut out = Vec::with_capacity(blocks.len() * BLOCK);
-        dispatch(Chunk { p, data, blocks, job: LogLikJob(Some(&mut out)) });
+        dispatch(Chunk {
+            p,
+            data,
+            blocks,
+            job: LogLikJob(Some(&mut out)),
+        });
         out
     });
     parts.concat()
@@ -305,7 +329,12 @@ pub(crate) fn log_densities(p: &Prepared, data: &Blocked, sequential: bool) -> V
 /// Sum of the rows' log densities, reduced in chunk order.
 pub(crate) fn total_log_likelihood(p: &Prepared, data: &Blocked, sequential: bool) -> f64 {
     let parts = map_chunks(data, sequential, |blocks| {
-        dispatch(Chunk { p, data, blocks, job: LogLikJob(None) })
+        dispatch(Chunk {
+            p,
+            data,
+            blocks,
+            job: LogLikJob(None),
+        })
     });
     parts.iter().sum()
 }
@@ -314,9 +343,195 @@ pub(crate) fn total_log_likelihood(p: &Prepared, data: &Blocked, sequential: boo
 pub(crate) fn responsibilities(p: &Prepared, data: &Blocked, sequential: bool) -> Mat<f64> {
     let parts = map_chunks(data, sequential, |blocks| {
         let mut out = Vec::with_capacity(blocks.len() * BLOCK * p.k);
-        dispatch(Chunk { p, data, blocks, job: RespJob(&mut out) });
+        dispatch(Chunk {
+            p,
+            data,
+            blocks,
+            job: RespJob(&mut out),
+        });
         out
     });
     let flat = parts.concat();
     Mat::from_fn(data.n, p.k, |r, c| flat[r * p.k + c])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::simd::Scalar;
+    use super::*;
+
+    /// A K-component mixture in D dimensions with correlated covariances
+    /// (and one zero weight when K > 2), deterministic.
+    fn mixture(k: usize, d: usize) -> GaussianMixture {
+        let mut w: Vec<f64> = (0..k).map(|c| 1.0 + c as f64).collect();
+        if k > 2 {
+            w[1] = 0.0;
+        }
+        let total: f64 = w.iter().sum();
+        let weights = w.iter().map(|v| v / total).collect();
+        let means = (0..k)
+            .map(|c| {
+                (0..d)
+                    .map(|i| (c as f64 * 1.7 + i as f64).sin() * 3.0)
+                    .collect()
+            })
+            .collect();
+        let covs = (0..k)
+            .map(|c| {
+                let a = Mat::<f64>::from_fn(d, d, |i, j| ((c * 7 + i * 3 + j) as f64).cos());
+                let mut s = &a * a.transpose();
+                for i in 0..d {
+                    s[(i, i)] += 0.3;
+                }
+                Mat::from_fn(d, d, |i, j| if i >= j { s[(i, j)] } else { s[(j, i)] })
+            })
+            .collect();
+        GaussianMixture::new(weights, means, covs).expect("valid mixture")
+    }
+
+    fn data(n: usize, d: usize) -> Mat<f64> {
+        Mat::from_fn(n, d, |r, i| {
+            ((r * 31 + i * 17) as f64 * 0.013).sin() * 4.0 + i as f64 * 0.1
+        })
+    }
+
+    /// Textbook E-step of one row: responsibilities and ln p(x).
+    fn naive_row(m: &GaussianMixture, x: &[f64]) -> (Vec<f64>, f64) {
+        let d = x.len();
+        let lp: Vec<f64> = (0..m.n_components())
+            .map(|c| {
+                let l = m.cholesky_lower(c);
+                let mut z = vec![0.0; d];
+                for i in 0..d {
+                    let mut s = x[i] - m.mean(c)[i];
+                    for j in 0..i {
+                        s -= l[(i, j)] * z[j];
+                    }
+                    z[i] = s / l[(i, i)];
+                }
+                m.log_normaliser(c) - 0.5 * z.iter().map(|v| v * v).sum::<f64>()
+            })
+            .collect();
+        let mx = lp.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let lse = mx + lp.iter().map(|v| (v - mx).exp()).sum::<f64>().ln();
+        (lp.iter().map(|v| (v - lse).exp()).collect(), lse)
+    }
+
+    fn naive_stats(m: &GaussianMixture, x: &Mat<f64>, shift: &[f64]) -> Stats {
+        let (k, d) = (m.n_components(), m.dim());
+        let mut st = Stats::zeros(k, d);
+        for r in 0..x.nrows() {
+            let row: Vec<f64> = (0..d).map(|i| x[(r, i)]).collect();
+            let (resp, lse) = naive_row(m, &row);
+            st.log_lik += lse;
+            for c in 0..k {
+                let dv: Vec<f64> = (0..d).map(|i| row[i] - shift[c * d + i]).collect();
+                st.r[c] += resp[c];
+                let mut p = 0;
+                for i in 0..d {
+                    st.s1[c * d + i] += resp[c] * dv[i];
+                    for j in 0..=i {
+                        st.s2[c * packed_len(d) + p] += resp[c] * dv[i] * dv[j];
+                        p += 1;
+                    }
+                }
+            }
+        }
+        st
+    }
+
+    fn close(what: &str, a: &[f64], b: &[f64], scale: f64) {
+        assert_eq!(a.len(), b.len(), "{what}");
+        for (i, (x, y)) in a.iter().zip(b).enumerate() {
+            assert!((x - y).abs() <= 1e-11 * scale, "{what}[{i}]: {x} vs {y}");
+        }
+    }
+
+    fn check_stats(what: &str, got: &Stats, want: &Stats, n: usize) {
+        let scale = n as f64 * 20.0;
+        close(&format!("{what} r"), &got.r, &want.r, scale);
+        close(&format!("{what} s1"), &got.s1, &want.s1, scale);
+        close(&format!("{what} s2"), &got.s2, &want.s2, scale * 10.0);
+        close(
+            &format!("{what} ll"),
+            &[got.log_lik],
+            &[want.log_lik],
+            scale,
+        );
+    }
+
+    /// Both paths (the specialised D <= 8 kernels and the general one), with
+    /// the best instruction set and the portable one, agree with the
+    /// textbook E-step, over several chunks and a padded last block.
+    #[test]
+    fn every_kernel_matches_the_textbook_e_step() {
+        let n = CHUNK_BLOCKS * BLOCK + 3 * BLOCK + 13;
+        for (k, d) in [(1, 1), (3, 2), (4, 3), (2, 5), (5, 6), (3, 8), (3, 9)] {
+            let m = mixture(k, d);
+            let x = data(n, d);
+            let blocked = Blocked::new(x.as_ref()).expect("finite data");
+            let p = Prepared::new(&m);
+            let shift: Vec<f64> = p.means.iter().map(|v| v + 0.25).collect();
+            let want = naive_stats(&m, &x, &shift);
+            for seq in [true, false] {
+                check_stats(
+                    &format!("k{k} d{d}"),
+                    &e_step_stats(&p, &blocked, &shift, seq),
+                    &want,
+                    n,
+                );
+            }
+            let mut portable = Stats::zeros(k, d);
+            for c in 0..blocked.n_chunks() {
+                let blocks = blocked.chunk_blocks(c);
+                portable.add(
+                    &Chunk {
+                        p: &p,
+                        data: &blocked,
+                        blocks,
+                        job: StatsJob(&shift),
+                    }
+                    .run(Scalar),
+                );
+            }
+            check_stats(&format!("portable k{k} d{d}"), &portable, &want, n);
+
+            let rows = log_densities(&p, &blocked, false);
+            let total = total_log_likelihood(&p, &blocked, true);
+            let resp = responsibilities(&p, &blocked, false);
+            for r in [0, 1, BLOCK - 1, BLOCK, n / 2, n - 1] {
+                let row: Vec<f64> = (0..d).map(|i| x[(r, i)]).collect();
+                let (h, lse) = naive_row(&m, &row);
+                close("row ln p", &[rows[r]], &[lse], lse.abs().max(1.0));
+                let got: Vec<f64> = (0..k).map(|c| resp[(r, c)]).collect();
+                close("responsibilities", &got, &h, 1.0);
+            }
+            close("total", &[total], &[want.log_lik], n as f64);
+        }
+    }
+
+    /// A row so far from every component that its distance overflows gets
+    /// ln p = -inf and all its responsibility on the first component,
+    /// without disturbing the other rows of its block.
+    #[test]
+    fn overflowing_rows_are_isolated() {
+        for d in [2, 9] {
+            let m = mixture(3, d);
+            let mut x = data(70, d);
+            x[(5, 0)] = 1e300;
+            let blocked = Blocked::new(x.as_ref()).expect("finite data");
+            let p = Prepared::new(&m);
+            let rows = log_densities(&p, &blocked, true);
+            assert_eq!(rows[5], f64::NEG_INFINITY);
+            assert!(
+                rows.iter()
+                    .enumerate()
+                    .all(|(r, v)| r == 5 || v.is_finite())
+            );
+            let resp = responsibilities(&p, &blocked, true);
+            assert_eq!((resp[(5, 0)], resp[(5, 1)], resp[(5, 2)]), (1.0, 0.0, 0.0));
+            let row: Vec<f64> = (0..d).map(|i| x[(6, i)]).collect();
+            close("neighbour", &[rows[6]], &[naive_row(&m, &row).1], 1.0);
+        }
+    }
 }

@@ -1,88 +1,118 @@
 //! The E-step and the M-step's sufficient statistics specialised at compile
 //! time for D = 1..=8 dimensions, fused in one pass over each block.
 //!
-//! Work is done [`L`] rows at a time (one "step": two AVX2 registers, four
-//! SSE2 ones), with every per-row quantity of a step in a fixed-size lane
-//! array, so that the whitened residual z = L⁻¹(x − μ) of one component
-//! and the outer products of the statistics stay in registers:
+//! Work is done one vector of rows at a time (a "step": [`Simd::LANES`]
+//! rows), with the loops over the dimensions unrolled ([`unroll8`]), so
+//! that the whitened residual z = L⁻¹(x − μ) of one component and the terms
+//! of the statistics stay in registers:
 //!
 //! * log densities: z_i = (x_i − μ_i)/L_ii − Σ_{j<i} (L_ij/L_ii) z_j, then
 //!   ln π_k N(x | k) = ln π_k − ½ ln|Σ_k| − (D/2) ln 2π − ½ Σ z_i²;
 //! * responsibilities by log-sum-exp with the vectorised `exp`; the block's
-//!   log-likelihood Σ_b (max_b + ln s_b) takes one `ln` per lane: the sums
-//!   s_b lie in [1, K], so a product of [`STEPS`] of them cannot overflow;
+//!   log-likelihood Σ_b (max_b + ln s_b) takes one `ln` per [`GROUP`] rows:
+//!   the sums s_b lie in [1, K], so their product cannot overflow;
 //! * statistics around the shift point c_k: Σ r, Σ r d and Σ r d dᵀ with
 //!   d = x − c_k, accumulated per lane over the whole chunk (lower triangle
 //!   only) and summed over the lanes in a fixed order at the end.
 //!
-//! The arithmetic of every row is the same whatever its position in the
-//! chunk, and chunks are fixed, so results do not depend on the threads.
-
-#![allow(
-    clippy::needless_range_loop,
-    reason = "the lane loops index several arrays in step, which is what vectorises"
-)]
+//! The arithmetic of a row does not depend on where the chunks start on a
+//! thread, and chunks are fixed, so results do not depend on the threads.
 
 use std::ops::Range;
 
-use super::simd::Arith;
+use super::simd::Simd;
 use super::{BLOCK, Blocked, Prepared, Stats, packed_len};
-use crate::fastexp::exp_nonpos_with;
+use crate::fastexp::exp_nonpos_simd;
 
-/// Rows per step.
-const L: usize = 8;
-/// Steps per block.
-const STEPS: usize = BLOCK / L;
+/// Rows whose sums s_b are multiplied before one `ln`: K¹⁶ < 2¹⁰²⁴ for
+/// every K < 2⁶⁴.
+const GROUP: usize = 16;
 
-type Lane = [f64; L];
-/// One quantity over the rows of a block, step by step.
-type BlockLanes = [Lane; STEPS];
+/// Expands `$body` eight times with `$i` bound to 0, 1, ..., 7, so that the
+/// loops over the dimensions unroll fully whatever the optimiser's
+/// thresholds (the body tests `$i < D` itself; dead copies vanish).
+macro_rules! unroll8 {
+    ($i:ident => $body:block) => {{
+        {
+            let $i: usize = 0;
+            $body
+        }
+        {
+            let $i: usize = 1;
+            $body
+        }
+        {
+            let $i: usize = 2;
+            $body
+        }
+        {
+            let $i: usize = 3;
+            $body
+        }
+        {
+            let $i: usize = 4;
+            $body
+        }
+        {
+            let $i: usize = 5;
+            $body
+        }
+        {
+            let $i: usize = 6;
+            $body
+        }
+        {
+            let $i: usize = 7;
+            $body
+        }
+    }};
+}
 
-/// A block of the data (D × BLOCK, dimension-major) as typed lanes.
-fn block_rows<const D: usize>(x: &[f64]) -> &[BlockLanes; D] {
-    let (lanes, _) = x.as_chunks::<L>();
-    let (steps, _) = lanes.as_chunks::<STEPS>();
-    match steps.first_chunk::<D>() {
-        Some(rows) => rows,
-        None => unreachable!("a block holds D x BLOCK values"),
-    }
+/// Vectors per block.
+#[inline(always)]
+fn steps<S: Simd>() -> usize {
+    BLOCK / S::LANES
+}
+
+/// A block of the data (D × BLOCK, dimension-major) as vectors: dimension
+/// `i` of step `v` is at `i * steps + v`. (Its length is a compile-time
+/// constant, so that the indexing in the loops needs no bounds checks.)
+#[inline(always)]
+fn block_rows<S: Simd, const D: usize>(s: S, x: &[f64]) -> &[S::V] {
+    &s.vecs(x)[..D * steps::<S>()]
 }
 
 /// Per-lane sums over a chunk, for every component.
-struct LaneStats<const D: usize> {
+struct LaneStats<S: Simd, const D: usize> {
     log_lik: f64,
-    r: Vec<Lane>,
-    s1: Vec<[Lane; D]>,
-    s2: Vec<[[Lane; D]; D]>,
+    r: Vec<S::V>,
+    s1: Vec<[S::V; D]>,
+    s2: Vec<[[S::V; D]; D]>,
 }
 
-#[inline(always)]
-fn lane_sum(a: &Lane) -> f64 {
-    ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
-}
-
-impl<const D: usize> LaneStats<D> {
-    fn zeros(k: usize) -> Self {
+impl<S: Simd, const D: usize> LaneStats<S, D> {
+    fn zeros(s: S, k: usize) -> Self {
+        let z = s.splat(0.0);
         Self {
             log_lik: 0.0,
-            r: vec![[0.0; L]; k],
-            s1: vec![[[0.0; L]; D]; k],
-            s2: vec![[[[0.0; L]; D]; D]; k],
+            r: vec![z; k],
+            s1: vec![[z; D]; k],
+            s2: vec![[[z; D]; D]; k],
         }
     }
 
-    fn into_stats(self) -> Stats {
+    fn into_stats(self, s: S) -> Stats {
         let k = self.r.len();
         let mut st = Stats::zeros(k, D);
         st.log_lik = self.log_lik;
         let np = packed_len(D);
         for c in 0..k {
-            st.r[c] = lane_sum(&self.r[c]);
+            st.r[c] = s.sum(self.r[c]);
             let mut p = 0;
             for i in 0..D {
-                st.s1[c * D + i] = lane_sum(&self.s1[c][i]);
+                st.s1[c * D + i] = s.sum(self.s1[c][i]);
                 for j in 0..=i {
-                    st.s2[c * np + p] = lane_sum(&self.s2[c][i][j]);
+                    st.s2[c * np + p] = s.sum(self.s2[c][i][j]);
                     p += 1;
                 }
             }
@@ -91,215 +121,218 @@ impl<const D: usize> LaneStats<D> {
     }
 }
 
+/// Scratch space of one chunk.
+struct Scratch {
+    /// ln π_k N(x_b | k), then exp(· − max_b) or the responsibilities:
+    /// K × BLOCK, component-major.
+    lp: Vec<f64>,
+    /// Per row: max_k of the log densities.
+    max: Vec<f64>,
+    /// Per row: Σ_k exp(lp − max).
+    sum: Vec<f64>,
+}
+
+impl Scratch {
+    fn new(k: usize) -> Self {
+        Self {
+            lp: vec![0.0; k * BLOCK],
+            max: vec![0.0; BLOCK],
+            sum: vec![0.0; BLOCK],
+        }
+    }
+}
+
 /// `lp[k]` = ln π_k + ln N(x_b | μ_k, Σ_k) for every row b of the block
 /// (padded rows too; callers ignore them).
 #[inline(always)]
-fn log_probs<A: Arith, const D: usize>(p: &Prepared, x: &[BlockLanes; D], lp: &mut [BlockLanes]) {
+#[allow(
+    unused_assignments,
+    reason = "the last unrolled copy stores a z nobody reads"
+)]
+fn log_probs<S: Simd, const D: usize>(s: S, p: &Prepared, x: &[S::V], lp: &mut [f64]) {
+    let n = steps::<S>();
+    let lp = s.vecs_mut(lp);
     let (mus, _) = p.means.as_chunks::<D>();
     let (rows, _) = p.scaled.as_chunks::<D>();
     let (factors, _) = rows.as_chunks::<D>();
     let (invs, _) = p.inv_diag.as_chunks::<D>();
     let comps = mus.iter().zip(factors).zip(invs).zip(&p.log_norm);
-    for ((((mu, ls), inv), &ln), out) in comps.zip(lp.iter_mut()) {
-        for v in 0..STEPS {
-            let mut z = [[0.0; L]; D];
-            let mut maha = [0.0; L];
-            for i in 0..D {
-                let mut s = [0.0; L];
-                for b in 0..L {
-                    s[b] = (x[i][v][b] - mu[i]) * inv[i];
+    for ((((mu, ls), inv), &ln), out) in comps.zip(lp.chunks_exact_mut(n)) {
+        let mu: [S::V; D] = std::array::from_fn(|i| s.splat(mu[i]));
+        let inv: [S::V; D] = std::array::from_fn(|i| s.splat(inv[i]));
+        let neg_ls: [[S::V; D]; D] =
+            std::array::from_fn(|i| std::array::from_fn(|j| s.splat(-ls[i][j])));
+        let (ln, half) = (s.splat(ln), s.splat(-0.5));
+        for (v, o) in out.iter_mut().enumerate() {
+            let mut z = [s.splat(0.0); D];
+            let mut maha = s.splat(0.0);
+            unroll8!(i => {
+                if i < D {
+                    let mut zi = s.mul(s.sub(x[i * n + v], mu[i]), inv[i]);
+                    unroll8!(j => {
+                        if j < i {
+                            zi = s.fma(neg_ls[i][j], z[j], zi);
+                        }
+                    });
+                    maha = s.fma(zi, zi, maha);
+                    z[i] = zi;
                 }
-                for j in 0..i {
-                    let a = -ls[i][j];
-                    for b in 0..L {
-                        s[b] = A::fma(a, z[j][b], s[b]);
-                    }
-                }
-                for b in 0..L {
-                    maha[b] = A::fma(s[b], s[b], maha[b]);
-                }
-                z[i] = s;
-            }
-            for b in 0..L {
-                out[v][b] = A::fma(-0.5, maha[b], ln);
-            }
+            });
+            *o = s.fma(half, maha, ln);
         }
     }
 }
 
-/// Per row: the largest weighted log density and the sum of exp(lp − max).
-struct Norm {
-    max: BlockLanes,
-    sum: BlockLanes,
-}
-
-/// Turns `lp` into exp(lp − max) (then, with `scale`, into the
-/// responsibilities). Rows whose every log density is −∞ or undefined (the
-/// whitened distance overflowed) get max −∞ and, with `scale`,
-/// responsibility 1 for the first component.
+/// Turns `sc.lp` into exp(lp − max) (then, with `scale`, into the
+/// responsibilities) and fills `sc.max` and `sc.sum`. Rows whose every log
+/// density is −∞ or undefined (the whitened distance overflowed) get max
+/// −∞ and, with `scale`, responsibility 1 for the first component.
 #[inline(always)]
-fn normalise<A: Arith>(lp: &mut [BlockLanes], scale: bool) -> Norm {
-    let mut max = [[f64::NEG_INFINITY; L]; STEPS];
-    for c in lp.iter() {
-        for v in 0..STEPS {
-            for b in 0..L {
-                let a = c[v][b];
-                max[v][b] = if a > max[v][b] { a } else { max[v][b] };
+fn normalise<S: Simd>(s: S, k: usize, sc: &mut Scratch, scale: bool) {
+    let n = steps::<S>();
+    {
+        let lp = s.vecs_mut(&mut sc.lp);
+        let maxes = s.vecs_mut(&mut sc.max);
+        let sums = s.vecs_mut(&mut sc.sum);
+        for v in 0..n {
+            let mut m = s.splat(f64::NEG_INFINITY);
+            for c in 0..k {
+                m = s.max(lp[c * n + v], m);
             }
-        }
-    }
-    let mut sum = [[0.0; L]; STEPS];
-    for c in lp.iter_mut() {
-        for v in 0..STEPS {
-            for b in 0..L {
-                let e = exp_nonpos_with::<A>(c[v][b] - max[v][b]);
-                c[v][b] = e;
-                sum[v][b] += e;
+            let mut sum = s.splat(0.0);
+            for c in 0..k {
+                let e = exp_nonpos_simd(s, s.sub(lp[c * n + v], m));
+                lp[c * n + v] = e;
+                sum = s.add(sum, e);
             }
+            if scale {
+                let inv = s.div(s.splat(1.0), sum);
+                for c in 0..k {
+                    lp[c * n + v] = s.mul(lp[c * n + v], inv);
+                }
+            }
+            maxes[v] = m;
+            sums[v] = sum;
         }
     }
     if scale {
-        let mut inv = [[0.0; L]; STEPS];
-        for v in 0..STEPS {
-            for b in 0..L {
-                inv[v][b] = 1.0 / sum[v][b];
-            }
-        }
-        for c in lp.iter_mut() {
-            for v in 0..STEPS {
-                for b in 0..L {
-                    c[v][b] *= inv[v][b];
-                }
-            }
-        }
-        for v in 0..STEPS {
-            for b in 0..L {
-                if max[v][b] == f64::NEG_INFINITY {
-                    for (k, c) in lp.iter_mut().enumerate() {
-                        c[v][b] = if k == 0 { 1.0 } else { 0.0 };
-                    }
+        for (b, &m) in sc.max.iter().enumerate() {
+            if m == f64::NEG_INFINITY {
+                for c in 0..k {
+                    sc.lp[c * BLOCK + b] = if c == 0 { 1.0 } else { 0.0 };
                 }
             }
         }
     }
-    Norm { max, sum }
 }
 
-/// Σ over the first `rows` rows of ln p(x_b) = max_b + ln s_b, with one `ln`
-/// per lane (a product of at most [`STEPS`] sums in [1, K]).
+/// Σ over the first `rows` rows of ln p(x_b) = max_b + ln s_b, one `ln` per
+/// [`GROUP`] rows.
 #[inline(always)]
-fn block_log_lik(n: &Norm, rows: usize) -> f64 {
-    let mut prod = [1.0; L];
-    let mut maxes = [0.0; L];
-    for v in 0..STEPS {
-        for b in 0..L {
-            let real = v * L + b < rows;
-            prod[b] *= if real { n.sum[v][b] } else { 1.0 };
-            maxes[b] += if real { n.max[v][b] } else { 0.0 };
-        }
+fn block_log_lik(sc: &Scratch, rows: usize) -> f64 {
+    let mut total = 0.0;
+    for (m, s) in sc.max[..rows]
+        .chunks(GROUP)
+        .zip(sc.sum[..rows].chunks(GROUP))
+    {
+        let prod: f64 = s.iter().product();
+        total += m.iter().sum::<f64>() + prod.ln();
     }
-    let mut total = [0.0; L];
-    for b in 0..L {
-        total[b] = maxes[b] + prod[b].ln();
-    }
-    lane_sum(&total)
+    total
 }
 
 /// Adds the block's statistics to `acc`: responsibilities in `lp`, shift
 /// points `shift`; rows `rows..BLOCK` are padding and get no weight.
 #[inline(always)]
-fn accumulate<A: Arith, const D: usize>(
-    x: &[BlockLanes; D],
+fn accumulate<S: Simd, const D: usize>(
+    s: S,
+    x: &[S::V],
     rows: usize,
     shift: &[[f64; D]],
-    lp: &mut [BlockLanes],
-    acc: &mut LaneStats<D>,
+    lp: &mut [f64],
+    acc: &mut LaneStats<S, D>,
 ) {
     if rows < BLOCK {
-        for c in lp.iter_mut() {
-            for row in rows..BLOCK {
-                c[row / L][row % L] = 0.0;
-            }
+        for c in lp.chunks_exact_mut(BLOCK) {
+            c[rows..].fill(0.0);
         }
     }
+    let n = steps::<S>();
+    let lp = s.vecs(lp);
     let sums = acc.r.iter_mut().zip(&mut acc.s1).zip(&mut acc.s2);
-    for ((resp, sh), ((ar, a1), a2)) in lp.iter().zip(shift).zip(sums) {
-        for v in 0..STEPS {
-            let r = &resp[v];
-            let mut d = [[0.0; L]; D];
-            let mut w = [[0.0; L]; D];
-            for i in 0..D {
-                for b in 0..L {
-                    d[i][b] = x[i][v][b] - sh[i];
-                    w[i][b] = r[b] * d[i][b];
+    for ((resp, sh), ((ar, a1), a2)) in lp.chunks_exact(n).zip(shift).zip(sums) {
+        let sh: [S::V; D] = std::array::from_fn(|i| s.splat(sh[i]));
+        for (v, &r) in resp.iter().enumerate() {
+            let mut d = [s.splat(0.0); D];
+            let mut w = [s.splat(0.0); D];
+            unroll8!(i => {
+                if i < D {
+                    d[i] = s.sub(x[i * n + v], sh[i]);
+                    w[i] = s.mul(r, d[i]);
                 }
-            }
-            for b in 0..L {
-                ar[b] += r[b];
-            }
-            for i in 0..D {
-                for b in 0..L {
-                    a1[i][b] += w[i][b];
+            });
+            *ar = s.add(*ar, r);
+            unroll8!(i => {
+                if i < D {
+                    a1[i] = s.add(a1[i], w[i]);
+                    unroll8!(j => {
+                        if j <= i {
+                            a2[i][j] = s.fma(w[i], d[j], a2[i][j]);
+                        }
+                    });
                 }
-                for j in 0..=i {
-                    for b in 0..L {
-                        a2[i][j][b] = A::fma(w[i][b], d[j][b], a2[i][j][b]);
-                    }
-                }
-            }
+            });
         }
     }
-}
-
-fn lanes(k: usize) -> Vec<BlockLanes> {
-    vec![[[0.0; L]; STEPS]; k]
 }
 
 /// The sufficient statistics of the blocks `blocks` around `shift` (K x D).
 #[inline(always)]
-pub(super) fn stats_chunk<A: Arith, const D: usize>(
+pub(super) fn stats_chunk<S: Simd, const D: usize>(
+    s: S,
     p: &Prepared,
     data: &Blocked,
     blocks: Range<usize>,
     shift: &[f64],
 ) -> Stats {
     let (shift, _) = shift.as_chunks::<D>();
-    let mut lp = lanes(p.k);
-    let mut acc = LaneStats::<D>::zeros(p.k);
+    let mut sc = Scratch::new(p.k);
+    let mut acc = LaneStats::<S, D>::zeros(s, p.k);
     for blk in blocks {
         let (x, rows) = data.block(blk);
-        let x = block_rows::<D>(x);
-        log_probs::<A, D>(p, x, &mut lp);
-        let n = normalise::<A>(&mut lp, true);
-        acc.log_lik += block_log_lik(&n, rows);
-        accumulate::<A, D>(x, rows, shift, &mut lp, &mut acc);
+        let x = block_rows::<S, D>(s, x);
+        log_probs::<S, D>(s, p, x, &mut sc.lp);
+        normalise(s, p.k, &mut sc, true);
+        acc.log_lik += block_log_lik(&sc, rows);
+        accumulate::<S, D>(s, x, rows, shift, &mut sc.lp, &mut acc);
     }
-    acc.into_stats()
+    acc.into_stats(s)
 }
 
 /// Σ ln p(x) over the blocks `blocks`; with `per_row`, each row's ln p(x)
 /// is appended to it as well.
 #[inline(always)]
-pub(super) fn log_lik_chunk<A: Arith, const D: usize>(
+pub(super) fn log_lik_chunk<S: Simd, const D: usize>(
+    s: S,
     p: &Prepared,
     data: &Blocked,
     blocks: Range<usize>,
     mut per_row: Option<&mut Vec<f64>>,
 ) -> f64 {
-    let mut lp = lanes(p.k);
+    let mut sc = Scratch::new(p.k);
     let mut total = 0.0;
     for blk in blocks {
         let (x, rows) = data.block(blk);
-        log_probs::<A, D>(p, block_rows::<D>(x), &mut lp);
-        let n = normalise::<A>(&mut lp, false);
-        total += block_log_lik(&n, rows);
+        log_probs::<S, D>(s, p, block_rows::<S, D>(s, x), &mut sc.lp);
+        normalise(s, p.k, &mut sc, false);
+        total += block_log_lik(&sc, rows);
         if let Some(out) = per_row.as_deref_mut() {
-            out.extend((0..rows).map(|r| {
-                let (m, s) = (n.max[r / L][r % L], n.sum[r / L][r % L]);
+            let rows = sc.max[..rows].iter().zip(&sc.sum);
+            out.extend(rows.map(|(&m, &sum)| {
                 if m == f64::NEG_INFINITY {
                     m
                 } else {
-                    m + s.ln()
+                    m + sum.ln()
                 }
             }));
         }
@@ -309,19 +342,20 @@ pub(super) fn log_lik_chunk<A: Arith, const D: usize>(
 
 /// Responsibilities of the rows of `blocks`, appended row by row (K each).
 #[inline(always)]
-pub(super) fn resp_chunk<A: Arith, const D: usize>(
+pub(super) fn resp_chunk<S: Simd, const D: usize>(
+    s: S,
     p: &Prepared,
     data: &Blocked,
     blocks: Range<usize>,
     out: &mut Vec<f64>,
 ) {
-    let mut lp = lanes(p.k);
+    let mut sc = Scratch::new(p.k);
     for blk in blocks {
         let (x, rows) = data.block(blk);
-        log_probs::<A, D>(p, block_rows::<D>(x), &mut lp);
-        normalise::<A>(&mut lp, true);
+        log_probs::<S, D>(s, p, block_rows::<S, D>(s, x), &mut sc.lp);
+        normalise(s, p.k, &mut sc, true);
         for r in 0..rows {
-            out.extend(lp.iter().map(|c| c[r / L][r % L]));
+            out.extend((0..p.k).map(|c| sc.lp[c * BLOCK + r]));
         }
     }
 }

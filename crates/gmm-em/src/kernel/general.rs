@@ -129,14 +129,7 @@ fn dot(a: &[f64; BLOCK], w: &[f64; BLOCK]) -> f64 {
 
 /// Adds the block's contribution to `st`: responsibilities are in `s.lp`,
 /// `shift` holds the K x D shift points; rows `rows..BLOCK` are padding.
-fn accumulate(
-    k: usize,
-    x: &[f64],
-    rows: usize,
-    shift: &[f64],
-    s: &mut Scratch,
-    st: &mut Stats,
-) {
+fn accumulate(k: usize, x: &[f64], rows: usize, shift: &[f64], s: &mut Scratch, st: &mut Stats) {
     let d = st.d;
     let np = packed_len(d);
     if rows < BLOCK {
@@ -197,7 +190,12 @@ fn first_block_mut(v: &mut [f64]) -> &mut [f64; BLOCK] {
 }
 
 /// The sufficient statistics of the blocks `blocks` around `shift` (K x D).
-pub(super) fn stats_chunk(p: &Prepared, data: &Blocked, blocks: Range<usize>, shift: &[f64]) -> Stats {
+pub(super) fn stats_chunk(
+    p: &Prepared,
+    data: &Blocked,
+    blocks: Range<usize>,
+    shift: &[f64],
+) -> Stats {
     let mut s = Scratch::new(p.k, p.d);
     let mut st = Stats::zeros(p.k, p.d);
     for blk in blocks {

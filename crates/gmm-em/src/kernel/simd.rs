@@ -1,68 +1,211 @@
-//! Run-time choice of the instruction set for the hot loops.
+//! Run-time choice of the instruction set for the hot loops, and the few
+//! vector operations the kernels are written in.
 //!
-//! The kernels are plain Rust over fixed-size lane arrays, written so that
-//! the compiler vectorises them; [`dispatch`] compiles and runs them with
-//! AVX2 and FMA enabled when the CPU has them (x86-64 v3, detected once and
-//! cached), and with the portable baseline otherwise. No `-C target-cpu` is
-//! needed. The choice depends only on the CPU, never on the thread, so
-//! results stay the same whatever the number of threads.
+//! The kernels are generic over [`Simd`]: [`dispatch`] runs them with
+//! AVX2 + FMA vectors of four `f64` (x86-64 v3, detected once and cached,
+//! through `pulp`) when the CPU has them, and one `f64` at a time with
+//! separate multiplies and adds otherwise. No `-C target-cpu` is needed.
+//! The choice depends only on the CPU, never on the thread, so results stay
+//! the same whatever the number of threads.
 
-/// How `a * b + c` is evaluated: fused (one rounding) where the CPU has FMA,
-/// a multiply then an add otherwise.
-pub(crate) trait Arith {
-    /// `a * b + c`.
-    fn fma(a: f64, b: f64, c: f64) -> f64;
+/// An instruction set: a vector type of [`Simd::LANES`] `f64` and its
+/// operations. Every method is `#[inline(always)]`, so that it is compiled
+/// with the features of the caller that [`dispatch`] set up.
+pub(crate) trait Simd: Copy {
+    /// [`Simd::LANES`] values.
+    type V: Copy;
+    /// Values per vector.
+    const LANES: usize;
+    /// Every lane `x`.
+    fn splat(self, x: f64) -> Self::V;
+    /// `a + b`.
+    fn add(self, a: Self::V, b: Self::V) -> Self::V;
+    /// `a - b`.
+    fn sub(self, a: Self::V, b: Self::V) -> Self::V;
+    /// `a * b`.
+    fn mul(self, a: Self::V, b: Self::V) -> Self::V;
+    /// `a / b`.
+    fn div(self, a: Self::V, b: Self::V) -> Self::V;
+    /// `a * b + c`, with one rounding where the CPU has FMA.
+    fn fma(self, a: Self::V, b: Self::V, c: Self::V) -> Self::V;
+    /// `if a > b { a } else { b }`, lane by lane (a NaN `a` gives `b`).
+    fn max(self, a: Self::V, b: Self::V) -> Self::V;
+    /// `if x >= bound { v } else { 0 }`, lane by lane (a NaN `x` gives 0).
+    fn keep_from(self, x: Self::V, bound: f64, v: Self::V) -> Self::V;
+    /// `2ⁿ` from `t = n + 1.5·2⁵²` (an integer n in the low bits of t, as
+    /// the rounding trick of the fast `exp` leaves it), for -1022 <= n <= 1023.
+    fn pow2_from_shifted(self, t: Self::V) -> Self::V;
+    /// The sum of the lanes, in a fixed order.
+    fn sum(self, v: Self::V) -> f64;
+    /// `x` (a multiple of [`Simd::LANES`] long) as vectors.
+    fn vecs(self, x: &[f64]) -> &[Self::V];
+    /// `x` (a multiple of [`Simd::LANES`] long) as vectors.
+    fn vecs_mut(self, x: &mut [f64]) -> &mut [Self::V];
 }
 
-/// One rounding, for CPUs with FMA (only ever run with FMA enabled).
-pub(crate) struct Fused;
+/// Offset of the integer in the low bits of `n + 1.5·2⁵²`.
+const SHIFTER_BITS: u64 = 0x4338_0000_0000_0000;
 
-impl Arith for Fused {
+/// One value at a time, multiply and add rounded separately: the portable
+/// path (the same bits on every CPU).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Scalar;
+
+impl Simd for Scalar {
+    type V = f64;
+    const LANES: usize = 1;
     #[inline(always)]
-    fn fma(a: f64, b: f64, c: f64) -> f64 {
-        a.mul_add(b, c)
+    fn splat(self, x: f64) -> f64 {
+        x
     }
-}
-
-/// Two roundings: the portable path.
-pub(crate) struct Plain;
-
-impl Arith for Plain {
     #[inline(always)]
-    fn fma(a: f64, b: f64, c: f64) -> f64 {
+    fn add(self, a: f64, b: f64) -> f64 {
+        a + b
+    }
+    #[inline(always)]
+    fn sub(self, a: f64, b: f64) -> f64 {
+        a - b
+    }
+    #[inline(always)]
+    fn mul(self, a: f64, b: f64) -> f64 {
+        a * b
+    }
+    #[inline(always)]
+    fn div(self, a: f64, b: f64) -> f64 {
+        a / b
+    }
+    #[inline(always)]
+    fn fma(self, a: f64, b: f64, c: f64) -> f64 {
         a * b + c
     }
+    #[inline(always)]
+    fn max(self, a: f64, b: f64) -> f64 {
+        if a > b { a } else { b }
+    }
+    #[inline(always)]
+    fn keep_from(self, x: f64, bound: f64, v: f64) -> f64 {
+        if x >= bound { v } else { 0.0 }
+    }
+    #[inline(always)]
+    fn pow2_from_shifted(self, t: f64) -> f64 {
+        let n = t.to_bits().wrapping_sub(SHIFTER_BITS);
+        f64::from_bits(n.wrapping_add(1023) << 52)
+    }
+    #[inline(always)]
+    fn sum(self, v: f64) -> f64 {
+        v
+    }
+    #[inline(always)]
+    fn vecs(self, x: &[f64]) -> &[f64] {
+        x
+    }
+    #[inline(always)]
+    fn vecs_mut(self, x: &mut [f64]) -> &mut [f64] {
+        x
+    }
 }
 
-/// A computation generic over the arithmetic, run by [`dispatch`]. Its
+#[cfg(target_arch = "x86_64")]
+mod v3 {
+    use pulp::x86::V3;
+    use pulp::{Simd as _, f64x4, u64x4};
+
+    use super::{SHIFTER_BITS, Simd};
+
+    impl Simd for V3 {
+        type V = f64x4;
+        const LANES: usize = 4;
+        #[inline(always)]
+        fn splat(self, x: f64) -> f64x4 {
+            self.splat_f64s(x)
+        }
+        #[inline(always)]
+        fn add(self, a: f64x4, b: f64x4) -> f64x4 {
+            self.add_f64s(a, b)
+        }
+        #[inline(always)]
+        fn sub(self, a: f64x4, b: f64x4) -> f64x4 {
+            self.sub_f64s(a, b)
+        }
+        #[inline(always)]
+        fn mul(self, a: f64x4, b: f64x4) -> f64x4 {
+            self.mul_f64s(a, b)
+        }
+        #[inline(always)]
+        fn div(self, a: f64x4, b: f64x4) -> f64x4 {
+            self.div_f64s(a, b)
+        }
+        #[inline(always)]
+        fn fma(self, a: f64x4, b: f64x4, c: f64x4) -> f64x4 {
+            self.mul_add_f64s(a, b, c)
+        }
+        #[inline(always)]
+        fn max(self, a: f64x4, b: f64x4) -> f64x4 {
+            // Not `max_f64s`, whose NaN rule is the instruction's: spelled out.
+            self.select_f64x4(self.cmp_gt_f64x4(a, b), a, b)
+        }
+        #[inline(always)]
+        fn keep_from(self, x: f64x4, bound: f64, v: f64x4) -> f64x4 {
+            let zero = self.splat_f64s(0.0);
+            self.select_f64x4(self.cmp_ge_f64x4(x, self.splat_f64s(bound)), v, zero)
+        }
+        #[inline(always)]
+        fn pow2_from_shifted(self, t: f64x4) -> f64x4 {
+            let bits: u64x4 = self.transmute_u64s_f64s(t);
+            let n = self.sub_u64s(bits, self.splat_u64s(SHIFTER_BITS));
+            let e = self.add_u64s(n, self.splat_u64s(1023));
+            self.transmute_f64s_u64s(self.shl_const_u64x4::<52>(e))
+        }
+        #[inline(always)]
+        fn sum(self, v: f64x4) -> f64 {
+            (v.0 + v.1) + (v.2 + v.3)
+        }
+        #[inline(always)]
+        fn vecs(self, x: &[f64]) -> &[f64x4] {
+            match pulp::bytemuck::try_cast_slice(x) {
+                Ok(v) => v,
+                Err(_) => unreachable!("kernel buffers hold whole vectors"),
+            }
+        }
+        #[inline(always)]
+        fn vecs_mut(self, x: &mut [f64]) -> &mut [f64x4] {
+            match pulp::bytemuck::try_cast_slice_mut(x) {
+                Ok(v) => v,
+                Err(_) => unreachable!("kernel buffers hold whole vectors"),
+            }
+        }
+    }
+}
+
+/// A computation generic over the instruction set, run by [`dispatch`]. Its
 /// `run` and everything it calls in the hot loops must be
 /// `#[inline(always)]`, so that they are compiled with the chosen features.
-pub(crate) trait ArithOp {
+pub(crate) trait SimdOp {
     /// What the computation returns.
     type Output;
-    /// Runs it with arithmetic `A`.
-    fn run<A: Arith>(self) -> Self::Output;
+    /// Runs it with the instruction set `s`.
+    fn run<S: Simd>(self, s: S) -> Self::Output;
 }
 
 #[cfg(target_arch = "x86_64")]
-struct WithFma<Op>(Op);
+struct WithV3<Op>(pulp::x86::V3, Op);
 
 #[cfg(target_arch = "x86_64")]
-impl<Op: ArithOp> pulp::NullaryFnOnce for WithFma<Op> {
+impl<Op: SimdOp> pulp::NullaryFnOnce for WithV3<Op> {
     type Output = Op::Output;
 
     #[inline(always)]
     fn call(self) -> Self::Output {
-        self.0.run::<Fused>()
+        self.1.run(self.0)
     }
 }
 
 /// Runs `op` with AVX2 + FMA when the CPU has them, portably otherwise.
 #[inline]
-pub(crate) fn dispatch<Op: ArithOp>(op: Op) -> Op::Output {
+pub(crate) fn dispatch<Op: SimdOp>(op: Op) -> Op::Output {
     #[cfg(target_arch = "x86_64")]
     if let Some(v3) = pulp::x86::V3::try_new() {
-        return v3.vectorize(WithFma(op));
+        return v3.vectorize(WithV3(v3, op));
     }
-    op.run::<Plain>()
+    op.run(Scalar)
 }
