@@ -1,6 +1,7 @@
-//! A branch-free `exp` for arguments <= 0 that the compiler can vectorise
-//! (the E-step's exp(ln p_k - max_k ln p_k)); relative error below 5e-16
-//! against `f64::exp`.
+//! A branch-free `exp` for arguments <= 0 that vectorises (the E-step's
+//! exp(ln p_k - max_k ln p_k), and the same for the responsibilities of
+//! Gaussian mixture regression); relative error below 5e-16 against
+//! `f64::exp`.
 //!
 //! x = n ln 2 + r with n = round(x / ln 2) (by the 1.5·2⁵² trick, no
 //! `floor` call), |r| <= ln2 / 2, exp(r) by its Taylor polynomial to degree
@@ -51,10 +52,18 @@ pub(crate) fn exp_nonpos_simd<S: Simd>(s: S, x: S::V) -> S::V {
     s.keep_from(x, MIN_ARG, v)
 }
 
-/// exp(x) for x <= 0 with separate multiplies and adds: the same bits on
-/// every CPU.
+/// exp(x) for x <= 0, within 5e-16 relative of `f64::exp`; 0 below -708
+/// and for NaN. Separate multiplies and adds: the same bits on every CPU.
+/// Inlined and branch-free, so that a loop of it vectorises.
+///
+/// ```
+/// use gmm_em::fastexp::exp_nonpos;
+/// assert_eq!(exp_nonpos(0.0), 1.0);
+/// assert!((exp_nonpos(-1.0) - (-1.0f64).exp()).abs() < 1e-16);
+/// assert_eq!(exp_nonpos(-1e3), 0.0);
+/// ```
 #[inline(always)]
-pub(crate) fn exp_nonpos(x: f64) -> f64 {
+pub fn exp_nonpos(x: f64) -> f64 {
     exp_nonpos_simd(Scalar, x)
 }
 

@@ -50,7 +50,7 @@
 mod density;
 mod em;
 mod error;
-mod fastexp;
+pub mod fastexp;
 mod init;
 mod io;
 mod kernel;

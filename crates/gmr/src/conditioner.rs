@@ -4,8 +4,10 @@
 
 use faer::{Mat, MatRef, Side};
 use gmm_em::GaussianMixture;
+use gmm_em::fastexp::exp_nonpos;
 
 use crate::GmrError;
+use crate::kernel::{self, Transposed};
 use crate::moments::moment_match;
 
 /// `ln 2π`.
@@ -42,6 +44,8 @@ pub struct Conditioner {
     pub(crate) shat: Vec<f64>,
     /// K log normalisers of the input marginals (−∞ for a zero weight).
     pub(crate) log_norm: Vec<f64>,
+    /// The same parameters component-fastest, for the specialised kernel.
+    pub(crate) tr: Transposed,
 }
 
 /// Scratch space for [`Conditioner::predict_into`]: reused across queries so
@@ -50,9 +54,11 @@ pub struct Conditioner {
 /// is grown on first use (the only allocation).
 #[derive(Debug, Clone, Default)]
 pub struct Workspace {
-    /// Log of the unnormalised responsibilities, then the responsibilities h_i.
+    /// Log of the unnormalised responsibilities, then the responsibilities
+    /// h_i (K values; kp for the specialised kernel, the padding last).
     h: Vec<f64>,
-    /// K x O conditional means μ̂_i(x).
+    /// Conditional means μ̂_i(x): K x O (run-time sized path) or O x kp
+    /// (specialised kernel, component-fastest).
     muhat: Vec<f64>,
     /// Length I: whitened input difference.
     z: Vec<f64>,
@@ -61,19 +67,18 @@ pub struct Workspace {
 impl Workspace {
     /// A workspace sized for `cond`.
     pub fn new(cond: &Conditioner) -> Self {
-        Self {
-            h: vec![0.0; cond.k],
-            muhat: vec![0.0; cond.k * cond.no],
-            z: vec![0.0; cond.ni],
-        }
+        let mut ws = Self::default();
+        ws.fit(cond);
+        ws
     }
 
     fn fit(&mut self, cond: &Conditioner) {
-        if self.h.len() != cond.k {
-            self.h.resize(cond.k, 0.0);
+        let kp = cond.tr.kp.max(cond.k);
+        if self.h.len() != kp {
+            self.h.resize(kp, 0.0);
         }
-        if self.muhat.len() != cond.k * cond.no {
-            self.muhat.resize(cond.k * cond.no, 0.0);
+        if self.muhat.len() != kp * cond.no {
+            self.muhat.resize(kp * cond.no, 0.0);
         }
         if self.z.len() != cond.ni {
             self.z.resize(cond.ni, 0.0);
@@ -181,10 +186,12 @@ impl Conditioner {
             wt: Vec::with_capacity(k * no * ni),
             shat: Vec::with_capacity(k * no * no),
             log_norm: Vec::with_capacity(k),
+            tr: Transposed::default(),
         };
         for comp in 0..k {
             c.push_component(gmm, comp)?;
         }
+        c.tr = Transposed::new(&c);
         Ok(c)
     }
 
@@ -279,7 +286,23 @@ impl Conditioner {
     /// Lengths are the caller's responsibility (checked by the public entry points).
     fn condition(&self, x: &[f64], query: usize, ws: &mut Workspace) -> Result<(), GmrError> {
         check_finite(x, query)?;
+        ws.fit(self);
         let (ni, no) = (self.ni, self.no);
+        match kernel::condition(self, x, &mut ws.h, &mut ws.muhat) {
+            Some(true) => {
+                // Component-fastest to K x O.
+                let kp = self.tr.kp;
+                let t = ws.muhat.clone();
+                for i in 0..self.k {
+                    for b in 0..no {
+                        ws.muhat[i * no + b] = t[b * kp + i];
+                    }
+                }
+                return Ok(());
+            }
+            Some(false) => return Err(GmrError::NotRepresentable { query }),
+            None => {}
+        }
         let mut max = f64::NEG_INFINITY;
         let z = &mut ws.z[..ni];
         for i in 0..self.k {
@@ -319,14 +342,15 @@ impl Conditioner {
         if !max.is_finite() {
             return Err(GmrError::NotRepresentable { query });
         }
+        let h = &mut ws.h[..self.k];
         let mut sum = 0.0;
-        for h in ws.h.iter_mut() {
-            let e = (*h - max).exp();
+        for h in h.iter_mut() {
+            let e = exp_nonpos(*h - max);
             *h = e;
             sum += e;
         }
         let inv_sum = 1.0 / sum;
-        for h in ws.h.iter_mut() {
+        for h in h.iter_mut() {
             *h *= inv_sum;
         }
         Ok(())
@@ -374,12 +398,19 @@ impl Conditioner {
     ) -> Result<(), GmrError> {
         check_finite(x, query)?;
         ws.fit(self);
-        match crate::kernel::dispatch(self, x, &mut ws.h, &mut ws.muhat, mean, cov) {
+        match kernel::predict(self, x, &mut ws.h, &mut ws.muhat, mean, cov) {
             Some(true) => {}
             Some(false) => return Err(GmrError::NotRepresentable { query }),
             None => {
                 self.condition(x, query, ws)?;
-                moment_match(self.no, &ws.h, &ws.muhat, &self.shat, mean, cov);
+                moment_match(
+                    self.no,
+                    &ws.h[..self.k],
+                    &ws.muhat[..self.k * self.no],
+                    &self.shat,
+                    mean,
+                    cov,
+                );
             }
         }
         if mean.iter().chain(cov.iter()).all(|v| v.is_finite()) {
@@ -407,6 +438,8 @@ impl Conditioner {
         check_len("query", self.ni, x.len())?;
         let mut ws = Workspace::new(self);
         self.condition(x, 0, &mut ws)?;
+        ws.h.truncate(self.k);
+        ws.muhat.truncate(self.k * self.no);
         let out = ConditionalMixture {
             n_outputs: self.no,
             weights: ws.h,
