@@ -10,7 +10,7 @@
 //! e⁻⁷⁰⁸ relative to the largest term changes no sum. NaN gives 0 too (a
 //! component whose log density is undefined takes no responsibility).
 
-use crate::kernel::simd::{Scalar, Simd};
+use crate::simd::{Scalar, Simd};
 
 const LOG2E: f64 = std::f64::consts::LOG2_E;
 const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000); // ln 2, upper 32 bits
@@ -36,18 +36,62 @@ const COEFFS: [f64; 14] = [
     1.0,
 ];
 
-/// exp(x) lane by lane for x <= 0 (values above 0 are not supported).
+/// The argument reduction shared by both evaluation orders: (r, t) with
+/// x = n ln 2 + r, |r| <= ln2 / 2, and n in the low bits of t.
 #[inline(always)]
-pub(crate) fn exp_nonpos_simd<S: Simd>(s: S, x: S::V) -> S::V {
+fn reduce<S: Simd>(s: S, x: S::V) -> (S::V, S::V) {
     let xc = s.max(x, s.splat(MIN_ARG));
     let t = s.fma(xc, s.splat(LOG2E), s.splat(SHIFTER));
     // -n, exactly (t - SHIFTER is an integer).
     let neg_n = s.sub(s.splat(SHIFTER), t);
     let r = s.fma(neg_n, s.splat(LN2_LO), s.fma(neg_n, s.splat(LN2_HI), xc));
+    (r, t)
+}
+
+/// exp(x) lane by lane for x <= 0 (values above 0 are not supported), in
+/// the arithmetic of `s` (one rounding per multiply-add with FMA). The
+/// polynomial by Horner's rule: fewest operations, for loops over many
+/// independent values.
+#[inline(always)]
+pub fn exp_nonpos_simd<S: Simd>(s: S, x: S::V) -> S::V {
+    let (r, t) = reduce(s, x);
     let mut p = s.splat(COEFFS[0]);
     for &c in &COEFFS[1..] {
         p = s.fma(p, r, s.splat(c));
     }
+    let v = s.mul(p, s.pow2_from_shifted(t));
+    s.keep_from(x, MIN_ARG, v)
+}
+
+/// [`exp_nonpos_simd`] with the polynomial by Estrin's scheme: four more
+/// operations but a dependency chain of 6 instead of 14, for a few values
+/// whose result is awaited (the responsibilities of one GMR query).
+#[inline(always)]
+pub fn exp_nonpos_short_simd<S: Simd>(s: S, x: S::V) -> S::V {
+    let (r, t) = reduce(s, x);
+    // The coefficient of r^i (a macro, not a closure: see `Simd`).
+    macro_rules! c {
+        ($i:literal) => {
+            s.splat(COEFFS[13 - $i])
+        };
+    }
+    let r2 = s.mul(r, r);
+    let r4 = s.mul(r2, r2);
+    let r8 = s.mul(r4, r4);
+    // Pairs c_i + c_{i+1} r, then quadruples, eights, and the last six.
+    let p01 = s.fma(c!(1), r, c!(0));
+    let p23 = s.fma(c!(3), r, c!(2));
+    let p45 = s.fma(c!(5), r, c!(4));
+    let p67 = s.fma(c!(7), r, c!(6));
+    let p89 = s.fma(c!(9), r, c!(8));
+    let p1011 = s.fma(c!(11), r, c!(10));
+    let p1213 = s.fma(c!(13), r, c!(12));
+    let p03 = s.fma(p23, r2, p01);
+    let p47 = s.fma(p67, r2, p45);
+    let p811 = s.fma(p1011, r2, p89);
+    let p07 = s.fma(p47, r4, p03);
+    let p813 = s.fma(p1213, r4, p811);
+    let p = s.fma(p813, r8, p07);
     let v = s.mul(p, s.pow2_from_shifted(t));
     s.keep_from(x, MIN_ARG, v)
 }
@@ -108,6 +152,9 @@ mod tests {
         fn sum(self, v: f64) -> f64 {
             v
         }
+        fn max_lane(self, v: f64) -> f64 {
+            Scalar.max_lane(v)
+        }
         fn vecs(self, x: &[f64]) -> &[f64] {
             x
         }
@@ -127,9 +174,25 @@ mod tests {
         worst
     }
 
+    fn worst_short<S: Simd<V = f64>>(s: S) -> f64 {
+        let mut worst: f64 = 0.0;
+        let mut x = 0.0;
+        while x > -707.9 {
+            let (a, b) = (exp_nonpos_short_simd(s, x), x.exp());
+            worst = worst.max(((a - b) / b).abs());
+            x -= 0.000_913_7;
+        }
+        worst
+    }
+
     #[test]
     fn matches_std_exp() {
-        for w in [worst(Scalar), worst(Fused)] {
+        for w in [
+            worst(Scalar),
+            worst(Fused),
+            worst_short(Scalar),
+            worst_short(Fused),
+        ] {
             assert!(w < 5e-16, "worst relative error {w}");
         }
         assert_eq!(exp_nonpos(0.0), 1.0);
@@ -138,5 +201,7 @@ mod tests {
         assert_eq!(exp_nonpos(f64::NAN), 0.0);
         assert_eq!(exp_nonpos_simd(Fused, f64::NAN), 0.0);
         assert_eq!(exp_nonpos_simd(Fused, -800.0), 0.0);
+        assert_eq!(exp_nonpos_short_simd(Scalar, f64::NAN), 0.0);
+        assert_eq!(exp_nonpos_short_simd(Scalar, 0.0), 1.0);
     }
 }

@@ -10,18 +10,17 @@
 //!
 //! Each chunk runs [`fixed`] (D <= 8: the E-step and the statistics fused,
 //! a few rows at a time in registers) or [`general`] (any D), through
-//! [`simd::dispatch`] (AVX2 and FMA when the CPU has them).
+//! [`dispatch`] (AVX2 and FMA when the CPU has them).
 
 mod fixed;
 mod general;
-pub(crate) mod simd;
 
 use std::ops::Range;
 
 use faer::{Mat, MatRef};
 use rayon::prelude::*;
 
-use self::simd::{Simd, SimdOp, dispatch};
+use crate::simd::{Simd, SimdOp, dispatch};
 use crate::{GaussianMixture, GmmError};
 
 /// Rows per block (the vector loop length).
@@ -357,8 +356,8 @@ pub(crate) fn responsibilities(p: &Prepared, data: &Blocked, sequential: bool) -
 
 #[cfg(test)]
 mod tests {
-    use super::simd::Scalar;
     use super::*;
+    use crate::simd::Scalar;
 
     /// A K-component mixture in D dimensions with correlated covariances
     /// (and one zero weight when K > 2), deterministic.

@@ -56,6 +56,7 @@ mod io;
 mod kernel;
 mod model;
 mod sample;
+pub mod simd;
 
 pub use density::{bic, n_parameters};
 pub use em::{EmConfig, FitResult, Init, Stepper, fit};

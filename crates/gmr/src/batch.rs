@@ -3,6 +3,7 @@
 
 use rayon::prelude::*;
 
+use crate::kernel::{self, Batch};
 use crate::{Conditioner, GmrError, Workspace};
 
 /// Queries per parallel task: large enough to amortise the task, small
@@ -49,6 +50,30 @@ impl Conditioner {
     /// is in the error).
     pub fn predict_batch(&self, queries: &[f64]) -> Result<BatchPrediction, GmrError> {
         let (ni, no) = (self.n_inputs(), self.n_outputs());
+        let n = queries.len() / ni;
+        let mut out = BatchPrediction {
+            n,
+            n_outputs: no,
+            means: vec![0.0; n * no],
+            covs: vec![0.0; n * no * no],
+        };
+        self.predict_batch_into(queries, &mut out.means, &mut out.covs)?;
+        Ok(out)
+    }
+
+    /// [`Conditioner::predict_batch`] into buffers the caller owns (so that
+    /// they can be reused, or allocated outside a timed region): `means`
+    /// gets n x O values and `covs` n x O x O, as in [`BatchPrediction`].
+    ///
+    /// Errors as for [`Conditioner::predict_batch`], and a `means` or `covs`
+    /// of the wrong length. On an error the buffers hold partial results.
+    pub fn predict_batch_into(
+        &self,
+        queries: &[f64],
+        means: &mut [f64],
+        covs: &mut [f64],
+    ) -> Result<(), GmrError> {
+        let (ni, no) = (self.n_inputs(), self.n_outputs());
         if !queries.len().is_multiple_of(ni) {
             return Err(GmrError::LengthMismatch {
                 what: "queries (a multiple of the number of inputs)",
@@ -57,21 +82,42 @@ impl Conditioner {
             });
         }
         let n = queries.len() / ni;
-        let mut out = BatchPrediction {
-            n,
-            n_outputs: no,
-            means: vec![0.0; n * no],
-            covs: vec![0.0; n * no * no],
-        };
+        if means.len() != n * no {
+            return Err(GmrError::LengthMismatch {
+                what: "means (queries x outputs)",
+                expected: n * no,
+                got: means.len(),
+            });
+        }
+        if covs.len() != n * no * no {
+            return Err(GmrError::LengthMismatch {
+                what: "covs (queries x outputs x outputs)",
+                expected: n * no * no,
+                got: covs.len(),
+            });
+        }
         let run_chunk = |c: usize, means: &mut [f64], covs: &mut [f64]| -> Result<(), GmrError> {
             let mut ws = Workspace::new(self);
             let first = c * CHUNK;
             let rows = means.len() / no;
+            let qs = &queries[first * ni..(first + rows) * ni];
+            if kernel::specialised(self) {
+                let batch = Batch {
+                    c: self,
+                    queries: qs,
+                    first,
+                    lanes: &mut ws.lanes,
+                    means,
+                    covs,
+                };
+                if let Some(res) = kernel::run(batch) {
+                    return res;
+                }
+            }
             for r in 0..rows {
-                let q = first + r;
                 self.predict_unchecked(
-                    &queries[q * ni..(q + 1) * ni],
-                    q,
+                    &qs[r * ni..(r + 1) * ni],
+                    first + r,
                     &mut ws,
                     &mut means[r * no..(r + 1) * no],
                     &mut covs[r * no * no..(r + 1) * no * no],
@@ -80,9 +126,8 @@ impl Conditioner {
             Ok(())
         };
         if n == 0 {
-            return Ok(out);
+            return Ok(());
         }
-        let (means, covs) = (&mut out.means, &mut out.covs);
         if rayon::current_num_threads() == 1 {
             for (c, (m, s)) in means
                 .chunks_mut(CHUNK * no)
@@ -91,7 +136,7 @@ impl Conditioner {
             {
                 run_chunk(c, m, s)?;
             }
-            return Ok(out);
+            return Ok(());
         }
         // Collected in chunk order, so the error reported is always the
         // first failing query's, whatever the scheduling.
@@ -102,7 +147,6 @@ impl Conditioner {
             .map(|(c, (m, s))| run_chunk(c, m, s))
             .collect::<Vec<_>>()
             .into_iter()
-            .collect::<Result<(), GmrError>>()?;
-        Ok(out)
+            .collect()
     }
 }

@@ -7,7 +7,7 @@ use gmm_em::GaussianMixture;
 use gmm_em::fastexp::exp_nonpos;
 
 use crate::GmrError;
-use crate::kernel::{self, Transposed};
+use crate::kernel::{self, Condition, Moments, Predict, Transposed};
 use crate::moments::moment_match;
 
 /// `ln 2π`.
@@ -55,13 +55,15 @@ pub struct Conditioner {
 #[derive(Debug, Clone, Default)]
 pub struct Workspace {
     /// Log of the unnormalised responsibilities, then the responsibilities
-    /// h_i (K values; kp for the specialised kernel, the padding last).
+    /// h_i (K).
     h: Vec<f64>,
-    /// Conditional means μ̂_i(x): K x O (run-time sized path) or O x kp
-    /// (specialised kernel, component-fastest).
+    /// K x O conditional means μ̂_i(x).
     muhat: Vec<f64>,
     /// Length I: whitened input difference.
     z: Vec<f64>,
+    /// The responsibilities and conditional means in the specialised
+    /// kernel's groups of components.
+    pub(crate) lanes: Vec<f64>,
 }
 
 impl Workspace {
@@ -72,13 +74,16 @@ impl Workspace {
         ws
     }
 
-    fn fit(&mut self, cond: &Conditioner) {
-        let kp = cond.tr.kp.max(cond.k);
-        if self.h.len() != kp {
-            self.h.resize(kp, 0.0);
+    pub(crate) fn fit(&mut self, cond: &Conditioner) {
+        if self.h.len() != cond.k {
+            self.h.resize(cond.k, 0.0);
         }
-        if self.muhat.len() != kp * cond.no {
-            self.muhat.resize(kp * cond.no, 0.0);
+        if self.muhat.len() != cond.k * cond.no {
+            self.muhat.resize(cond.k * cond.no, 0.0);
+        }
+        let lanes = kernel::lanes_len(cond.k, cond.no);
+        if self.lanes.len() != lanes {
+            self.lanes.resize(lanes, 0.0);
         }
         if self.z.len() != cond.ni {
             self.z.resize(cond.ni, 0.0);
@@ -131,16 +136,30 @@ impl ConditionalMixture {
     /// centred form `Σ h_i Σ̂_i + Σ h_i (μ̂_i − μ)(μ̂_i − μ)ᵀ`.
     pub fn moments(&self) -> Prediction {
         let no = self.n_outputs;
+        let k = self.weights.len();
         let mut mean = vec![0.0; no];
         let mut cov = vec![0.0; no * no];
-        moment_match(
-            no,
-            &self.weights,
-            &self.means,
-            &self.covariances,
-            &mut mean,
-            &mut cov,
-        );
+        if no <= kernel::MAX_OUT {
+            // As the specialised kernel of `Conditioner::predict` does.
+            let mut lanes = vec![0.0; kernel::lanes_len(k, no)];
+            kernel::to_lanes(&self.weights, &self.means, k, no, &mut lanes);
+            kernel::run(Moments {
+                no,
+                lanes: &lanes,
+                shat: &kernel::shat_groups(&self.covariances, k, no),
+                mean: &mut mean,
+                cov: &mut cov,
+            });
+        } else {
+            moment_match(
+                no,
+                &self.weights,
+                &self.means,
+                &self.covariances,
+                &mut mean,
+                &mut cov,
+            );
+        }
         Prediction { mean, cov }
     }
 }
@@ -288,16 +307,16 @@ impl Conditioner {
         check_finite(x, query)?;
         ws.fit(self);
         let (ni, no) = (self.ni, self.no);
-        match kernel::condition(self, x, &mut ws.h, &mut ws.muhat) {
+        let fast = kernel::specialised(self).then(|| {
+            kernel::run(Condition {
+                c: self,
+                x,
+                lanes: &mut ws.lanes,
+            })
+        });
+        match fast.flatten() {
             Some(true) => {
-                // Component-fastest to K x O.
-                let kp = self.tr.kp;
-                let t = ws.muhat.clone();
-                for i in 0..self.k {
-                    for b in 0..no {
-                        ws.muhat[i * no + b] = t[b * kp + i];
-                    }
-                }
+                kernel::from_lanes(&ws.lanes, self.k, no, &mut ws.h, &mut ws.muhat);
                 return Ok(());
             }
             Some(false) => return Err(GmrError::NotRepresentable { query }),
@@ -342,7 +361,7 @@ impl Conditioner {
         if !max.is_finite() {
             return Err(GmrError::NotRepresentable { query });
         }
-        let h = &mut ws.h[..self.k];
+        let h = &mut ws.h;
         let mut sum = 0.0;
         for h in h.iter_mut() {
             let e = exp_nonpos(*h - max);
@@ -398,25 +417,46 @@ impl Conditioner {
     ) -> Result<(), GmrError> {
         check_finite(x, query)?;
         ws.fit(self);
-        match kernel::predict(self, x, &mut ws.h, &mut ws.muhat, mean, cov) {
+        let fast = kernel::specialised(self).then(|| {
+            kernel::run(Predict {
+                c: self,
+                x,
+                lanes: &mut ws.lanes,
+                mean: &mut *mean,
+                cov: &mut *cov,
+            })
+        });
+        match fast.flatten() {
             Some(true) => {}
             Some(false) => return Err(GmrError::NotRepresentable { query }),
             None => {
                 self.condition(x, query, ws)?;
-                moment_match(
-                    self.no,
-                    &ws.h[..self.k],
-                    &ws.muhat[..self.k * self.no],
-                    &self.shat,
-                    mean,
-                    cov,
-                );
+                self.moments_of(ws, mean, cov);
             }
         }
         if mean.iter().chain(cov.iter()).all(|v| v.is_finite()) {
             Ok(())
         } else {
             Err(GmrError::NotRepresentable { query })
+        }
+    }
+
+    /// The moments of the conditional mixture in `ws` (K responsibilities,
+    /// K x O means), in the same arithmetic as
+    /// [`ConditionalMixture::moments`].
+    fn moments_of(&self, ws: &mut Workspace, mean: &mut [f64], cov: &mut [f64]) {
+        let (k, no) = (self.k, self.no);
+        if no <= kernel::MAX_OUT {
+            kernel::to_lanes(&ws.h, &ws.muhat, k, no, &mut ws.lanes);
+            kernel::run(Moments {
+                no,
+                lanes: &ws.lanes,
+                shat: &self.tr.shat,
+                mean,
+                cov,
+            });
+        } else {
+            moment_match(no, &ws.h, &ws.muhat, &self.shat, mean, cov);
         }
     }
 
@@ -438,8 +478,6 @@ impl Conditioner {
         check_len("query", self.ni, x.len())?;
         let mut ws = Workspace::new(self);
         self.condition(x, 0, &mut ws)?;
-        ws.h.truncate(self.k);
-        ws.muhat.truncate(self.k * self.no);
         let out = ConditionalMixture {
             n_outputs: self.no,
             weights: ws.h,
@@ -466,7 +504,8 @@ fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), GmrE
     }
 }
 
-fn check_finite(x: &[f64], query: usize) -> Result<(), GmrError> {
+/// `Ok` when every value of query `query` is finite.
+pub(crate) fn check_finite(x: &[f64], query: usize) -> Result<(), GmrError> {
     match x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         Some((input, &value)) => Err(GmrError::NonFiniteQuery {
             query,

@@ -20,9 +20,9 @@
 
 use std::ops::Range;
 
-use super::simd::Simd;
 use super::{BLOCK, Blocked, Prepared, Stats, packed_len};
 use crate::fastexp::exp_nonpos_simd;
+use crate::simd::Simd;
 
 /// Rows whose sums s_b are multiplied before one `ln`: K¹⁶ < 2¹⁰²⁴ for
 /// every K < 2⁶⁴.
@@ -158,10 +158,14 @@ fn log_probs<S: Simd, const D: usize>(s: S, p: &Prepared, x: &[S::V], lp: &mut [
     let (invs, _) = p.inv_diag.as_chunks::<D>();
     let comps = mus.iter().zip(factors).zip(invs).zip(&p.log_norm);
     for ((((mu, ls), inv), &ln), out) in comps.zip(lp.chunks_exact_mut(n)) {
-        let mu: [S::V; D] = std::array::from_fn(|i| s.splat(mu[i]));
-        let inv: [S::V; D] = std::array::from_fn(|i| s.splat(inv[i]));
-        let neg_ls: [[S::V; D]; D] =
-            std::array::from_fn(|i| std::array::from_fn(|j| s.splat(-ls[i][j])));
+        let mu: [S::V; D] = s.splat_array(mu);
+        let inv: [S::V; D] = s.splat_array(inv);
+        let mut neg_ls = [[s.splat(0.0); D]; D];
+        for (row, l) in neg_ls.iter_mut().zip(ls) {
+            for (o, v) in row.iter_mut().zip(l) {
+                *o = s.splat(-v);
+            }
+        }
         let (ln, half) = (s.splat(ln), s.splat(-0.5));
         for (v, o) in out.iter_mut().enumerate() {
             let mut z = [s.splat(0.0); D];
@@ -261,7 +265,7 @@ fn accumulate<S: Simd, const D: usize>(
     let lp = s.vecs(lp);
     let sums = acc.r.iter_mut().zip(&mut acc.s1).zip(&mut acc.s2);
     for ((resp, sh), ((ar, a1), a2)) in lp.chunks_exact(n).zip(shift).zip(sums) {
-        let sh: [S::V; D] = std::array::from_fn(|i| s.splat(sh[i]));
+        let sh: [S::V; D] = s.splat_array(sh);
         for (v, &r) in resp.iter().enumerate() {
             let mut d = [s.splat(0.0); D];
             let mut w = [s.splat(0.0); D];

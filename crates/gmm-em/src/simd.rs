@@ -1,5 +1,6 @@
 //! Run-time choice of the instruction set for the hot loops, and the few
-//! vector operations the kernels are written in.
+//! vector operations the kernels of this crate (and of the `gmr` crate)
+//! are written in.
 //!
 //! The kernels are generic over [`Simd`]: [`dispatch`] runs them with
 //! AVX2 + FMA vectors of four `f64` (x86-64 v3, detected once and cached,
@@ -10,8 +11,10 @@
 
 /// An instruction set: a vector type of [`Simd::LANES`] `f64` and its
 /// operations. Every method is `#[inline(always)]`, so that it is compiled
-/// with the features of the caller that [`dispatch`] set up.
-pub(crate) trait Simd: Copy {
+/// with the features of the caller that [`dispatch`] set up. (Closures are
+/// not: a vector operation inside a closure, e.g. in `std::array::from_fn`,
+/// becomes a call. Use loops, or [`Simd::splat_array`].)
+pub trait Simd: Copy {
     /// [`Simd::LANES`] values.
     type V: Copy;
     /// Values per vector.
@@ -37,8 +40,19 @@ pub(crate) trait Simd: Copy {
     fn pow2_from_shifted(self, t: Self::V) -> Self::V;
     /// The sum of the lanes, in a fixed order.
     fn sum(self, v: Self::V) -> f64;
+    /// The largest lane (NaN lanes are ignored; −∞ when all are).
+    fn max_lane(self, v: Self::V) -> f64;
     /// `x` (a multiple of [`Simd::LANES`] long) as vectors.
     fn vecs(self, x: &[f64]) -> &[Self::V];
+    /// The first `N` values of `x`, each splatted.
+    #[inline(always)]
+    fn splat_array<const N: usize>(self, x: &[f64]) -> [Self::V; N] {
+        let mut out = [self.splat(0.0); N];
+        for (o, &v) in out.iter_mut().zip(x) {
+            *o = self.splat(v);
+        }
+        out
+    }
     /// `x` (a multiple of [`Simd::LANES`] long) as vectors.
     fn vecs_mut(self, x: &mut [f64]) -> &mut [Self::V];
 }
@@ -49,7 +63,7 @@ const SHIFTER_BITS: u64 = 0x4338_0000_0000_0000;
 /// One value at a time, multiply and add rounded separately: the portable
 /// path (the same bits on every CPU).
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Scalar;
+pub struct Scalar;
 
 impl Simd for Scalar {
     type V = f64;
@@ -94,6 +108,14 @@ impl Simd for Scalar {
     #[inline(always)]
     fn sum(self, v: f64) -> f64 {
         v
+    }
+    #[inline(always)]
+    fn max_lane(self, v: f64) -> f64 {
+        if v > f64::NEG_INFINITY {
+            v
+        } else {
+            f64::NEG_INFINITY
+        }
     }
     #[inline(always)]
     fn vecs(self, x: &[f64]) -> &[f64] {
@@ -161,6 +183,11 @@ mod v3 {
             (v.0 + v.1) + (v.2 + v.3)
         }
         #[inline(always)]
+        fn max_lane(self, v: f64x4) -> f64 {
+            let m = |acc: f64, x: f64| if x > acc { x } else { acc };
+            m(m(m(m(f64::NEG_INFINITY, v.0), v.1), v.2), v.3)
+        }
+        #[inline(always)]
         fn vecs(self, x: &[f64]) -> &[f64x4] {
             match pulp::bytemuck::try_cast_slice(x) {
                 Ok(v) => v,
@@ -180,7 +207,7 @@ mod v3 {
 /// A computation generic over the instruction set, run by [`dispatch`]. Its
 /// `run` and everything it calls in the hot loops must be
 /// `#[inline(always)]`, so that they are compiled with the chosen features.
-pub(crate) trait SimdOp {
+pub trait SimdOp {
     /// What the computation returns.
     type Output;
     /// Runs it with the instruction set `s`.
@@ -202,7 +229,7 @@ impl<Op: SimdOp> pulp::NullaryFnOnce for WithV3<Op> {
 
 /// Runs `op` with AVX2 + FMA when the CPU has them, portably otherwise.
 #[inline]
-pub(crate) fn dispatch<Op: SimdOp>(op: Op) -> Op::Output {
+pub fn dispatch<Op: SimdOp>(op: Op) -> Op::Output {
     #[cfg(target_arch = "x86_64")]
     if let Some(v3) = pulp::x86::V3::try_new() {
         return v3.vectorize(WithV3(v3, op));
