@@ -42,6 +42,16 @@ pub trait Simd: Copy {
     fn sum(self, v: Self::V) -> f64;
     /// The largest lane (NaN lanes are ignored; −∞ when all are).
     fn max_lane(self, v: Self::V) -> f64;
+    /// [`Simd::sum`] of four vectors at once (the same bits).
+    #[inline(always)]
+    fn sum4(self, v: [Self::V; 4]) -> [f64; 4] {
+        [
+            self.sum(v[0]),
+            self.sum(v[1]),
+            self.sum(v[2]),
+            self.sum(v[3]),
+        ]
+    }
     /// `x` (a multiple of [`Simd::LANES`] long) as vectors.
     fn vecs(self, x: &[f64]) -> &[Self::V];
     /// The first `N` values of `x`, each splatted.
@@ -181,6 +191,18 @@ mod v3 {
         #[inline(always)]
         fn sum(self, v: f64x4) -> f64 {
             (v.0 + v.1) + (v.2 + v.3)
+        }
+        #[inline(always)]
+        fn sum4(self, v: [f64x4; 4]) -> [f64; 4] {
+            use core::arch::x86_64::__m256d;
+            let m = |x: f64x4| -> __m256d { pulp::bytemuck::cast(x) };
+            // [a0+a1, b0+b1, a2+a3, b2+b3] and the same for c, d.
+            let ab = self.avx._mm256_hadd_pd(m(v[0]), m(v[1]));
+            let cd = self.avx._mm256_hadd_pd(m(v[2]), m(v[3]));
+            let lo = self.avx._mm256_permute2f128_pd::<0x20>(ab, cd);
+            let hi = self.avx._mm256_permute2f128_pd::<0x31>(ab, cd);
+            let t: f64x4 = pulp::bytemuck::cast(self.avx._mm256_add_pd(lo, hi));
+            [t.0, t.1, t.2, t.3]
         }
         #[inline(always)]
         fn max_lane(self, v: f64x4) -> f64 {

@@ -427,14 +427,14 @@ impl Conditioner {
             })
         });
         match fast.flatten() {
-            Some(true) => {}
+            Some(true) => return Ok(()),
             Some(false) => return Err(GmrError::NotRepresentable { query }),
             None => {
                 self.condition(x, query, ws)?;
                 self.moments_of(ws, mean, cov);
             }
         }
-        if mean.iter().chain(cov.iter()).all(|v| v.is_finite()) {
+        if all_finite(mean) & all_finite(cov) {
             Ok(())
         } else {
             Err(GmrError::NotRepresentable { query })
@@ -502,6 +502,12 @@ fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), GmrE
             got,
         })
     }
+}
+
+/// Whether every value is finite (no early exit, so that it vectorises).
+#[inline]
+pub(crate) fn all_finite(v: &[f64]) -> bool {
+    v.iter().fold(true, |ok, x| ok & x.is_finite())
 }
 
 /// `Ok` when every value of query `query` is finite.

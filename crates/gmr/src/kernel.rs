@@ -23,7 +23,7 @@ use gmm_em::fastexp::exp_nonpos_short_simd;
 use gmm_em::simd::{Simd, SimdOp, dispatch};
 
 use crate::GmrError;
-use crate::conditioner::{Conditioner, check_finite};
+use crate::conditioner::{Conditioner, all_finite, check_finite};
 
 /// Components per group: the parameters and the per-component results are
 /// stored group by group, each entry as PAD consecutive lanes.
@@ -241,10 +241,7 @@ fn moments_simd<S: Simd, const NO: usize>(
             }
         }
     }
-    let mut m = [0.0; NO];
-    for (mb, a) in m.iter_mut().zip(acc) {
-        *mb = s.sum(a);
-    }
+    let m: [f64; NO] = sums(s, &acc);
     let mv: [S::V; NO] = s.splat_array(&m);
     let mut sacc = [[zero; NO]; NO];
     for (g, sh) in lanes
@@ -269,13 +266,29 @@ fn moments_simd<S: Simd, const NO: usize>(
         }
     }
     mean.copy_from_slice(&m);
-    for b in 0..NO {
+    // Row by row, four accumulators at a time (the lower triangle's stay 0).
+    for (b, row) in sacc.iter().enumerate() {
+        let sums: [f64; NO] = sums(s, row);
         for e in b..NO {
-            let v = s.sum(sacc[b][e]);
-            cov[b * NO + e] = v;
-            cov[e * NO + b] = v;
+            cov[b * NO + e] = sums[e];
+            cov[e * NO + b] = sums[e];
         }
     }
+}
+
+/// [`Simd::sum`] of every vector of `v`, four at a time.
+#[inline(always)]
+fn sums<S: Simd, const N: usize>(s: S, v: &[S::V; N]) -> [f64; N] {
+    let mut out = [0.0; N];
+    let (quads, rest) = v.as_chunks::<4>();
+    let (oq, orest) = out.as_chunks_mut::<4>();
+    for (o, q) in oq.iter_mut().zip(quads) {
+        *o = s.sum4(*q);
+    }
+    for (o, &r) in orest.iter_mut().zip(rest) {
+        *o = s.sum(r);
+    }
+    out
 }
 
 /// Runs `$body` with the consts `$i`, `$o` set to the conditioner's I and O
@@ -378,7 +391,8 @@ impl SimdOp for Moments<'_> {
 }
 
 /// Both phases for one query (the fast path of `predict_into`):
-/// `Some(representable)`, or `None` for sizes without a kernel.
+/// `Some(representable)` (every output finite), or `None` for sizes
+/// without a kernel.
 pub(crate) struct Predict<'a> {
     pub(crate) c: &'a Conditioner,
     pub(crate) x: &'a [f64],
@@ -402,11 +416,11 @@ impl SimdOp for Predict<'_> {
             c.ni,
             c.no,
             |NI, NO| {
-                let ok = condition_simd::<S, NI, NO>(s, c, x, lanes);
-                if ok {
-                    moments_simd::<S, NO>(s, lanes, &c.tr.shat, mean, cov);
+                if !condition_simd::<S, NI, NO>(s, c, x, lanes) {
+                    return Some(false);
                 }
-                Some(ok)
+                moments_simd::<S, NO>(s, lanes, &c.tr.shat, mean, cov);
+                Some(all_finite(mean) & all_finite(cov))
             },
             None
         )
@@ -455,7 +469,7 @@ impl SimdOp for Batch<'_> {
                         return Some(Err(GmrError::NotRepresentable { query }));
                     }
                     moments_simd::<S, NO>(s, lanes, &c.tr.shat, mean, cov);
-                    if !mean.iter().chain(cov.iter()).all(|v| v.is_finite()) {
+                    if !(all_finite(mean) & all_finite(cov)) {
                         return Some(Err(GmrError::NotRepresentable { query }));
                     }
                 }
