@@ -8,6 +8,13 @@ Per-iteration time = total fit time / iterations, CPU (process_time) and wall.
 
     python3 bench/peers/gmm_sklearn.py            # N = 1e6, D = 6, K = 10
     python3 bench/peers/gmm_sklearn.py --scaling  # N 1e4..1e6 and K 2..20
+    python3 bench/peers/gmm_sklearn.py --json --n 100000 --iters 1 21
+
+With --json (what `cargo xtask bench --compare` runs): one JSON line with the
+time per iteration measured as `stiffness gmm fit` is, (t(B) - t(A)) / (B - A)
+for fits of A and B iterations from the same start (setup cancels), wall and
+CPU, and the data's checksum (sum and sum of squares, to check that both sides
+fit the same rows).
 """
 import os
 
@@ -15,6 +22,7 @@ for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[v] = "1"
 
 import argparse  # noqa: E402
+import json  # noqa: E402
 import time  # noqa: E402
 import warnings  # noqa: E402
 
@@ -78,12 +86,46 @@ def time_fit(x, kk, iters):
     return dt / g.n_iter_, dc / g.n_iter_
 
 
+def fit_seconds(x, kk, iters):
+    d = x.shape[1]
+    means = np.array([[center(k, j, kk) + 0.5 for j in range(d)] for k in range(kk)])
+    prec = np.array([np.eye(d) / 2.0 for _ in range(kk)])
+    g = GaussianMixture(
+        kk, covariance_type="full", tol=0.0, max_iter=iters, reg_covar=1e-6,
+        weights_init=np.full(kk, 1.0 / kk), means_init=means, precisions_init=prec,
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        t, c = time.perf_counter(), time.process_time()
+        g.fit(x)
+        dt, dc = time.perf_counter() - t, time.process_time() - c
+    assert g.n_iter_ == iters, (g.n_iter_, iters)
+    return dt, dc
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--scaling", action="store_true")
-    ap.add_argument("--iters", type=int, default=5)
+    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--n", type=int, default=100_000)
+    ap.add_argument("--k", type=int, default=10)
+    ap.add_argument("--iters", type=int, nargs="+", default=[5])
     a = ap.parse_args()
     ctx = threadpool_limits(1) if threadpool_limits else None
+    if a.json:
+        lo, hi = a.iters if len(a.iters) == 2 else (1, a.iters[0])
+        x = data(a.n, 6, a.k)
+        w_lo, c_lo = fit_seconds(x, a.k, lo)
+        w_hi, c_hi = fit_seconds(x, a.k, hi)
+        print(json.dumps({
+            "n": a.n, "k": a.k, "iters": [lo, hi],
+            "sum": float(x.sum()), "sumsq": float((x * x).sum()),
+            "ms_per_iter_wall": (w_hi - w_lo) / (hi - lo) * 1e3,
+            "ms_per_iter_cpu": (c_hi - c_lo) / (hi - lo) * 1e3,
+            "threadpoolctl": threadpool_limits is not None,
+        }))
+        return
+    a.iters = a.iters[0]
     if a.scaling:
         for n in (10_000, 100_000, 1_000_000):
             w, c = time_fit(data(n, 6, 10), 10, a.iters)

@@ -9,11 +9,23 @@ in Python.
   predict per query, and its vectorised GMM.predict for the batch (means only).
 
 usage: python3 bench/peers/gmr_python.py [--n 1000000]
+       python3 bench/peers/gmr_python.py --json --model M.json --query Q.csv
+
+With --json (what `cargo xtask bench --compare` runs): the mixture and the
+queries are read from the files (those `stiffness gmr` is timed on; inputs 0
+and 1) and one JSON line gives the vectorised numpy time per query and the
+one-query-at-a-time time, single-threaded.
 """
 import argparse
+import json
+import os
 import time
 
-import numpy as np
+# Single-threaded BLAS, like the Rust side.
+for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
+import numpy as np  # noqa: E402
 
 
 def random_mixture(k, d, rng):
@@ -53,10 +65,41 @@ def predict_batch(p, x):
     return mean, cov
 
 
+def from_files(model, query):
+    with open(model) as f:
+        m = json.load(f)
+    w, means, covs = np.array(m["weights"]), np.array(m["means"]), np.array(m["covariances"])
+    x = np.loadtxt(query, delimiter=",", skiprows=1, ndmin=2)
+    return w, means, covs, x
+
+
+def json_main(a):
+    w, means, covs, x = from_files(a.model, a.query)
+    p = prepare(w, means, covs, [0, 1])
+    n = x.shape[0]
+    t = time.perf_counter()
+    for lo in range(0, n, 100_000):
+        predict_batch(p, x[lo:lo + 100_000])
+    batch = (time.perf_counter() - t) / n
+    m = min(n, 2000)
+    t = time.perf_counter()
+    for i in range(m):
+        predict_batch(p, x[i:i + 1])
+    single = (time.perf_counter() - t) / m
+    print(json.dumps({"queries": n, "batch_ns_per_query": batch * 1e9,
+                      "single_ns_per_query": single * 1e9}))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=1_000_000)
+    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--model")
+    ap.add_argument("--query")
     a = ap.parse_args()
+    if a.json:
+        json_main(a)
+        return
     rng = np.random.default_rng(7)
     w, means, covs = random_mixture(10, 6, rng)
     inp = [0, 1]

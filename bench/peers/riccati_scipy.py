@@ -5,12 +5,14 @@ Builds exactly the problems of crates/riccati/benches/riccati.rs (same
 deterministic recipe, no random numbers) and times
 scipy.linalg.solve_continuous_are / solve_discrete_are per call, and a NumPy
 loop doing the finite-discrete recursion of CONTRACT.md (n = 8, T = 1000).
-Prints one JSON object: microseconds per call (best of 5 repeats of autorange).
+Prints one JSON object: microseconds per call (best of 5 repeats of autorange;
+with --quick, best of 2).
 
-    python3 bench/peers/riccati_scipy.py
+    python3 bench/peers/riccati_scipy.py [--quick]
 """
 import json
 import os
+import sys
 import timeit
 
 # Single-threaded BLAS, like the Rust side (and immune to a loaded machine's
@@ -66,10 +68,13 @@ def di_discrete(d, dt):
     return a, b
 
 
+REPEATS = 2 if "--quick" in sys.argv else 5
+
+
 def per_call_us(f):
     t = timeit.Timer(f)
     k, _ = t.autorange()
-    return min(t.repeat(5, k)) / k * 1e6
+    return min(t.repeat(REPEATS, k)) / k * 1e6
 
 
 def finite_discrete(a, b, r, qs):

@@ -1,6 +1,7 @@
 //! Project tasks behind `cargo xtask`: the regression suite over the oracle
 //! cases of `fixtures/oracle/` ([`cases`], a Rust port of
-//! `check_contract.py`), benchmarks and the CI sequence ([`tasks`]).
+//! `check_contract.py`), benchmarks and the comparison with the Python
+//! peers ([`bench`]) and the CI sequence ([`tasks`]).
 //!
 //! ```no_run
 //! use std::path::Path;
@@ -14,6 +15,7 @@
 //! }
 //! ```
 
+pub mod bench;
 pub mod cases;
 pub mod cbor;
 pub mod check;

@@ -1,14 +1,16 @@
 //! `cargo xtask regress [--filter S] [--bin PATH] [--cases DIR] [--timeout S] [--keep]`,
-//! `cargo xtask bench [--quick] [-p CRATE]...`, `cargo xtask ci`.
+//! `cargo xtask bench [--quick] [-p CRATE]... | --compare [--quick] [--runs N]`,
+//! `cargo xtask ci`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use xtask::tasks::{Regress, bench, ci, regress};
+use xtask::tasks::{Regress, ci, regress};
 
 const USAGE: &str =
     "usage: cargo xtask regress [--filter S] [--bin PATH] [--cases DIR] [--timeout S] [--keep]
        cargo xtask bench [--quick] [-p CRATE]...
+       cargo xtask bench --compare [--quick] [--runs N]
        cargo xtask ci";
 
 fn value(args: &mut impl Iterator<Item = String>, flag: &str) -> Result<String, String> {
@@ -39,17 +41,7 @@ fn run() -> Result<bool, String> {
             }
             regress(&r)
         }
-        "bench" => {
-            let (mut quick, mut packages) = (false, Vec::new());
-            while let Some(a) = args.next() {
-                match a.as_str() {
-                    "--quick" => quick = true,
-                    "-p" | "--package" => packages.push(value(&mut args, &a)?),
-                    other => return Err(format!("unknown argument {other}\n{USAGE}")),
-                }
-            }
-            bench(quick, &packages).map(|()| true)
-        }
+        "bench" => xtask::bench::run(args),
         "ci" => ci(),
         "-h" | "--help" | "help" => {
             eprintln!("{USAGE}");

@@ -1,4 +1,5 @@
-//! `cargo xtask regress | bench | ci`: the commands, run from the workspace root.
+//! `cargo xtask regress | ci`: the commands, run from the workspace root
+//! (`cargo xtask bench` is in [`crate::bench`]).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -78,51 +79,6 @@ pub fn regress(r: &Regress) -> Result<bool, String> {
     let failed = results.len() - passed;
     println!("{passed} passed, {failed} failed");
     Ok(failed == 0 && passed > 0)
-}
-
-/// Workspace crates (under `crates/`) whose Cargo.toml declares a `[[bench]]`.
-pub fn crates_with_benches() -> Vec<String> {
-    let mut out = Vec::new();
-    let Ok(rd) = std::fs::read_dir(workspace_root().join("crates")) else {
-        return out;
-    };
-    for e in rd.filter_map(Result::ok) {
-        let toml = e.path().join("Cargo.toml");
-        if std::fs::read_to_string(&toml).is_ok_and(|t| t.contains("[[bench]]")) {
-            out.push(e.file_name().to_string_lossy().into_owned());
-        }
-    }
-    out.sort();
-    out
-}
-
-/// Runs `cargo bench` for `packages` (or every crate with benches); `quick`
-/// passes criterion's `--quick` and short warm-up and measurement times.
-pub fn bench(quick: bool, packages: &[String]) -> Result<(), String> {
-    let list = if packages.is_empty() {
-        crates_with_benches()
-    } else {
-        packages.to_vec()
-    };
-    if list.is_empty() {
-        eprintln!("xtask: no crate has benchmarks");
-        return Ok(());
-    }
-    for p in &list {
-        let mut args = vec!["bench", "-p", p.as_str(), "--bench", "*"];
-        if quick {
-            args.extend([
-                "--",
-                "--quick",
-                "--warm-up-time",
-                "0.5",
-                "--measurement-time",
-                "1",
-            ]);
-        }
-        run_cargo(&args)?;
-    }
-    Ok(())
 }
 
 /// fmt --check, clippy -D warnings, the workspace tests, then the suite.

@@ -1,42 +1,20 @@
-//! GMR speed: one query (K = 10, I = 2, O = 4) and a batch of 1e6 queries.
+//! GMR speed: one query (K = 10, I = 2, O = 4) and a batch of 1e6 queries
+//! (allocating its result, and into buffers allocated once).
+//!
+//! Run: `cargo bench -p gmr --bench gmr`. Peer: `python3 bench/peers/gmr_python.py`.
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use faer::Mat;
-use gmm_em::GaussianMixture;
 use gmr::{Conditioner, Workspace};
-use rand::{Rng, SeedableRng, rngs::StdRng};
 
-/// A random K-component mixture in D dimensions (fixed seed).
-pub fn random_mixture(k: usize, d: usize, seed: u64) -> GaussianMixture {
-    let mut rng = StdRng::seed_from_u64(seed);
-    let w = vec![1.0 / k as f64; k];
-    let means = (0..k)
-        .map(|_| (0..d).map(|_| rng.random_range(-3.0..3.0)).collect())
-        .collect();
-    let covs = (0..k)
-        .map(|_| {
-            let b = Mat::<f64>::from_fn(d, d, |_, _| rng.random_range(-1.0..1.0));
-            let a = &b * b.transpose();
-            Mat::from_fn(d, d, |i, j| {
-                let v = if i <= j { a[(i, j)] } else { a[(j, i)] };
-                v + if i == j { 0.2 } else { 0.0 }
-            })
-        })
-        .collect();
-    GaussianMixture::new(w, means, covs).unwrap()
-}
+mod common;
 
 fn bench(c: &mut Criterion) {
-    let gmm = random_mixture(10, 6, 7);
-    let cond = Conditioner::new(&gmm, &[0, 1]).unwrap();
-    let mut rng = StdRng::seed_from_u64(1);
-    let queries: Vec<f64> = (0..2_000_000)
-        .map(|_| rng.random_range(-4.0..4.0))
-        .collect();
+    let cond = Conditioner::new(&common::mixture(), &[0, 1]).unwrap();
+    let queries = common::queries(1_000_000);
 
     let mut g = c.benchmark_group("gmr");
     g.sample_size(20).measurement_time(Duration::from_secs(3));
@@ -65,6 +43,20 @@ fn bench(c: &mut Criterion) {
             b.iter(|| black_box(pool.install(|| cond.predict_batch(&queries)).unwrap()))
         });
     }
+    // The same into buffers allocated once: the predictions without the
+    // first touch of 160 MB of fresh memory.
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let (mut means, mut covs) = (vec![0.0; 4_000_000], vec![0.0; 16_000_000]);
+    g.bench_function("predict_batch_into 1e6 threads=1", |b| {
+        b.iter(|| {
+            one.install(|| cond.predict_batch_into(&queries, &mut means, &mut covs))
+                .unwrap();
+            black_box(&means);
+        })
+    });
     g.finish();
 }
 

@@ -9,10 +9,10 @@
 
 use std::hint::black_box;
 
-use faer::Mat;
-use gmm_em::GaussianMixture;
 use gmr::{Conditioner, Workspace};
-use rand::{Rng, SeedableRng, rngs::StdRng};
+
+#[path = "../benches/common/mod.rs"]
+mod common;
 
 fn cpu_ns() -> f64 {
     std::fs::read_to_string("/proc/thread-self/schedstat")
@@ -21,33 +21,13 @@ fn cpu_ns() -> f64 {
         .unwrap_or(f64::NAN)
 }
 
-fn random_mixture(k: usize, d: usize, seed: u64) -> GaussianMixture {
-    let mut rng = StdRng::seed_from_u64(seed);
-    let w = vec![1.0 / k as f64; k];
-    let means = (0..k)
-        .map(|_| (0..d).map(|_| rng.random_range(-3.0..3.0)).collect())
-        .collect();
-    let covs = (0..k)
-        .map(|_| {
-            let b = Mat::<f64>::from_fn(d, d, |_, _| rng.random_range(-1.0..1.0));
-            let a = &b * b.transpose();
-            Mat::from_fn(d, d, |i, j| {
-                let v = if i <= j { a[(i, j)] } else { a[(j, i)] };
-                v + if i == j { 0.2 } else { 0.0 }
-            })
-        })
-        .collect();
-    GaussianMixture::new(w, means, covs).unwrap()
-}
-
 fn main() {
     let n: usize = std::env::args()
         .nth(1)
         .map(|a| a.parse().unwrap())
         .unwrap_or(1_000_000);
-    let cond = Conditioner::new(&random_mixture(10, 6, 7), &[0, 1]).unwrap();
-    let mut rng = StdRng::seed_from_u64(1);
-    let queries: Vec<f64> = (0..2 * n).map(|_| rng.random_range(-4.0..4.0)).collect();
+    let cond = Conditioner::new(&common::mixture(), &[0, 1]).unwrap();
+    let queries = common::queries(n);
     let mut ws = Workspace::new(&cond);
     let (mut mean, mut cov) = ([0.0; 4], [0.0; 16]);
     let c0 = cpu_ns();
