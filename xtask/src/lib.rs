@@ -1,6 +1,7 @@
 //! Project tasks behind `cargo xtask`: the regression suite over the oracle
 //! cases of `fixtures/oracle/` ([`cases`], a Rust port of
-//! `check_contract.py`), benchmarks and the CI sequence ([`tasks`]), and the
+//! `check_contract.py`), benchmarks and the comparison with the Python peers
+//! ([`bench`]), the CI sequence ([`tasks`]), and the
 //! fuzz harness ([`fuzz`]).
 //!
 //! ```no_run
@@ -15,6 +16,7 @@
 //! }
 //! ```
 
+pub mod bench;
 pub mod cases;
 pub mod cbor;
 pub mod check;

@@ -1,4 +1,5 @@
-//! `cargo xtask regress | bench | ci`: the commands, run from the workspace root.
+//! `cargo xtask regress | ci`: the commands, run from the workspace root
+//! (`cargo xtask bench` is in [`crate::bench`]).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -86,51 +87,6 @@ pub fn regress(r: &Regress) -> Result<bool, String> {
     Ok(failed == 0 && passed > 0)
 }
 
-/// Workspace crates (under `crates/`) whose Cargo.toml declares a `[[bench]]`.
-pub fn crates_with_benches() -> Vec<String> {
-    let mut out = Vec::new();
-    let Ok(rd) = std::fs::read_dir(workspace_root().join("crates")) else {
-        return out;
-    };
-    for e in rd.filter_map(Result::ok) {
-        let toml = e.path().join("Cargo.toml");
-        if std::fs::read_to_string(&toml).is_ok_and(|t| t.contains("[[bench]]")) {
-            out.push(e.file_name().to_string_lossy().into_owned());
-        }
-    }
-    out.sort();
-    out
-}
-
-/// Runs `cargo bench` for `packages` (or every crate with benches); `quick`
-/// passes criterion's `--quick` and short warm-up and measurement times.
-pub fn bench(quick: bool, packages: &[String]) -> Result<(), String> {
-    let list = if packages.is_empty() {
-        crates_with_benches()
-    } else {
-        packages.to_vec()
-    };
-    if list.is_empty() {
-        eprintln!("xtask: no crate has benchmarks");
-        return Ok(());
-    }
-    for p in &list {
-        let mut args = vec!["bench", "-p", p.as_str(), "--bench", "*"];
-        if quick {
-            args.extend([
-                "--",
-                "--quick",
-                "--warm-up-time",
-                "0.5",
-                "--measurement-time",
-                "1",
-            ]);
-        }
-        run_cargo(&args)?;
-    }
-    Ok(())
-}
-
 /// The library crates with optional features: each must build without its
 /// default features. None of them turns on a feature of another (gmr uses
 /// gmm-em without its defaults), so one build of all of them gives each the
@@ -152,6 +108,18 @@ fn example_args(name: &str, scratch: &Path) -> Vec<String> {
     match name {
         // N, K, iterations: a few milliseconds instead of the timing run's seconds.
         "em_timing" => ["20000", "4", "2"].map(String::from).to_vec(),
+        "gmr_timing" => vec!["10000".into()],
+        "em_data" => vec![
+            "2000".into(),
+            "3".into(),
+            scratch.join("em.csv").display().to_string(),
+            scratch.join("em-start.json").display().to_string(),
+        ],
+        "gmr_data" => vec![
+            "100".into(),
+            scratch.join("gmr.json").display().to_string(),
+            scratch.join("gmr-queries.csv").display().to_string(),
+        ],
         "svg_to_png" => vec![
             scratch.display().to_string(),
             root.join("docs/figures/planar-stiffness_maps.svg")

@@ -7,11 +7,20 @@
 //! that every inner loop runs over the rows of a block with unit stride and
 //! vectorises. The last block is padded with zeros; padded rows get zero
 //! responsibility and are left out of every sum.
+//!
+//! Each chunk runs [`fixed`] (D <= 8: the E-step and the statistics fused,
+//! a few rows at a time in registers) or [`general`] (any D), through
+//! [`dispatch`] (AVX2 and FMA when the CPU has them).
 
-use faer::MatRef;
+mod fixed;
+mod general;
+
+use std::ops::Range;
+
+use faer::{Mat, MatRef};
 use rayon::prelude::*;
 
-use crate::fastexp::exp_nonpos;
+use crate::simd::{Simd, SimdOp, dispatch};
 use crate::{GaussianMixture, GmmError};
 
 /// Rows per block (the vector loop length).
@@ -92,8 +101,10 @@ pub(crate) struct Prepared {
     pub(crate) d: usize,
     /// Means, K x D row-major.
     pub(crate) means: Vec<f64>,
-    /// Lower Cholesky factors, K x D x D row-major.
+    /// Lower Cholesky factors, K x D x D row-major (zeros above the diagonal).
     chol: Vec<f64>,
+    /// The factors with each row divided by its diagonal, L_ij / L_ii.
+    scaled: Vec<f64>,
     /// 1 / L_ii, K x D.
     inv_diag: Vec<f64>,
     /// ln π_k - ½ ln|Σ_k| - (D/2) ln 2π.
@@ -105,16 +116,20 @@ impl Prepared {
         let (k, d) = (m.n_components(), m.dim());
         let mut means = Vec::with_capacity(k * d);
         let mut chol = Vec::with_capacity(k * d * d);
+        let mut scaled = Vec::with_capacity(k * d * d);
         let mut inv_diag = Vec::with_capacity(k * d);
         let mut log_norm = Vec::with_capacity(k);
         for c in 0..k {
             means.extend_from_slice(m.mean(c));
             let l = m.cholesky_lower(c);
             for i in 0..d {
+                let inv = 1.0 / l[(i, i)];
                 for j in 0..d {
-                    chol.push(if j <= i { l[(i, j)] } else { 0.0 });
+                    let lij = if j <= i { l[(i, j)] } else { 0.0 };
+                    chol.push(lij);
+                    scaled.push(lij * inv);
                 }
-                inv_diag.push(1.0 / l[(i, i)]);
+                inv_diag.push(inv);
             }
             log_norm.push(m.log_normaliser(c));
         }
@@ -123,116 +138,9 @@ impl Prepared {
             d,
             means,
             chol,
+            scaled,
             inv_diag,
             log_norm,
-        }
-    }
-}
-
-/// Scratch space for one block.
-pub(crate) struct Scratch {
-    /// Whitened residuals z = L⁻¹(x - μ), D x BLOCK.
-    z: Vec<f64>,
-    /// ln π_k N(x_b | k), then the responsibilities, K x BLOCK.
-    pub(crate) lp: Vec<f64>,
-    /// Per-row log density (log-sum-exp over k), BLOCK.
-    pub(crate) lse: Vec<f64>,
-}
-
-impl Scratch {
-    pub(crate) fn new(k: usize, d: usize) -> Self {
-        Self {
-            z: vec![0.0; d * BLOCK],
-            lp: vec![0.0; k * BLOCK],
-            lse: vec![0.0; BLOCK],
-        }
-    }
-}
-
-/// Fills `s.lp[k * BLOCK + b]` with ln π_k + ln N(x_b | μ_k, Σ_k) for every
-/// row of the block (padded rows too; callers ignore them).
-pub(crate) fn weighted_log_probs(p: &Prepared, x: &[f64], s: &mut Scratch) {
-    let d = p.d;
-    for c in 0..p.k {
-        let mu = &p.means[c * d..(c + 1) * d];
-        let l = &p.chol[c * d * d..(c + 1) * d * d];
-        let inv = &p.inv_diag[c * d..(c + 1) * d];
-        let mut maha = [0.0f64; BLOCK];
-        for i in 0..d {
-            let (done, rest) = s.z.split_at_mut(i * BLOCK);
-            let zi: &mut [f64; BLOCK] = first_block_mut(rest);
-            let xi: &[f64; BLOCK] = block_at(x, i);
-            let m = mu[i];
-            for b in 0..BLOCK {
-                zi[b] = xi[b] - m;
-            }
-            for j in 0..i {
-                let lij = l[i * d + j];
-                let zj: &[f64; BLOCK] = block_at(done, j);
-                for b in 0..BLOCK {
-                    zi[b] -= lij * zj[b];
-                }
-            }
-            let f = inv[i];
-            for b in 0..BLOCK {
-                zi[b] *= f;
-                maha[b] += zi[b] * zi[b];
-            }
-        }
-        let ln = p.log_norm[c];
-        let out: &mut [f64; BLOCK] = first_block_mut(&mut s.lp[c * BLOCK..]);
-        for b in 0..BLOCK {
-            out[b] = ln - 0.5 * maha[b];
-        }
-    }
-}
-
-/// Turns `s.lp` into responsibilities in place and writes each row's log
-/// density to `s.lse`. Rows whose density underflows to zero under every
-/// component (only when the whitened distance overflows) get log density
-/// -inf and responsibility 1 for the first component.
-pub(crate) fn normalise(k: usize, s: &mut Scratch) {
-    let mut mx = [f64::NEG_INFINITY; BLOCK];
-    for c in 0..k {
-        let lp: &[f64; BLOCK] = block_at(&s.lp, c);
-        for b in 0..BLOCK {
-            mx[b] = if lp[b] > mx[b] { lp[b] } else { mx[b] };
-        }
-    }
-    let mut sum = [0.0f64; BLOCK];
-    for c in 0..k {
-        let lp: &mut [f64; BLOCK] = first_block_mut(&mut s.lp[c * BLOCK..]);
-        for b in 0..BLOCK {
-            let e = exp_nonpos(lp[b] - mx[b]);
-            lp[b] = e;
-            sum[b] += e;
-        }
-    }
-    let mut inv = [0.0f64; BLOCK];
-    let mut bad = false;
-    for b in 0..BLOCK {
-        if mx[b] == f64::NEG_INFINITY || !mx[b].is_finite() {
-            bad = true;
-            s.lse[b] = f64::NEG_INFINITY;
-            inv[b] = 0.0;
-        } else {
-            s.lse[b] = mx[b] + sum[b].ln();
-            inv[b] = 1.0 / sum[b];
-        }
-    }
-    for c in 0..k {
-        let lp: &mut [f64; BLOCK] = first_block_mut(&mut s.lp[c * BLOCK..]);
-        for b in 0..BLOCK {
-            lp[b] *= inv[b];
-        }
-    }
-    if bad {
-        for b in 0..BLOCK {
-            if s.lse[b] == f64::NEG_INFINITY {
-                for c in 0..k {
-                    s.lp[c * BLOCK + b] = if c == 0 { 1.0 } else { 0.0 };
-                }
-            }
         }
     }
 }
@@ -279,93 +187,12 @@ impl Stats {
     }
 }
 
-/// Sum over the block's rows of `a[b] * w[b]`, in a fixed order (8 lanes).
-#[inline]
-fn dot(a: &[f64; BLOCK], w: &[f64; BLOCK]) -> f64 {
-    let mut acc = [0.0f64; 8];
-    for (ca, cw) in a.chunks_exact(8).zip(w.chunks_exact(8)) {
-        for l in 0..8 {
-            acc[l] += ca[l] * cw[l];
-        }
-    }
-    ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
-}
-
-/// Adds the block's contribution to `st`: responsibilities are in `s.lp`,
-/// `shift` holds the K x D shift points; rows `rows..BLOCK` are padding.
-pub(crate) fn accumulate(
-    k: usize,
-    x: &[f64],
-    rows: usize,
-    shift: &[f64],
-    s: &mut Scratch,
-    st: &mut Stats,
-) {
-    let d = st.d;
-    let np = packed_len(d);
-    if rows < BLOCK {
-        for c in 0..k {
-            s.lp[c * BLOCK + rows..(c + 1) * BLOCK].fill(0.0);
-        }
-    }
-    for b in 0..rows {
-        st.log_lik += s.lse[b];
-    }
-    let ones = [1.0f64; BLOCK];
-    for c in 0..k {
-        let r: &[f64; BLOCK] = block_at(&s.lp, c);
-        st.r[c] += dot(r, &ones);
-        let cs = &shift[c * d..(c + 1) * d];
-        // diff_i = x_i - c_i into s.z, w_i = r * diff_i computed on the fly.
-        for (i, &m) in cs.iter().enumerate() {
-            let zi: &mut [f64; BLOCK] = first_block_mut(&mut s.z[i * BLOCK..]);
-            let xi: &[f64; BLOCK] = block_at(x, i);
-            for b in 0..BLOCK {
-                zi[b] = xi[b] - m;
-            }
-        }
-        let s2 = &mut st.s2[c * np..(c + 1) * np];
-        let mut w = [0.0f64; BLOCK];
-        let mut p = 0;
-        for i in 0..d {
-            let zi: &[f64; BLOCK] = block_at(&s.z, i);
-            for b in 0..BLOCK {
-                w[b] = r[b] * zi[b];
-            }
-            st.s1[c * d + i] += dot(&w, &ones);
-            for j in 0..=i {
-                let zj: &[f64; BLOCK] = block_at(&s.z, j);
-                s2[p] += dot(&w, zj);
-                p += 1;
-            }
-        }
-    }
-}
-
-fn block_at(v: &[f64], i: usize) -> &[f64; BLOCK] {
-    first_block(&v[i * BLOCK..])
-}
-
-fn first_block(v: &[f64]) -> &[f64; BLOCK] {
-    match v.first_chunk::<BLOCK>() {
-        Some(a) => a,
-        None => unreachable!("scratch buffers hold whole blocks"),
-    }
-}
-
-fn first_block_mut(v: &mut [f64]) -> &mut [f64; BLOCK] {
-    match v.first_chunk_mut::<BLOCK>() {
-        Some(a) => a,
-        None => unreachable!("scratch buffers hold whole blocks"),
-    }
-}
-
 /// Runs `per_chunk` on every chunk (in parallel on the current rayon pool
 /// unless `sequential`) and returns the results in chunk order.
 pub(crate) fn map_chunks<T, F>(data: &Blocked, sequential: bool, per_chunk: F) -> Vec<T>
 where
     T: Send,
-    F: Fn(std::ops::Range<usize>) -> T + Sync,
+    F: Fn(Range<usize>) -> T + Sync,
 {
     let n = data.n_chunks();
     if sequential || n <= 1 {
@@ -378,19 +205,103 @@ where
     }
 }
 
+/// `fixed::$f::<S, D>(args)` for D = `$d` when specialised, else `$general`.
+macro_rules! by_dim {
+    ($d:expr, $f:ident::<$a:ty>($($arg:expr),*), $general:expr) => {
+        match $d {
+            1 => fixed::$f::<$a, 1>($($arg),*),
+            2 => fixed::$f::<$a, 2>($($arg),*),
+            3 => fixed::$f::<$a, 3>($($arg),*),
+            4 => fixed::$f::<$a, 4>($($arg),*),
+            5 => fixed::$f::<$a, 5>($($arg),*),
+            6 => fixed::$f::<$a, 6>($($arg),*),
+            7 => fixed::$f::<$a, 7>($($arg),*),
+            8 => fixed::$f::<$a, 8>($($arg),*),
+            _ => $general,
+        }
+    };
+}
+
+/// One chunk's share of a pass over the data, run with the dispatched
+/// arithmetic.
+struct Chunk<'a, J> {
+    p: &'a Prepared,
+    data: &'a Blocked,
+    blocks: Range<usize>,
+    job: J,
+}
+
+/// The statistics around these shift points (K x D).
+struct StatsJob<'a>(&'a [f64]);
+/// Σ ln p(x), and each row's ln p(x) when asked.
+struct LogLikJob<'a>(Option<&'a mut Vec<f64>>);
+/// The responsibilities, row by row.
+struct RespJob<'a>(&'a mut Vec<f64>);
+
+impl SimdOp for Chunk<'_, StatsJob<'_>> {
+    type Output = Stats;
+    #[inline(always)]
+    fn run<S: Simd>(self, s: S) -> Stats {
+        let Chunk {
+            p,
+            data,
+            blocks,
+            job: StatsJob(shift),
+        } = self;
+        by_dim!(
+            p.d,
+            stats_chunk::<S>(s, p, data, blocks, shift),
+            general::stats_chunk(p, data, blocks, shift)
+        )
+    }
+}
+
+impl SimdOp for Chunk<'_, LogLikJob<'_>> {
+    type Output = f64;
+    #[inline(always)]
+    fn run<S: Simd>(self, s: S) -> f64 {
+        let Chunk {
+            p,
+            data,
+            blocks,
+            job: LogLikJob(rows),
+        } = self;
+        by_dim!(
+            p.d,
+            log_lik_chunk::<S>(s, p, data, blocks, rows),
+            general::log_lik_chunk(p, data, blocks, rows)
+        )
+    }
+}
+
+impl SimdOp for Chunk<'_, RespJob<'_>> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd>(self, s: S) {
+        let Chunk {
+            p,
+            data,
+            blocks,
+            job: RespJob(out),
+        } = self;
+        by_dim!(
+            p.d,
+            resp_chunk::<S>(s, p, data, blocks, out),
+            general::resp_chunk(p, data, blocks, out)
+        )
+    }
+}
+
 /// One E-step over all the data: the total log-likelihood and the
 /// sufficient statistics around `shift` (K x D), reduced in chunk order.
 pub(crate) fn e_step_stats(p: &Prepared, data: &Blocked, shift: &[f64], sequential: bool) -> Stats {
     let parts = map_chunks(data, sequential, |blocks| {
-        let mut s = Scratch::new(p.k, p.d);
-        let mut st = Stats::zeros(p.k, p.d);
-        for blk in blocks {
-            let (x, rows) = data.block(blk);
-            weighted_log_probs(p, x, &mut s);
-            normalise(p.k, &mut s);
-            accumulate(p.k, x, rows, shift, &mut s, &mut st);
-        }
-        st
+        dispatch(Chunk {
+            p,
+            data,
+            blocks,
+            job: StatsJob(shift),
+        })
     });
     let mut total = Stats::zeros(p.k, p.d);
     for part in &parts {
@@ -402,14 +313,13 @@ pub(crate) fn e_step_stats(p: &Prepared, data: &Blocked, shift: &[f64], sequenti
 /// Log density of every row (length N).
 pub(crate) fn log_densities(p: &Prepared, data: &Blocked, sequential: bool) -> Vec<f64> {
     let parts = map_chunks(data, sequential, |blocks| {
-        let mut s = Scratch::new(p.k, p.d);
         let mut out = Vec::with_capacity(blocks.len() * BLOCK);
-        for blk in blocks {
-            let (x, rows) = data.block(blk);
-            weighted_log_probs(p, x, &mut s);
-            normalise(p.k, &mut s);
-            out.extend_from_slice(&s.lse[..rows]);
-        }
+        dispatch(Chunk {
+            p,
+            data,
+            blocks,
+            job: LogLikJob(Some(&mut out)),
+        });
         out
     });
     parts.concat()
@@ -418,15 +328,209 @@ pub(crate) fn log_densities(p: &Prepared, data: &Blocked, sequential: bool) -> V
 /// Sum of the rows' log densities, reduced in chunk order.
 pub(crate) fn total_log_likelihood(p: &Prepared, data: &Blocked, sequential: bool) -> f64 {
     let parts = map_chunks(data, sequential, |blocks| {
-        let mut s = Scratch::new(p.k, p.d);
-        let mut acc = 0.0;
-        for blk in blocks {
-            let (x, rows) = data.block(blk);
-            weighted_log_probs(p, x, &mut s);
-            normalise(p.k, &mut s);
-            acc += s.lse[..rows].iter().sum::<f64>();
-        }
-        acc
+        dispatch(Chunk {
+            p,
+            data,
+            blocks,
+            job: LogLikJob(None),
+        })
     });
     parts.iter().sum()
+}
+
+/// Posterior probabilities of every row (N x K).
+pub(crate) fn responsibilities(p: &Prepared, data: &Blocked, sequential: bool) -> Mat<f64> {
+    let parts = map_chunks(data, sequential, |blocks| {
+        let mut out = Vec::with_capacity(blocks.len() * BLOCK * p.k);
+        dispatch(Chunk {
+            p,
+            data,
+            blocks,
+            job: RespJob(&mut out),
+        });
+        out
+    });
+    let flat = parts.concat();
+    Mat::from_fn(data.n, p.k, |r, c| flat[r * p.k + c])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simd::Scalar;
+
+    /// A K-component mixture in D dimensions with correlated covariances
+    /// (and one zero weight when K > 2), deterministic.
+    fn mixture(k: usize, d: usize) -> GaussianMixture {
+        let mut w: Vec<f64> = (0..k).map(|c| 1.0 + c as f64).collect();
+        if k > 2 {
+            w[1] = 0.0;
+        }
+        let total: f64 = w.iter().sum();
+        let weights = w.iter().map(|v| v / total).collect();
+        let means = (0..k)
+            .map(|c| {
+                (0..d)
+                    .map(|i| (c as f64 * 1.7 + i as f64).sin() * 3.0)
+                    .collect()
+            })
+            .collect();
+        let covs = (0..k)
+            .map(|c| {
+                let a = Mat::<f64>::from_fn(d, d, |i, j| ((c * 7 + i * 3 + j) as f64).cos());
+                let mut s = &a * a.transpose();
+                for i in 0..d {
+                    s[(i, i)] += 0.3;
+                }
+                Mat::from_fn(d, d, |i, j| if i >= j { s[(i, j)] } else { s[(j, i)] })
+            })
+            .collect();
+        GaussianMixture::new(weights, means, covs).expect("valid mixture")
+    }
+
+    fn data(n: usize, d: usize) -> Mat<f64> {
+        Mat::from_fn(n, d, |r, i| {
+            ((r * 31 + i * 17) as f64 * 0.013).sin() * 4.0 + i as f64 * 0.1
+        })
+    }
+
+    /// Textbook E-step of one row: responsibilities and ln p(x).
+    fn naive_row(m: &GaussianMixture, x: &[f64]) -> (Vec<f64>, f64) {
+        let d = x.len();
+        let lp: Vec<f64> = (0..m.n_components())
+            .map(|c| {
+                let l = m.cholesky_lower(c);
+                let mut z = vec![0.0; d];
+                for i in 0..d {
+                    let mut s = x[i] - m.mean(c)[i];
+                    for j in 0..i {
+                        s -= l[(i, j)] * z[j];
+                    }
+                    z[i] = s / l[(i, i)];
+                }
+                m.log_normaliser(c) - 0.5 * z.iter().map(|v| v * v).sum::<f64>()
+            })
+            .collect();
+        let mx = lp.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let lse = mx + lp.iter().map(|v| (v - mx).exp()).sum::<f64>().ln();
+        (lp.iter().map(|v| (v - lse).exp()).collect(), lse)
+    }
+
+    fn naive_stats(m: &GaussianMixture, x: &Mat<f64>, shift: &[f64]) -> Stats {
+        let (k, d) = (m.n_components(), m.dim());
+        let mut st = Stats::zeros(k, d);
+        for r in 0..x.nrows() {
+            let row: Vec<f64> = (0..d).map(|i| x[(r, i)]).collect();
+            let (resp, lse) = naive_row(m, &row);
+            st.log_lik += lse;
+            for c in 0..k {
+                let dv: Vec<f64> = (0..d).map(|i| row[i] - shift[c * d + i]).collect();
+                st.r[c] += resp[c];
+                let mut p = 0;
+                for i in 0..d {
+                    st.s1[c * d + i] += resp[c] * dv[i];
+                    for j in 0..=i {
+                        st.s2[c * packed_len(d) + p] += resp[c] * dv[i] * dv[j];
+                        p += 1;
+                    }
+                }
+            }
+        }
+        st
+    }
+
+    fn close(what: &str, a: &[f64], b: &[f64], scale: f64) {
+        assert_eq!(a.len(), b.len(), "{what}");
+        for (i, (x, y)) in a.iter().zip(b).enumerate() {
+            assert!((x - y).abs() <= 1e-11 * scale, "{what}[{i}]: {x} vs {y}");
+        }
+    }
+
+    fn check_stats(what: &str, got: &Stats, want: &Stats, n: usize) {
+        let scale = n as f64 * 20.0;
+        close(&format!("{what} r"), &got.r, &want.r, scale);
+        close(&format!("{what} s1"), &got.s1, &want.s1, scale);
+        close(&format!("{what} s2"), &got.s2, &want.s2, scale * 10.0);
+        close(
+            &format!("{what} ll"),
+            &[got.log_lik],
+            &[want.log_lik],
+            scale,
+        );
+    }
+
+    /// Both paths (the specialised D <= 8 kernels and the general one), with
+    /// the best instruction set and the portable one, agree with the
+    /// textbook E-step, over several chunks and a padded last block.
+    #[test]
+    fn every_kernel_matches_the_textbook_e_step() {
+        let n = CHUNK_BLOCKS * BLOCK + 3 * BLOCK + 13;
+        for (k, d) in [(1, 1), (3, 2), (4, 3), (2, 5), (5, 6), (3, 8), (3, 9)] {
+            let m = mixture(k, d);
+            let x = data(n, d);
+            let blocked = Blocked::new(x.as_ref()).expect("finite data");
+            let p = Prepared::new(&m);
+            let shift: Vec<f64> = p.means.iter().map(|v| v + 0.25).collect();
+            let want = naive_stats(&m, &x, &shift);
+            for seq in [true, false] {
+                check_stats(
+                    &format!("k{k} d{d}"),
+                    &e_step_stats(&p, &blocked, &shift, seq),
+                    &want,
+                    n,
+                );
+            }
+            let mut portable = Stats::zeros(k, d);
+            for c in 0..blocked.n_chunks() {
+                let blocks = blocked.chunk_blocks(c);
+                portable.add(
+                    &Chunk {
+                        p: &p,
+                        data: &blocked,
+                        blocks,
+                        job: StatsJob(&shift),
+                    }
+                    .run(Scalar),
+                );
+            }
+            check_stats(&format!("portable k{k} d{d}"), &portable, &want, n);
+
+            let rows = log_densities(&p, &blocked, false);
+            let total = total_log_likelihood(&p, &blocked, true);
+            let resp = responsibilities(&p, &blocked, false);
+            for r in [0, 1, BLOCK - 1, BLOCK, n / 2, n - 1] {
+                let row: Vec<f64> = (0..d).map(|i| x[(r, i)]).collect();
+                let (h, lse) = naive_row(&m, &row);
+                close("row ln p", &[rows[r]], &[lse], lse.abs().max(1.0));
+                let got: Vec<f64> = (0..k).map(|c| resp[(r, c)]).collect();
+                close("responsibilities", &got, &h, 1.0);
+            }
+            close("total", &[total], &[want.log_lik], n as f64);
+        }
+    }
+
+    /// A row so far from every component that its distance overflows gets
+    /// ln p = -inf and all its responsibility on the first component,
+    /// without disturbing the other rows of its block.
+    #[test]
+    fn overflowing_rows_are_isolated() {
+        for d in [2, 9] {
+            let m = mixture(3, d);
+            let mut x = data(70, d);
+            x[(5, 0)] = 1e300;
+            let blocked = Blocked::new(x.as_ref()).expect("finite data");
+            let p = Prepared::new(&m);
+            let rows = log_densities(&p, &blocked, true);
+            assert_eq!(rows[5], f64::NEG_INFINITY);
+            assert!(
+                rows.iter()
+                    .enumerate()
+                    .all(|(r, v)| r == 5 || v.is_finite())
+            );
+            let resp = responsibilities(&p, &blocked, true);
+            assert_eq!((resp[(5, 0)], resp[(5, 1)], resp[(5, 2)]), (1.0, 0.0, 0.0));
+            let row: Vec<f64> = (0..d).map(|i| x[(6, i)]).collect();
+            close("neighbour", &[rows[6]], &[naive_row(&m, &row).1], 1.0);
+        }
+    }
 }

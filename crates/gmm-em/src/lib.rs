@@ -22,7 +22,7 @@
 mod density;
 mod em;
 mod error;
-mod fastexp;
+pub mod fastexp;
 mod init;
 #[cfg(feature = "serde")]
 mod io;
@@ -30,6 +30,7 @@ mod kernel;
 mod model;
 mod sample;
 mod select;
+pub mod simd;
 
 pub use density::{bic, n_parameters};
 pub use em::{EmConfig, FitResult, Init, Stepper, fit};

@@ -4,8 +4,10 @@
 
 use faer::{Mat, MatRef, Side};
 use gmm_em::GaussianMixture;
+use gmm_em::fastexp::exp_nonpos;
 
 use crate::GmrError;
+use crate::kernel::{self, Condition, Moments, Predict, Transposed};
 use crate::moments::moment_match;
 
 /// `ln 2π`.
@@ -42,6 +44,8 @@ pub struct Conditioner {
     pub(crate) shat: Vec<f64>,
     /// K log normalisers of the input marginals (−∞ for a zero weight).
     pub(crate) log_norm: Vec<f64>,
+    /// The same parameters component-fastest, for the specialised kernel.
+    pub(crate) tr: Transposed,
 }
 
 /// Scratch space for [`Conditioner::predict_into`]: reused across queries so
@@ -50,30 +54,36 @@ pub struct Conditioner {
 /// is grown on first use (the only allocation).
 #[derive(Debug, Clone, Default)]
 pub struct Workspace {
-    /// Log of the unnormalised responsibilities, then the responsibilities h_i.
+    /// Log of the unnormalised responsibilities, then the responsibilities
+    /// h_i (K).
     h: Vec<f64>,
     /// K x O conditional means μ̂_i(x).
     muhat: Vec<f64>,
     /// Length I: whitened input difference.
     z: Vec<f64>,
+    /// The responsibilities and conditional means in the specialised
+    /// kernel's groups of components.
+    pub(crate) lanes: Vec<f64>,
 }
 
 impl Workspace {
     /// A workspace sized for `cond`.
     pub fn new(cond: &Conditioner) -> Self {
-        Self {
-            h: vec![0.0; cond.k],
-            muhat: vec![0.0; cond.k * cond.no],
-            z: vec![0.0; cond.ni],
-        }
+        let mut ws = Self::default();
+        ws.fit(cond);
+        ws
     }
 
-    fn fit(&mut self, cond: &Conditioner) {
+    pub(crate) fn fit(&mut self, cond: &Conditioner) {
         if self.h.len() != cond.k {
             self.h.resize(cond.k, 0.0);
         }
         if self.muhat.len() != cond.k * cond.no {
             self.muhat.resize(cond.k * cond.no, 0.0);
+        }
+        let lanes = kernel::lanes_len(cond.k, cond.no);
+        if self.lanes.len() != lanes {
+            self.lanes.resize(lanes, 0.0);
         }
         if self.z.len() != cond.ni {
             self.z.resize(cond.ni, 0.0);
@@ -147,16 +157,30 @@ impl ConditionalMixture {
     /// centred form `Σ h_i Σ̂_i + Σ h_i (μ̂_i − μ)(μ̂_i − μ)ᵀ`.
     pub fn moments(&self) -> Prediction {
         let no = self.n_outputs;
+        let k = self.weights.len();
         let mut mean = vec![0.0; no];
         let mut cov = vec![0.0; no * no];
-        moment_match(
-            no,
-            &self.weights,
-            &self.means,
-            &self.covariances,
-            &mut mean,
-            &mut cov,
-        );
+        if no <= kernel::MAX_OUT {
+            // As the specialised kernel of `Conditioner::predict` does.
+            let mut lanes = vec![0.0; kernel::lanes_len(k, no)];
+            kernel::to_lanes(&self.weights, &self.means, k, no, &mut lanes);
+            kernel::run(Moments {
+                no,
+                lanes: &lanes,
+                shat: &kernel::shat_groups(&self.covariances, k, no),
+                mean: &mut mean,
+                cov: &mut cov,
+            });
+        } else {
+            moment_match(
+                no,
+                &self.weights,
+                &self.means,
+                &self.covariances,
+                &mut mean,
+                &mut cov,
+            );
+        }
         Prediction { mean, cov }
     }
 }
@@ -202,10 +226,12 @@ impl Conditioner {
             wt: Vec::with_capacity(k * no * ni),
             shat: Vec::with_capacity(k * no * no),
             log_norm: Vec::with_capacity(k),
+            tr: Transposed::default(),
         };
         for comp in 0..k {
             c.push_component(gmm, comp)?;
         }
+        c.tr = Transposed::new(&c);
         Ok(c)
     }
 
@@ -300,7 +326,23 @@ impl Conditioner {
     /// Lengths are the caller's responsibility (checked by the public entry points).
     fn condition(&self, x: &[f64], query: usize, ws: &mut Workspace) -> Result<(), GmrError> {
         check_finite(x, query)?;
+        ws.fit(self);
         let (ni, no) = (self.ni, self.no);
+        let fast = kernel::specialised(self).then(|| {
+            kernel::run(Condition {
+                c: self,
+                x,
+                lanes: &mut ws.lanes,
+            })
+        });
+        match fast.flatten() {
+            Some(true) => {
+                kernel::from_lanes(&ws.lanes, self.k, no, &mut ws.h, &mut ws.muhat);
+                return Ok(());
+            }
+            Some(false) => return Err(GmrError::NotRepresentable { query }),
+            None => {}
+        }
         let mut max = f64::NEG_INFINITY;
         let z = &mut ws.z[..ni];
         for i in 0..self.k {
@@ -340,14 +382,15 @@ impl Conditioner {
         if !max.is_finite() {
             return Err(GmrError::NotRepresentable { query });
         }
+        let h = &mut ws.h;
         let mut sum = 0.0;
-        for h in ws.h.iter_mut() {
-            let e = (*h - max).exp();
+        for h in h.iter_mut() {
+            let e = exp_nonpos(*h - max);
             *h = e;
             sum += e;
         }
         let inv_sum = 1.0 / sum;
-        for h in ws.h.iter_mut() {
+        for h in h.iter_mut() {
             *h *= inv_sum;
         }
         Ok(())
@@ -395,18 +438,46 @@ impl Conditioner {
     ) -> Result<(), GmrError> {
         check_finite(x, query)?;
         ws.fit(self);
-        match crate::kernel::dispatch(self, x, &mut ws.h, &mut ws.muhat, mean, cov) {
-            Some(true) => {}
+        let fast = kernel::specialised(self).then(|| {
+            kernel::run(Predict {
+                c: self,
+                x,
+                lanes: &mut ws.lanes,
+                mean: &mut *mean,
+                cov: &mut *cov,
+            })
+        });
+        match fast.flatten() {
+            Some(true) => return Ok(()),
             Some(false) => return Err(GmrError::NotRepresentable { query }),
             None => {
                 self.condition(x, query, ws)?;
-                moment_match(self.no, &ws.h, &ws.muhat, &self.shat, mean, cov);
+                self.moments_of(ws, mean, cov);
             }
         }
-        if mean.iter().chain(cov.iter()).all(|v| v.is_finite()) {
+        if all_finite(mean) & all_finite(cov) {
             Ok(())
         } else {
             Err(GmrError::NotRepresentable { query })
+        }
+    }
+
+    /// The moments of the conditional mixture in `ws` (K responsibilities,
+    /// K x O means), in the same arithmetic as
+    /// [`ConditionalMixture::moments`].
+    fn moments_of(&self, ws: &mut Workspace, mean: &mut [f64], cov: &mut [f64]) {
+        let (k, no) = (self.k, self.no);
+        if no <= kernel::MAX_OUT {
+            kernel::to_lanes(&ws.h, &ws.muhat, k, no, &mut ws.lanes);
+            kernel::run(Moments {
+                no,
+                lanes: &ws.lanes,
+                shat: &self.tr.shat,
+                mean,
+                cov,
+            });
+        } else {
+            moment_match(no, &ws.h, &ws.muhat, &self.shat, mean, cov);
         }
     }
 
@@ -454,7 +525,14 @@ fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), GmrE
     }
 }
 
-fn check_finite(x: &[f64], query: usize) -> Result<(), GmrError> {
+/// Whether every value is finite (no early exit, so that it vectorises).
+#[inline]
+pub(crate) fn all_finite(v: &[f64]) -> bool {
+    v.iter().fold(true, |ok, x| ok & x.is_finite())
+}
+
+/// `Ok` when every value of query `query` is finite.
+pub(crate) fn check_finite(x: &[f64], query: usize) -> Result<(), GmrError> {
     match x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         Some((input, &value)) => Err(GmrError::NonFiniteQuery {
             query,
