@@ -89,17 +89,22 @@ pub fn regress(r: &Regress) -> Result<bool, String> {
 
 /// The library crates with optional features: each must build without its
 /// default features. None of them turns on a feature of another (gmr uses
-/// gmm-em without its defaults), so one build of all of them gives each the
-/// features it would have alone, with one build of their dependencies
-/// instead of one per crate. (stiffness-learn and stiffness-report have no
-/// features.)
+/// gmm-em, surface-fit uses ts-grid, both without their defaults), so one
+/// build of all of them gives each the features it would have alone, with
+/// one build of their dependencies instead of one per crate.
+/// (stiffness-learn and stiffness-report have no features.)
 pub const FEATURED_CRATES: &[&str] = &[
     "gmm-em",
     "gmr",
     "riccati",
     "surface-fit",
     "continuum-kinematics",
+    "ts-grid",
+    "time-align",
 ];
+
+/// Seconds of the fuzz smoke run of `cargo xtask ci`.
+pub const CI_FUZZ_SECONDS: f64 = 60.0;
 
 /// Arguments for the examples that are tools rather than demonstrations
 /// (the others run without arguments). `scratch` is a folder they may write to.
@@ -206,23 +211,71 @@ pub fn run_examples() -> Result<(), String> {
     result
 }
 
-/// The whole CI, in order: `cargo fmt --check`, clippy with `-D warnings`,
-/// `cargo test --workspace` (the README's test command), every example,
-/// the library crates built with `--no-default-features`, `cargo doc` with
-/// `-D warnings`, the regression suite (release binary), and the packaging
-/// of every publishable crate ([`package_and_verify`]). Stops at the first
-/// failure.
+/// The steps of a run and how long each took; printed as a table at the end.
+#[derive(Debug, Default)]
+struct Steps {
+    done: Vec<(String, Duration)>,
+    current: Option<(String, std::time::Instant)>,
+    start: Option<std::time::Instant>,
+}
+
+impl Steps {
+    fn begin(&mut self, name: &str) {
+        self.finish();
+        let now = std::time::Instant::now();
+        let since = self.start.get_or_insert(now).elapsed().as_secs_f64();
+        eprintln!("\n=== xtask ci: {name} (at {since:.0} s)");
+        self.current = Some((name.to_string(), now));
+    }
+
+    fn finish(&mut self) {
+        if let Some((name, t)) = self.current.take() {
+            self.done.push((name, t.elapsed()));
+        }
+    }
+
+    /// The table of step times (the step under way, if any, marked failed).
+    fn report(&mut self, ok: bool) -> String {
+        let failed = self.current.as_ref().map(|(n, _)| n.clone());
+        self.finish();
+        let mut out = String::from("\n=== xtask ci: step times\n");
+        for (name, d) in &self.done {
+            let mark = if !ok && failed.as_deref() == Some(name.as_str()) {
+                "  (failed)"
+            } else {
+                ""
+            };
+            out.push_str(&format!("{:>8.1} s  {name}{mark}\n", d.as_secs_f64()));
+        }
+        let total: f64 = self.done.iter().map(|(_, d)| d.as_secs_f64()).sum();
+        out.push_str(&format!("{total:>8.1} s  total\n"));
+        out
+    }
+}
+
+/// The whole CI, in order, on one build profile (dev) so that nothing is
+/// compiled twice: `cargo fmt --check`, the check that no file names a
+/// document outside the repository ([`crate::refs`]), clippy with
+/// `-D warnings`, `cargo test --workspace` (the README's test command; the
+/// oracle suite is part of it), every example, the library crates built with
+/// `--no-default-features`, `cargo doc` with `-D warnings`, the regression
+/// suite and a [`CI_FUZZ_SECONDS`] fuzz run on the binary the tests built
+/// (`target/debug/stiffness`: overflow checks and debug assertions on), and
+/// the packaging of every publishable crate ([`package_and_verify`]).
+/// Stops at the first failure; prints the time of every step.
 pub fn ci() -> Result<bool, String> {
-    let clock = std::time::Instant::now();
-    let step = |name: &str| {
-        eprintln!(
-            "\n=== xtask ci: {name} ({:.0} s)",
-            clock.elapsed().as_secs_f64()
-        );
-    };
-    step("fmt");
+    let mut steps = Steps::default();
+    let result = ci_steps(&mut steps);
+    eprint!("{}", steps.report(matches!(result, Ok(true))));
+    result
+}
+
+fn ci_steps(steps: &mut Steps) -> Result<bool, String> {
+    steps.begin("fmt");
     run_cargo(&["fmt", "--all", "--check"])?;
-    step("clippy");
+    steps.begin("references outside the repository");
+    crate::refs::check(&workspace_root())?;
+    steps.begin("clippy");
     run_cargo(&[
         "clippy",
         "--workspace",
@@ -231,29 +284,54 @@ pub fn ci() -> Result<bool, String> {
         "-D",
         "warnings",
     ])?;
-    step("tests");
+    steps.begin("tests (cargo test --workspace)");
     run_cargo(&["test", "--workspace"])?;
-    step("examples");
+    steps.begin("examples");
     run_examples()?;
-    step("library crates without default features");
+    steps.begin("library crates without default features");
     let mut args = vec!["build", "--no-default-features"];
     for krate in FEATURED_CRATES {
         args.extend(["-p", krate]);
     }
     run_cargo(&args)?;
-    step("doc");
+    steps.begin("doc");
     run_cargo_with_env(
         &["doc", "--workspace", "--no-deps"],
         &[("RUSTDOCFLAGS", "-D warnings")],
     )?;
-    step("regress");
-    if !regress(&Regress::default())? {
+    // The binary `cargo test` built for the oracle suite.
+    let bin = target_dir().join("debug").join(exe_name("stiffness"));
+    if !bin.is_file() {
+        return Err(format!(
+            "{} is missing: `cargo test --workspace` builds it",
+            bin.display()
+        ));
+    }
+    steps.begin("regress (debug binary)");
+    let r = Regress {
+        bin: Some(bin.clone()),
+        ..Regress::default()
+    };
+    if !regress(&r)? {
         return Ok(false);
     }
-    step("package");
+    steps.begin("fuzz smoke run");
+    let f = crate::fuzz::Fuzz {
+        seconds: CI_FUZZ_SECONDS,
+        bin: Some(bin),
+        ..crate::fuzz::Fuzz::default()
+    };
+    if !crate::fuzz::fuzz(&f)? {
+        return Ok(false);
+    }
+    steps.begin("package");
     package_and_verify()?;
-    step("done");
     Ok(true)
+}
+
+/// `name` with the platform's executable suffix.
+fn exe_name(name: &str) -> String {
+    format!("{name}{}", std::env::consts::EXE_SUFFIX)
 }
 
 /// The target folder cargo uses (`CARGO_TARGET_DIR` or `target/`).
@@ -298,19 +376,43 @@ fn workspace_crates() -> Result<Members, String> {
     Ok(Members { public, private })
 }
 
-/// `cargo package` for every publishable crate, then a build of all the
-/// packages together, each one compiled from the contents of its `.crate`
-/// file, its sibling dependencies resolved to the sibling packages.
+/// The `[profile.*]` sections of the workspace manifest, verbatim.
+fn workspace_profiles() -> Result<String, String> {
+    let path = workspace_root().join("Cargo.toml");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let mut out = String::new();
+    let mut inside = false;
+    for line in text.lines() {
+        let trimmed = line.trim_start();
+        if trimmed.starts_with('[') {
+            inside = trimmed.starts_with("[profile.");
+        }
+        if inside {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    Ok(out)
+}
+
+/// `cargo package` for every publishable crate, then a `cargo check` of all
+/// the packages together, each one compiled from the contents of its
+/// `.crate` file, its sibling dependencies resolved to the sibling packages;
+/// `target/package/` is removed afterwards.
 ///
-/// `cargo package --workspace` verifies the same by building every package
-/// on its own; each of those builds resolves its own features, so faer,
-/// nalgebra and their dependencies are compiled once per package (about
-/// 9 CPU-minutes on this workspace, several times the rest of the
-/// packaging). One build of all packages catches the same faults (a file
-/// missing from a package, a sibling dependency without a version, a crate
-/// that only builds inside the workspace) at the cost of one dependency
-/// build; the builds without default features check each library crate's
-/// own features.
+/// `cargo package --workspace` verifies by building every package on its
+/// own, in `target/package/`: each of those builds resolves its own
+/// features, so faer, nalgebra and their dependencies are compiled once per
+/// package (about 9 CPU-minutes on this workspace and a few GB of disk,
+/// several times the rest of the packaging). A check of all packages
+/// together, with the workspace's profiles and target folder, catches the
+/// same faults (a file missing from a package, an `include_str!` reaching
+/// outside it, a sibling dependency without a version, a crate that only
+/// builds inside the workspace) and reuses the dependencies that clippy
+/// already checked: only the packaged crates are compiled. Code generation
+/// of the same sources is proven by the test build; the builds without
+/// default features check each library crate's own features.
 pub fn package_and_verify() -> Result<(), String> {
     let Members {
         public: crates,
@@ -322,6 +424,16 @@ pub fn package_and_verify() -> Result<(), String> {
     }
     run_cargo(&args)?;
     let packages = target_dir().join("package");
+    let result = check_packages(&packages, &crates);
+    if let Err(e) = std::fs::remove_dir_all(&packages) {
+        eprintln!("xtask: warning: cannot remove {}: {e}", packages.display());
+    }
+    result
+}
+
+/// Unpacks every `.crate` of `packages` into `packages/verify/` and checks
+/// them there as one workspace (see [`package_and_verify`]).
+fn check_packages(packages: &Path, crates: &[(String, String)]) -> Result<(), String> {
     let verify = packages.join("verify");
     if verify.exists() {
         std::fs::remove_dir_all(&verify)
@@ -331,7 +443,7 @@ pub fn package_and_verify() -> Result<(), String> {
         .map_err(|e| format!("cannot create {}: {e}", verify.display()))?;
     let mut members = String::new();
     let mut patches = String::new();
-    for (name, version) in &crates {
+    for (name, version) in crates {
         let file = packages.join(format!("{name}-{version}.crate"));
         let status = Command::new("tar")
             .arg("-xzf")
@@ -347,10 +459,11 @@ pub fn package_and_verify() -> Result<(), String> {
         patches.push_str(&format!("{name} = {{ path = \"{name}-{version}\" }}\n"));
     }
     let manifest = format!(
-        "# Written by `cargo xtask ci`: the packages of the workspace, built together.\n\
+        "# Written by `cargo xtask ci`: the packages of the workspace, checked together.\n\
          [workspace]\nresolver = \"3\"\nmembers = [\n{members}]\n\n\
          [patch.crates-io]\n{patches}\n\
-         [profile.dev]\ndebug = false\n"
+         # The workspace's profiles: the dependencies checked by clippy are reused.\n{}",
+        workspace_profiles()?
     );
     std::fs::write(verify.join("Cargo.toml"), manifest)
         .map_err(|e| format!("cannot write the verification workspace: {e}"))?;
@@ -361,9 +474,9 @@ pub fn package_and_verify() -> Result<(), String> {
     )
     .map_err(|e| format!("cannot copy Cargo.lock: {e}"))?;
     let manifest_path = verify.join("Cargo.toml").display().to_string();
-    let target = packages.join("verify-target").display().to_string();
+    let target = target_dir().display().to_string();
     run_cargo(&[
-        "build",
+        "check",
         "--workspace",
         "--manifest-path",
         &manifest_path,

@@ -1,6 +1,7 @@
 //! A common timeline for several series: every series gets a warp from its
 //! own time onto it.
 
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 use rayon::prelude::*;
@@ -103,7 +104,8 @@ pub fn recentre(warps: &[Warp]) -> Result<Vec<Warp>, AlignError> {
 }
 
 /// Settings of [`dtw_timeline`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct DtwTimeline {
     /// Sakoe-Chiba band, fraction of the length in (0, 1].
     pub band: f64,

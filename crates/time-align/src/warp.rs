@@ -1,5 +1,6 @@
 //! Smooth monotone maps of [0, 1] onto [0, 1]: time warps.
 
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 use crate::AlignError;
@@ -20,8 +21,9 @@ pub const END_TOL: f64 = 1e-9;
 /// Used as "own time -> aligned time" of one series. Between knots it is a
 /// cubic with no overshoot, so it stays monotone; its slope is continuous, so
 /// a series resampled on it has no velocity jumps at the knots.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "Knots", into = "Knots")]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(try_from = "Knots", into = "Knots"))]
 pub struct Warp {
     x: Vec<f64>,
     y: Vec<f64>,
@@ -29,7 +31,8 @@ pub struct Warp {
 }
 
 /// The serialised form of a [`Warp`]: its knots (validated on read).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct Knots {
     /// Own times, strictly increasing from 0 to 1.
     pub x: Vec<f64>,
@@ -382,7 +385,8 @@ impl Warp {
 }
 
 /// How [`Warp::from_path`] smooths a DTW path.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct PathSmoothing {
     /// Standard deviation of the Gaussian smoothing, in normalised own time
     /// (>= 0; 0 = no smoothing).
@@ -483,6 +487,7 @@ mod tests {
         assert!(Warp::identity().inverse(f64::NAN).is_err());
     }
 
+    #[cfg(feature = "serde")]
     #[test]
     fn serde_round_trip_validates() {
         let w = Warp::through_landmarks(&[0.3], &[0.5]).unwrap();

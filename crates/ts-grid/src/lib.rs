@@ -1,35 +1,14 @@
-//! A value per point of a regular grid over task time t (rows, `nt` of them)
-//! and arm index s (columns, `ns`): [`Grid<T>`].
+#![doc = include_str!("../README.md")]
 //!
-//! The learning pipeline of the `stiffness` workspace samples everything on
-//! such a grid: smoothed joint-variable surfaces, the mean and covariance
-//! retrieved by Gaussian mixture regression, the stiffness and damping
-//! matrices of both dynamical systems and their scalar maps. One type for all
-//! of them keeps the layout (row-major: row `i` holds every s at time
-//! `t_i`) in one place, so no caller computes `i * ns + j` by hand.
+//! ## API
 //!
-//! A `Grid<T>` always holds exactly `nt * ns` values: the constructors check
-//! it, the fields are private, and every view ([`Grid::row`], [`Grid::col`],
-//! [`Grid::rows`], [`Grid::iter`]) follows the same layout. Indexing out of
-//! range panics like slice indexing does ([`Grid::at`], `grid[(i, j)]`);
-//! [`Grid::get`] returns `None` instead.
-//!
-//! ```
-//! use ts_grid::Grid;
-//!
-//! // 3 times x 2 arm positions: value = 10 i + j.
-//! let g = Grid::from_fn(3, 2, |i, j| 10 * i + j);
-//! assert_eq!(*g.at(2, 1), 21);
-//! assert_eq!(g.row(1), &[10, 11]);
-//! assert_eq!(g.col(1).copied().collect::<Vec<_>>(), vec![1, 11, 21]);
-//! let doubled = g.map(|v| 2 * v);
-//! assert_eq!(doubled[(1, 0)], 20);
-//! assert!(Grid::new(2, 2, vec![1, 2, 3]).is_err()); // 3 values for 2 x 2
-//! ```
-//!
-//! # Features
-//! * `serde` (default): `Serialize`/`Deserialize` as `{"nt", "ns", "values"}`
-//!   (values row-major); reading checks that there are `nt * ns` values.
+//! A `Grid<T>` always holds exactly `nt * ns` values: the constructors
+//! ([`Grid::new`], [`Grid::from_fn`], [`Grid::from_rows`],
+//! [`Grid::from_cols`]) check it and fail with a [`GridError`]; the fields are
+//! private, and every view ([`Grid::row`], [`Grid::col`], [`Grid::rows`],
+//! [`Grid::cols`], [`Grid::iter`], [`Grid::indexed`]) follows the same
+//! row-major layout. Indexing out of range panics like slice indexing does
+//! ([`Grid::at`], `grid[(i, j)]`); [`Grid::get`] returns `None` instead.
 #![deny(missing_docs)]
 
 use std::fmt;
