@@ -1,7 +1,7 @@
 //! P-splines: tensor-product B-spline least squares with a difference
 //! penalty on the coefficients, the penalty weight chosen by GCV.
 //!
-//! Coefficients C (kt x ks, index a * ks + b) minimise
+//! Coefficients C (kt x ks, row a over the t basis, column b over s) minimise
 //!
 //! ```text
 //! ||y - B c||^2 + lambda_t c^T (P_t (x) W_s) c + lambda_s c^T (W_t (x) P_s) c
@@ -23,6 +23,7 @@ use crate::{Domain, Smoother, Surface, SurfaceError};
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
 use faer::{Accum, Mat, MatRef, Par, Side};
+use ts_grid::Grid;
 
 /// Relative size of the ridge added to Gram matrices so that segments without
 /// data (whose basis functions vanish at every point) leave them invertible.
@@ -307,6 +308,9 @@ impl PSplineSmoother {
             });
         }
         let (nt, ns, m) = (ts.len(), ss.len(), n_values);
+        // The data as a (t, s) grid: each point holds its `m` values.
+        let cells = Grid::new(nt, ns, values.chunks_exact(m).collect::<Vec<&[f64]>>())
+            .map_err(|e| SurfaceError::Shape(format!("grid values: {e}")))?;
         let (kt, ks) = (setup.bt.len(), setup.bs.len());
         let u: Vec<f64> = ts.iter().map(|&x| domain.map_t(x).0).collect();
         let v: Vec<f64> = ss.iter().map(|&x| domain.map_s(x).0).collect();
@@ -334,16 +338,15 @@ impl PSplineSmoother {
         let et: Vec<f64> = at.iter().map(|a| a / ns as f64).collect();
         let es: Vec<f64> = as_.iter().map(|b| b / nt as f64).collect();
         let ratio = self.isotropic_ratio();
-        let kappa: Vec<f64> = et
-            .iter()
-            .flat_map(|&a| es.iter().map(move |&b| a + ratio * b))
-            .collect();
-        let mut coefficients = vec![0.0; kt * ks * m];
+        // Eigenvalues of the penalty on the kt x ks coefficient grid.
+        let kappa = Grid::from_fn(kt, ks, |a, b| et[a] + ratio * es[b]);
+        // Per value column: its centred coefficient matrix and its mean.
+        let mut centred: Vec<(Mat<f64>, f64)> = Vec::with_capacity(m);
         let mut penalties = Vec::with_capacity(m);
         let mut rmse = Vec::with_capacity(m);
         for c in 0..m {
-            let mean = (0..nt * ns).map(|p| values[p * m + c]).sum::<f64>() / (nt * ns) as f64;
-            let y = Mat::from_fn(nt, ns, |i, j| values[(i * ns + j) * m + c] - mean);
+            let mean = cells.iter().map(|v| v[c]).sum::<f64>() / cells.len() as f64;
+            let y = Mat::from_fn(nt, ns, |i, j| cells.at(i, j)[c] - mean);
             let yy = y.squared_norm_l2();
             let z = ft.transpose() * &y * &fs; // kt x ks
             let (den, pen) = match self.lambda {
@@ -362,19 +365,16 @@ impl PSplineSmoother {
                     (den, pen)
                 }
                 Lambda::Gcv => {
-                    let z2: Vec<f64> = (0..kt)
-                        .flat_map(|i| (0..ks).map(move |j| (i, j)))
-                        .map(|(i, j)| z[(i, j)] * z[(i, j)])
-                        .collect();
+                    let z2 = Grid::from_fn(kt, ks, |a, b| z[(a, b)] * z[(a, b)]);
                     let rss0 = (yy - z2.iter().sum::<f64>()).max(0.0);
                     let crit = Criterion {
-                        kappa: &kappa,
-                        z2: &z2,
+                        kappa: kappa.as_slice(),
+                        z2: z2.as_slice(),
                         rss0,
-                        n: (nt * ns) as f64,
+                        n: cells.len() as f64,
                     };
                     let ch = crit.minimise();
-                    let den = Mat::from_fn(kt, ks, |i, j| 1.0 + ch.lambda * kappa[i * ks + j]);
+                    let den = Mat::from_fn(kt, ks, |a, b| 1.0 + ch.lambda * kappa[(a, b)]);
                     let pen = ColumnPenalty {
                         lambda_t: ch.lambda,
                         lambda_s: ratio * ch.lambda,
@@ -394,14 +394,17 @@ impl PSplineSmoother {
                     rss += r * r;
                 }
             }
-            rmse.push((rss / (nt * ns) as f64).sqrt());
-            for a in 0..kt {
-                for b in 0..ks {
-                    coefficients[(a * ks + b) * m + c] = cm[(a, b)] + mean;
-                }
-            }
+            rmse.push((rss / cells.len() as f64).sqrt());
+            centred.push((cm, mean));
             penalties.push(pen);
         }
+        // Stored row-major over the coefficient grid, the m values of a cell
+        // together ([`PSplineSurface::coefficients`]).
+        let coefficient_grid = Grid::from_fn(kt, ks, |a, b| (a, b));
+        let coefficients: Vec<f64> = coefficient_grid
+            .iter()
+            .flat_map(|&(a, b)| centred.iter().map(move |(cm, mean)| cm[(a, b)] + mean))
+            .collect();
         Ok(PSplineSurface {
             domain,
             bt: setup.bt,
@@ -518,4 +521,58 @@ fn scattered_rmse(
         }
     }
     Ok(total.iter().map(|v| (v / n as f64).sqrt()).collect())
+}
+
+#[cfg(all(test, feature = "serde"))]
+mod tests {
+    use super::*;
+
+    /// 23 x 9 points (s unevenly spaced) with 3 value columns: smooth
+    /// surfaces plus a deterministic ripple.
+    fn gridded() -> (Vec<f64>, Vec<f64>, Vec<f64>, usize) {
+        let (nt, ns, m) = (23usize, 9usize, 3usize);
+        let ts: Vec<f64> = (0..nt).map(|i| i as f64 / (nt - 1) as f64).collect();
+        let ss: Vec<f64> = (0..ns)
+            .map(|j| (j as f64 / (ns - 1) as f64).powf(1.3))
+            .collect();
+        let mut values = Vec::with_capacity(nt * ns * m);
+        for (i, &t) in ts.iter().enumerate() {
+            for (j, &s) in ss.iter().enumerate() {
+                for c in 0..m {
+                    let wobble = (((i * 31 + j * 17 + c * 7) % 13) as f64 - 6.0) * 1e-3;
+                    values.push(
+                        (3.0 * t + c as f64).sin() * (1.0 + s * s)
+                            + 0.2 * c as f64 * t * s
+                            + wobble,
+                    );
+                }
+            }
+        }
+        (ts, ss, values, m)
+    }
+
+    /// The grid fit is bit for bit what it was before its input and output
+    /// were indexed through `ts_grid::Grid`: the stored fits (fixed weights,
+    /// and GCV) were written by the previous code, with flat `i * ns + j`
+    /// indexing, from the same data, as `serde_json::to_value` of each fit.
+    /// The comparison is on that text: serde_json writes the shortest
+    /// decimal that reads back to the same f64 (so equal text is equal bits),
+    /// but its default reader may miss by one unit in the last place, so the
+    /// stored numbers are not read back as floats.
+    #[test]
+    fn grid_fit_matches_the_stored_fits_bit_for_bit() {
+        let stored = include_str!("../tests/data/pspline_grid_fits.json").trim_end();
+        let (ts, ss, values, m) = gridded();
+        let mut fixed = PSplineSmoother::new(7, 4);
+        fixed.lambda = Lambda::Fixed { t: 0.3, s: 0.05 };
+        let fits: Vec<serde_json::Value> = [fixed, PSplineSmoother::new(9, 3)]
+            .iter()
+            .map(|sm| {
+                let fit = sm.fit_grid_surface(&ts, &ss, &values, m).expect("fit");
+                serde_json::to_value(fit.to_fitted()).expect("serialise")
+            })
+            .collect();
+        let text = serde_json::to_string(&fits).expect("serialise");
+        assert!(text == stored, "the fits differ from the stored ones");
+    }
 }

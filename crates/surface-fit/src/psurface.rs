@@ -150,6 +150,21 @@ impl PSplineSurface {
         &self.penalties
     }
 
+    /// The `n_values` coefficients of t basis function `a` and s basis
+    /// function `b`: cell (a, b) of the row-major kt x ks coefficient grid
+    /// (the one place that knows the layout of [`Self::coefficients`]).
+    fn cell(&self, a: usize, b: usize) -> Option<&[f64]> {
+        let m = self.n_values;
+        if b >= self.bs.len() {
+            return None;
+        }
+        let start = a
+            .checked_mul(self.bs.len())?
+            .checked_add(b)?
+            .checked_mul(m)?;
+        self.coefficients.get(start..start.checked_add(m)?)
+    }
+
     fn eval_impl(
         &self,
         t: f64,
@@ -167,7 +182,6 @@ impl PSplineSurface {
         let (u, du) = self.domain.map_t(t);
         let (v, dv) = self.domain.map_s(s);
         let (lt, ls) = (self.bt.local(u), self.bs.local(v));
-        let ks = self.bs.len();
         value.fill(0.0);
         if let Some((dt, ds)) = derivs.as_mut() {
             dt.fill(0.0);
@@ -175,8 +189,7 @@ impl PSplineSurface {
         }
         for a in 0..=self.bt.degree {
             for b in 0..=self.bs.degree {
-                let base = ((lt.first + a) * ks + ls.first + b) * m;
-                let Some(c) = self.coefficients.get(base..base + m) else {
+                let Some(c) = self.cell(lt.first + a, ls.first + b) else {
                     continue; // unreachable: local indices stay inside the basis
                 };
                 let w = lt.value[a] * ls.value[b];
