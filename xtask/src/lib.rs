@@ -1,8 +1,8 @@
 //! Project tasks behind `cargo xtask`: the regression suite over the oracle
 //! cases of `fixtures/oracle/` ([`cases`], a Rust port of
 //! `check_contract.py`), benchmarks and the comparison with the Python peers
-//! ([`bench`]), the CI sequence ([`tasks`]), and the
-//! fuzz harness ([`fuzz`]).
+//! ([`bench`]), the CI sequence ([`tasks`]), the
+//! fuzz harness ([`fuzz`]) and the PNG renderings of every report figure ([`shots`]).
 //!
 //! ```no_run
 //! use std::path::Path;
@@ -23,6 +23,7 @@ pub mod check;
 pub mod fuzz;
 pub mod model;
 pub mod outputs;
+pub mod shots;
 pub mod tasks;
 
 #[cfg(test)]

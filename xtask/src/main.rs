@@ -1,7 +1,8 @@
 //! `cargo xtask regress [--filter S] [--bin PATH] [--cases DIR] [--timeout S] [--keep]`,
 //! `cargo xtask bench [--quick] [-p CRATE]... | --compare [--quick] [--runs N]`,
 //! `cargo xtask ci`,
-//! `cargo xtask fuzz [--seconds N] [--target NAME]... [--seed S] [--bin PATH]`.
+//! `cargo xtask fuzz [--seconds N] [--target NAME]... [--seed S] [--bin PATH]`,
+//! `cargo xtask shots DIR [--bin PATH] [--docs]`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -13,7 +14,8 @@ const USAGE: &str =
        cargo xtask bench [--quick] [-p CRATE]...
        cargo xtask bench --compare [--quick] [--runs N]
        cargo xtask ci
-       cargo xtask fuzz [--seconds N] [--target NAME]... [--seed S] [--bin PATH]";
+       cargo xtask fuzz [--seconds N] [--target NAME]... [--seed S] [--bin PATH]
+       cargo xtask shots DIR [--bin PATH] [--docs]";
 
 fn value(args: &mut impl Iterator<Item = String>, flag: &str) -> Result<String, String> {
     args.next().ok_or_else(|| format!("{flag} needs a value"))
@@ -46,6 +48,7 @@ fn run() -> Result<bool, String> {
         "bench" => xtask::bench::run(args),
         "ci" => ci(),
         "fuzz" => xtask::fuzz::fuzz(&xtask::fuzz::parse_args(args)?),
+        "shots" => xtask::shots::run(args),
         "-h" | "--help" | "help" => {
             eprintln!("{USAGE}");
             Ok(true)

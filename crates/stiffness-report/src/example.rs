@@ -5,7 +5,9 @@ use std::f64::consts::PI;
 
 use ts_grid::Grid;
 
-use crate::input::{ArmSnapshot, DemoMarkers, Ellipse2, JointVariable, ReportInput, Row};
+use crate::input::{
+    ArmSnapshot, Component, Controller, DemoMarkers, Ellipse2, JointVariable, ReportInput, Row,
+};
 
 /// Arm length of the example, metres.
 const ARM_LENGTH: f64 = 0.4;
@@ -51,6 +53,30 @@ fn arm_point(s: f64, (ka, kb): (f64, f64)) -> [f64; 3] {
         p[2] += ARM_LENGTH * ds * b.sin();
     }
     p
+}
+
+/// Frames along a polyline: x along the local tangent, y and z completing a right-handed
+/// frame with z kept close to the world z axis.
+fn frames_along(points: &[[f64; 3]]) -> Vec<[[f64; 3]; 3]> {
+    let n = points.len();
+    (0..n)
+        .map(|k| {
+            let (a, b) = (points[k.saturating_sub(1)], points[(k + 1).min(n - 1)]);
+            let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt().max(1e-12);
+            let x = [d[0] / len, d[1] / len, d[2] / len];
+            // y = z_world x x, normalised; z = x x y.
+            let y = [-x[1], x[0], 0.0];
+            let ly = (y[0] * y[0] + y[1] * y[1]).sqrt().max(1e-12);
+            let y = [y[0] / ly, y[1] / ly, 0.0];
+            let z = [
+                x[1] * y[2] - x[2] * y[1],
+                x[2] * y[0] - x[0] * y[2],
+                x[0] * y[1] - x[1] * y[0],
+            ];
+            [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]]
+        })
+        .collect()
 }
 
 fn uniform(n: usize) -> Vec<f64> {
@@ -131,23 +157,84 @@ impl ReportInput {
         let kp_s_norm = grid(&grid_t, &grid_s, |t, s| 0.3 * kp(t, 1.0 - 0.5 * s) + 2.0);
 
         let k = 12;
-        let components = (0..k)
+        let components: Vec<Ellipse2> = (0..k)
             .map(|c| {
                 let tc = (c as f64 + 0.5) / k as f64;
-                Ellipse2 {
-                    mean: [tc, if c % 2 == 0 { 0.3 } else { 0.7 }],
-                    cov: [[(0.5 / k as f64).powi(2), 0.002], [0.002, 0.03]],
-                    weight: 1.0 / k as f64,
+                if c == k - 1 {
+                    // Collapsed onto the tip: no extent along s.
+                    Ellipse2 {
+                        mean: [tc, 1.0],
+                        cov: [[(0.5 / k as f64).powi(2), 0.0], [0.0, 1e-9]],
+                        weight: 1.0 / k as f64,
+                    }
+                } else {
+                    Ellipse2 {
+                        mean: [tc, if c % 2 == 0 { 0.3 } else { 0.7 }],
+                        cov: [[(0.5 / k as f64).powi(2), 0.002], [0.002, 0.03]],
+                        weight: 1.0 / k as f64,
+                    }
                 }
+            })
+            .collect();
+
+        // The full components: (t, s, four joint variables); the last one has
+        // collapsed onto the tip (no extent along s), as EM sometimes leaves one.
+        let gmm = components
+            .iter()
+            .map(|e| {
+                let dims = 2 + specs.len();
+                let (tc, sc) = (e.mean[0], e.mean[1]);
+                let ss = e.cov[1][1];
+                let mut mean = vec![tc, sc];
+                let mut cov = vec![0.0; dims * dims];
+                cov[0] = e.cov[0][0];
+                cov[dims + 1] = ss;
+                for (j, &(_, _, scale)) in specs.iter().enumerate() {
+                    let jf = j as f64;
+                    let m = |t: f64| {
+                        scale * (4.0 * (1.0 - t) * (1.0 + 0.5 * sc) + (PI * (t + 0.3 * jf)).sin())
+                    };
+                    let h = 1e-3;
+                    let slope = (m(tc + h) - m(tc - h)) / (2.0 * h);
+                    let var_q = (scale * (0.05 + 2.0 * spread(tc, sc))).powi(2);
+                    mean.push(m(tc));
+                    let q = 2 + j;
+                    cov[q] = slope * e.cov[0][0];
+                    cov[q * dims] = slope * e.cov[0][0];
+                    cov[q * dims + q] = var_q + slope * slope * e.cov[0][0];
+                }
+                Component {
+                    weight: e.weight,
+                    mean,
+                    cov,
+                }
+            })
+            .collect();
+        let variability = grid(&grid_t, &grid_s, |t, s| 0.1 + 2.0 * spread(t, s));
+        // Per joint variable: bending stiffens over the task, torsion and elongation
+        // less so (so that the diagonal tells them apart).
+        let gains = [0.3, 1.0, 0.6, 0.15];
+        let kp_t_diag = gains
+            .iter()
+            .map(|&g| grid(&grid_t, &grid_s, |t, s| g * kp(t, s)))
+            .collect();
+        let kp_s_diag = gains
+            .iter()
+            .map(|&g| {
+                grid(&grid_t, &grid_s, |t, s| {
+                    g * (0.3 * kp(t, 1.0 - 0.5 * s) + 2.0)
+                })
             })
             .collect();
 
         let snapshot = |t: f64, wobble: f64| {
             let (ka, kb) = curvatures(t, None);
             let k = (ka + wobble, kb);
+            let points: Vec<[f64; 3]> = grid_s.iter().map(|&s| arm_point(s, k)).collect();
             ArmSnapshot {
                 t,
-                points: grid_s.iter().map(|&s| arm_point(s, k)).collect(),
+                frames: frames_along(&points),
+                points,
                 stiffness: grid_s.iter().map(|&s| kp(t, s)).collect(),
             }
         };
@@ -155,6 +242,7 @@ impl ReportInput {
             .iter()
             .map(|&t| snapshot(t, 0.0))
             .collect();
+        let mean_path = grid_t.iter().map(|&t| snapshot(t, 0.0)).collect();
         let reproduction = uniform(50)
             .iter()
             .map(|&t| snapshot(t, 0.05 * (1.0 - t) * (3.0 * PI * t).sin()))
@@ -174,11 +262,10 @@ impl ReportInput {
             settings: vec![
                 Row::new("links", ns.saturating_sub(1)),
                 Row::new("components", k),
-                Row::new("smoother", "p-spline"),
-                Row::new("lqr.horizon", "finite"),
-                Row::new("lqr.terminal", "stationary"),
-                Row::new("lqr.r", 1e-4),
-                Row::new("gmm.init", "time"),
+                Row::new("smoother", "pspline"),
+                Row::new("horizon", "finite"),
+                Row::new("terminal", "stationary"),
+                Row::new("r", 1e-4),
             ],
             grid_t,
             grid_s,
@@ -192,6 +279,16 @@ impl ReportInput {
             arm_snapshots,
             reproduction,
             explore_end: Some(0.55),
+            warnings: Vec::new(),
+            variability: Some(variability),
+            gmm,
+            kp_t_diag,
+            kp_s_diag,
+            mean_path,
+            controller: Controller {
+                horizon: "finite".to_string(),
+                terminal: "stationary".to_string(),
+            },
         }
     }
 }

@@ -68,6 +68,7 @@ figure{margin:1em 0}figure svg{max-width:100%;height:auto;display:block}\
 figcaption{margin-top:.6em;color:#333}\
 table{border-collapse:collapse;margin:.5em 0 1.5em}td,th{border:1px solid #ccc;padding:.25em .7em;\
 text-align:left}th{background:#f2f2f2}td:last-child{font-family:'DejaVu Sans Mono',monospace}\
+.warnings{background:#fde8e8;border:1px solid #d08080;padding:.5em 1em}\
 .notes{background:#fff6e0;border:1px solid #e0c080;padding:.5em 1em}.note{color:#666}\
 nav ol{columns:2}";
 
@@ -75,6 +76,7 @@ nav ol{columns:2}";
 pub(crate) fn page(
     input: &ReportInput,
     notes: &Notes,
+    warnings: &[String],
     figures: &[(&FigureSpec, String)],
 ) -> String {
     let title = escape(&input.title);
@@ -86,6 +88,17 @@ pub(crate) fn page(
          <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
          <title>{title}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<h1>{title}</h1>"
     );
+    if !warnings.is_empty() {
+        let _ = writeln!(
+            out,
+            "<div class=\"warnings\" id=\"warnings\"><p><strong>Warnings.</strong> Read these \
+             before the figures:</p><ul>"
+        );
+        for w in warnings {
+            let _ = writeln!(out, "<li>{}</li>", escape(w));
+        }
+        let _ = writeln!(out, "</ul></div>");
+    }
     let _ = writeln!(
         out,
         "<p>This report shows what a soft continuum arm learned from {n} demonstrations of a task: \
@@ -133,7 +146,7 @@ pub(crate) fn page(
             name = spec.name,
             num = k + 1,
             title = escape(spec.title),
-            caption = escape(spec.caption),
+            caption = escape(&(spec.caption)(input)),
         );
     }
     let _ = writeln!(

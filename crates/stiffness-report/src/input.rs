@@ -62,6 +62,56 @@ pub struct ArmSnapshot {
     pub points: Vec<[f64; 3]>,
     /// Optional scalar per point (e.g. kp_t_norm at that s) used for colouring; empty if none.
     pub stiffness: Vec<f64>,
+    /// Optional local frame at each point (rotation matrix, columns = the frame's x, y, z
+    /// axes in world coordinates), drawn as small axis triads in the 3-D view; empty if none.
+    #[serde(default)]
+    pub frames: Vec<[[f64; 3]; 3]>,
+}
+
+/// A component of the Gaussian mixture in all its dimensions, in physical units:
+/// (t, s, then one entry per joint variable, in the order of
+/// [`ReportInput::joints`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Component {
+    /// Mixing weight.
+    pub weight: f64,
+    /// Mean, `2 + joints` values.
+    pub mean: Vec<f64>,
+    /// Covariance, `(2 + joints)²` values, row-major.
+    pub cov: Vec<f64>,
+}
+
+impl Component {
+    /// The 2 x 2 block of dimensions `a` and `b` (mean and covariance), if both exist.
+    #[must_use]
+    pub fn project(&self, a: usize, b: usize) -> Option<Ellipse2> {
+        let d = self.mean.len();
+        let c = |i: usize, j: usize| self.cov.get(i * d + j).copied();
+        Some(Ellipse2 {
+            mean: [*self.mean.get(a)?, *self.mean.get(b)?],
+            cov: [[c(a, a)?, c(a, b)?], [c(b, a)?, c(b, b)?]],
+            weight: self.weight,
+        })
+    }
+}
+
+/// The controller's settings that shape the stiffness maps, in the command line's
+/// names (e.g. horizon `finite`, terminal `zero`); empty strings when unknown.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Controller {
+    /// `finite`, `finite-continuous` or `infinite`.
+    pub horizon: String,
+    /// Terminal cost of a finite horizon: `stationary` or `zero`.
+    pub terminal: String,
+}
+
+impl Controller {
+    /// Whether the horizon is infinite (the gains are then the stationary ones and the
+    /// two systems differ only in their step).
+    #[must_use]
+    pub fn is_infinite(&self) -> bool {
+        self.horizon == "infinite"
+    }
 }
 
 /// One demonstration's recorded markers over time.
@@ -108,4 +158,30 @@ pub struct ReportInput {
     pub reproduction: Vec<ArmSnapshot>,
     /// Normalised time where the exploration phase is believed to end, if known (drawn as a line).
     pub explore_end: Option<f64>,
+    /// Warnings of the run (e.g. learn's `warnings`), shown in a box at the top of the page.
+    #[serde(default)]
+    pub warnings: Vec<String>,
+    /// The GMR variability over the grid that sets the stiffness: the square root of
+    /// the largest eigenvalue of the GMR covariance, in standardised units; drawn beside
+    /// the stiffness maps when given.
+    #[serde(default)]
+    pub variability: Option<Grid<f64>>,
+    /// The GMM components in all dimensions (physical units), for the view in
+    /// (t, joint variable); empty if not given.
+    #[serde(default)]
+    pub gmm: Vec<Component>,
+    /// Diagonal of Kp of the time-directed system, one grid per joint variable (in the
+    /// order of `joints`, 1/s²); empty if not given.
+    #[serde(default)]
+    pub kp_t_diag: Vec<Grid<f64>>,
+    /// Diagonal of Kp of the arm-index-directed system, one grid per joint variable
+    /// (unit `kp_s_unit`); empty if not given.
+    #[serde(default)]
+    pub kp_s_diag: Vec<Grid<f64>>,
+    /// The GMR mean arm shape at every grid time (its tip is the GMR mean path).
+    #[serde(default)]
+    pub mean_path: Vec<ArmSnapshot>,
+    /// The controller settings, for the captions of the stiffness figures.
+    #[serde(default)]
+    pub controller: Controller,
 }

@@ -12,21 +12,33 @@
 //! in the repository), all drawn with plotters' SVG backend:
 //!
 //! 1. `demos_cartesian`: the demonstrations in Cartesian space, x-y and x-z
-//!    projections, tip paths and a few arm shapes per demo (paper Fig. 1a, 4a).
-//! 2. `joint_surfaces`: heat maps of the GMR mean of each joint variable over
-//!    (t, s), eq. (1)-(4), with the GMM components as 2-sigma ellipses (Fig. 2, 3).
-//! 3. `gmr_tubes`: GMR mean ± 2 sigma over t at s = 0.25, 0.5, 0.75, 1 with the
+//!    projections (a planar recording: its plane only), tip paths and a few arm
+//!    shapes per demo (paper Fig. 1a, 4a).
+//! 2. `arm_3d`: the mean arm at a few instants in 3-D with its local frames, the
+//!    demonstrations faint behind (Fig. 2, 4a/b).
+//! 3. `joint_surfaces`: heat maps of the GMR mean of each joint variable over
+//!    (t, s), eq. (1)-(4), with the heavier GMM components as 2-sigma ellipses and
+//!    degenerate ones marked (Fig. 2, 3).
+//! 4. `gmm_joints`: the demonstrations at a few s against t with the components'
+//!    ellipses in (t, joint variable).
+//! 5. `gmr_tubes`: GMR mean ± 2 sigma over t at s = 0.25, 0.5, 0.75, 1 with the
 //!    demonstrations' curves (Fig. 1b, 4b).
-//! 4. `stiffness_maps`: the spectral norms of the stiffness Kp of eq. (5) for the
-//!    time-directed (`kp_t_norm`) and arm-index-directed (`kp_s_norm`) systems over
-//!    (t, s), with colour bars, a seconds axis and the end of the exploration.
-//! 5. `arm_stiffness`: mean arm configurations at several times, each segment
-//!    coloured by its stiffness (Fig. 4c).
-//! 6. `proximal_distal`: mean `kp_t_norm` over the proximal (s < 0.5) and distal
+//! 6. `stiffness_maps`: the GMR variability beside the spectral norms of the
+//!    stiffness Kp of eq. (5) for the time-directed (`kp_t_norm`) and
+//!    arm-index-directed (`kp_s_norm`) systems over (t, s).
+//! 7. `arm_stiffness`: mean arm configurations at the phases of the task, each
+//!    segment coloured by its stiffness, one panel each (Fig. 4c).
+//! 8. `proximal_distal`: mean `kp_t_norm` over the proximal (s < 0.5) and distal
 //!    (s ≥ 0.5) halves of the arm over time (Fig. 5).
-//! 7. `reproduction`: the tip under the learned controller against every
-//!    demonstration (Fig. 1c).
-//! 8. The caller's summary and settings ([`Row`]s of name and value), as HTML tables.
+//! 9. `joint_stiffness`: the diagonal of Kp per joint variable, proximal and
+//!    distal, both systems.
+//! 10. `reproduction`: the tip under the learned controller against every
+//!     demonstration, their mean and the GMR mean, with start, end and target
+//!     markers and the final-phase error (Fig. 1c).
+//! 11. The caller's summary and settings ([`Row`]s of name and value), as HTML
+//!     tables, and the caller's warnings in a box at the top.
+//!
+//! [`render_trajectory`] draws the figure of one `stiffness reproduce` run.
 //!
 //! Heat maps use a perceptual (viridis) colour map; stiffness maps that span more
 //! than a factor of 100 switch to a logarithmic colour scale.
@@ -64,22 +76,29 @@ mod figures;
 mod html;
 mod input;
 mod plot;
+mod trajectory;
 mod validate;
 
 pub use error::ReportError;
-pub use input::{ArmSnapshot, DemoMarkers, Ellipse2, JointVariable, ReportInput, Row};
+pub use input::{
+    ArmSnapshot, Component, Controller, DemoMarkers, Ellipse2, JointVariable, ReportInput, Row,
+};
+pub use trajectory::{TrajectoryInput, render_trajectory, trajectory_caption};
 pub use ts_grid::Grid;
 pub use validate::{MAX_AXIS_MAGNITUDE, MAX_DURATION_S, MAX_GRID_CELLS, MAX_JOINTS};
 
 /// The file stems of the figures, in page order: figure `name` is written to
 /// `figures/<name>.svg` and shown in the section with id `name`.
-pub const FIGURE_NAMES: [&str; 7] = [
+pub const FIGURE_NAMES: [&str; 10] = [
     "demos_cartesian",
+    "arm_3d",
     "joint_surfaces",
+    "gmm_joints",
     "gmr_tubes",
     "stiffness_maps",
     "arm_stiffness",
     "proximal_distal",
+    "joint_stiffness",
     "reproduction",
 ];
 
@@ -109,7 +128,9 @@ pub fn render(input: &ReportInput) -> Result<Report, ReportError> {
         })?;
         drawn.push((spec, svg));
     }
-    let html = html::page(input, &notes, &drawn);
+    let mut warnings = input.warnings.clone();
+    warnings.extend(figures::joints::degenerate_warnings(input));
+    let html = html::page(input, &notes, &warnings, &drawn);
     let files = drawn
         .into_iter()
         .map(|(spec, svg)| (format!("figures/{}.svg", spec.name), svg.into_bytes()))

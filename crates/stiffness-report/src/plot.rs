@@ -87,6 +87,68 @@ pub(crate) fn fmt_num(v: f64) -> String {
     }
 }
 
+/// One number format for every tick label of an axis: fixed decimals (as many as the
+/// tick spacing needs) for moderate magnitudes, scientific notation with three
+/// significant digits for every label when the axis reaches below 1e-3 or to 1e5
+/// and above. So an axis never mixes `0.0006` with `5.00e-5`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum TickFormat {
+    /// `decimals` digits after the point.
+    Fixed(usize),
+    /// `d.dde±x`; magnitudes below the value given (rounding noise of a tick
+    /// at zero) print as 0.
+    Scientific(f64),
+}
+
+impl TickFormat {
+    /// The format of an axis over `(lo, hi)` with about `ticks` labels.
+    pub(crate) fn for_range((lo, hi): (f64, f64), ticks: usize) -> Self {
+        let big = lo.abs().max(hi.abs());
+        let width = (hi - lo).abs();
+        if !(big.is_finite() && width.is_finite()) || big == 0.0 {
+            return Self::Fixed(0);
+        }
+        if !(1e-3..1e5).contains(&big) {
+            return Self::Scientific(1e-9 * big);
+        }
+        let step = width / ticks.max(1) as f64;
+        let decimals = if step > 0.0 {
+            (-step.log10().floor()).clamp(0.0, 6.0) as usize
+        } else {
+            3
+        };
+        Self::Fixed(decimals)
+    }
+
+    /// The label of `v`.
+    pub(crate) fn label(self, v: f64) -> String {
+        match self {
+            _ if !v.is_finite() => format!("{v}"),
+            Self::Fixed(d) => {
+                let s = format!("{v:.d$}");
+                // "-0.00" is 0.
+                if s.trim_start_matches('-')
+                    .chars()
+                    .all(|c| c == '0' || c == '.')
+                {
+                    s.trim_start_matches('-').to_string()
+                } else {
+                    s
+                }
+            }
+            Self::Scientific(zero) if v.abs() <= zero => "0".to_string(),
+            Self::Scientific(_) => format!("{v:.2e}"),
+        }
+    }
+}
+
+/// The tick-label formatter of an axis over `range` with about `n` labels (one
+/// [`TickFormat`] for all of them).
+pub(crate) fn ticks(range: (f64, f64), n: usize) -> impl Fn(&f64) -> String {
+    let f = TickFormat::for_range(range, n);
+    move |v| f.label(*v)
+}
+
 /// Cell boundaries around increasing grid values: midpoints between neighbours,
 /// half a cell beyond the ends; a single value gets a cell of width 1 around it.
 pub(crate) fn cell_edges(g: &[f64]) -> Vec<f64> {
@@ -305,6 +367,7 @@ pub(crate) fn draw_colorbar<DB: DrawingBackend>(
         (scale.lo, scale.hi)
     };
     let log = scale.log;
+    let linear_fmt = TickFormat::for_range((u0, u1), 6);
     let mut chart = ChartBuilder::on(area)
         .margin_top(top)
         .margin_bottom(bottom)
@@ -326,7 +389,18 @@ pub(crate) fn draw_colorbar<DB: DrawingBackend>(
         .y_labels(6)
         .y_label_style((FONT, TICK))
         .axis_desc_style((FONT, LABEL))
-        .y_label_formatter(&|u| fmt_num(if log { 10f64.powf(*u) } else { *u }))
+        .y_label_formatter(&|u| {
+            if log {
+                let v = 10f64.powf(*u);
+                if scale.lo < 1e-3 || scale.hi >= 1e5 {
+                    TickFormat::Scientific(0.0).label(v)
+                } else {
+                    fmt_num(v)
+                }
+            } else {
+                linear_fmt.label(*u)
+            }
+        })
         .y_desc(if log {
             format!("{label} (log scale)")
         } else {
@@ -496,6 +570,25 @@ mod tests {
         assert_eq!(fmt_num(1.0e6), "1.00e6");
         assert_eq!(fmt_num(5.0e-4), "0.0005");
         assert_eq!(fmt_num(2.5e-5), "2.50e-5");
+    }
+
+    #[test]
+    fn one_tick_format_per_axis() {
+        let f = TickFormat::for_range((0.0, 6e-4), 6);
+        assert!(matches!(f, TickFormat::Scientific(_)));
+        assert_eq!(f.label(5e-5), "5.00e-5");
+        assert_eq!(f.label(-1.36e-20), "0");
+        assert_eq!(f.label(6e-4), "6.00e-4");
+        let f = TickFormat::for_range((0.0, 1.0), 10);
+        assert_eq!(f, TickFormat::Fixed(1));
+        assert_eq!(
+            (f.label(0.0), f.label(0.5), f.label(-1e-17)),
+            ("0.0".into(), "0.5".into(), "0.0".into())
+        );
+        let f = TickFormat::for_range((0.0, 40.0), 5);
+        assert_eq!(f.label(10.0), "10");
+        let f = TickFormat::for_range((0.12, 0.13), 5);
+        assert_eq!(f.label(0.125), "0.125");
     }
 
     #[test]

@@ -126,6 +126,19 @@ pub(crate) fn validate(input: &ReportInput) -> Result<Notes, ReportError> {
 
     check_snapshots("arm_snapshots", &input.arm_snapshots, &mut notes)?;
     check_snapshots("reproduction", &input.reproduction, &mut notes)?;
+    check_snapshots("mean_path", &input.mean_path, &mut notes)?;
+    check_optional_grids(input, nt, ns, &mut notes)?;
+    let dims = 2 + input.joints.len();
+    let bad = input
+        .gmm
+        .iter()
+        .filter(|c| !component_is_drawable(c, dims))
+        .count();
+    notes.skipped(
+        "gmm",
+        bad,
+        "components of the wrong size or with a non-finite mean or covariance",
+    );
 
     if let Some(e) = input.explore_end
         && !e.is_finite()
@@ -133,6 +146,59 @@ pub(crate) fn validate(input: &ReportInput) -> Result<Notes, ReportError> {
         notes.skipped("explore_end", 1, "not a finite number, no line drawn");
     }
     Ok(notes)
+}
+
+/// The optional grids (variability, diagonal stiffness): a wrong shape is an error,
+/// non-finite or negative values are skipped with a note.
+fn check_optional_grids(
+    input: &ReportInput,
+    nt: usize,
+    ns: usize,
+    notes: &mut Notes,
+) -> Result<(), ReportError> {
+    let mut grids: Vec<(String, &Grid<f64>)> = Vec::new();
+    if let Some(v) = &input.variability {
+        grids.push(("variability".into(), v));
+    }
+    for (name, list) in [
+        ("kp_t_diag", &input.kp_t_diag),
+        ("kp_s_diag", &input.kp_s_diag),
+    ] {
+        if !list.is_empty() && list.len() != input.joints.len() {
+            return Err(ReportError::invalid(
+                name,
+                format!(
+                    "{} grids for {} joint variables (give one per joint variable, or none)",
+                    list.len(),
+                    input.joints.len()
+                ),
+            ));
+        }
+        grids.extend(
+            list.iter()
+                .enumerate()
+                .map(|(k, g)| (format!("{name}[{k}]"), g)),
+        );
+    }
+    for (field, grid) in grids {
+        check_grid_shape(&field, grid, nt, ns)?;
+        let bad = grid
+            .iter()
+            .filter(|v| !(v.is_finite() && **v >= 0.0))
+            .count();
+        notes.skipped(&field, bad, "non-finite or negative values");
+    }
+    Ok(())
+}
+
+/// Whether a full component has `dims` dimensions, finite numbers and a
+/// non-negative diagonal.
+pub(crate) fn component_is_drawable(c: &crate::input::Component, dims: usize) -> bool {
+    c.mean.len() == dims
+        && c.cov.len() == dims * dims
+        && c.weight.is_finite()
+        && c.mean.iter().chain(&c.cov).all(|v| v.is_finite())
+        && (0..dims).all(|k| c.cov[k * dims + k] >= 0.0)
 }
 
 fn check_axis(field: &str, axis: &[f64]) -> Result<(), ReportError> {
@@ -279,6 +345,12 @@ pub(crate) fn snapshot_is_drawable(snap: &ArmSnapshot) -> bool {
     snap.t.is_finite()
         && snap.points.len() >= 2
         && snap.points.iter().flatten().all(|v| v.is_finite())
+        && snap
+            .frames
+            .iter()
+            .flatten()
+            .flatten()
+            .all(|v| v.is_finite())
 }
 
 /// Whether a component's 2-sigma ellipse can be drawn.

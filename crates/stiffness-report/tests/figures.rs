@@ -69,3 +69,88 @@ fn degenerate_input_still_renders_every_figure() {
     assert!(report.html.contains("no reproduction given"));
     assert!(report.html.contains("no arm snapshot given"));
 }
+
+#[test]
+fn the_reproduce_figure_renders_with_ink_and_text() {
+    use stiffness_report::{TrajectoryInput, render_trajectory};
+    let input = ReportInput::example(40, 10, 3);
+    let arm = |k: usize, off: f64| -> Vec<[f64; 3]> {
+        input.reproduction[k]
+            .points
+            .iter()
+            .enumerate()
+            .map(|(j, p)| [p[0], p[1] + off * j as f64, p[2]])
+            .collect()
+    };
+    let n = input.reproduction.len();
+    let run = TrajectoryInput {
+        title: "stiffness reproduce".into(),
+        system: "time".into(),
+        perturbation: "theta_y=0.2@0.5:1".into(),
+        time_s: (0..n).map(|k| 0.1 * k as f64).collect(),
+        run: (0..n)
+            .map(|k| arm(k, 0.01 * (-0.2 * k as f64).exp()))
+            .collect(),
+        reference: (0..n).map(|k| arm(k, 0.0)).collect(),
+    };
+    let svg = render_trajectory(&run).expect("renders");
+    let opt = common::options();
+    let img = common::rasterize(&svg, &opt);
+    let total = (img.width() * img.height()) as usize;
+    let ink = common::ink(&img, 0, img.height());
+    assert!(
+        ink > total / 50 && ink < total * 95 / 100,
+        "{ink} of {total}"
+    );
+    let bare = common::rasterize(&common::without_text(&svg), &opt);
+    assert!(common::differing(&img, &bare) > 2000);
+    assert!(svg.contains("theta_y=0.2@0.5:1") && svg.contains("perturbed start"));
+}
+
+#[test]
+fn the_new_figures_say_what_they_show() {
+    let input = ReportInput::example(50, 11, 4);
+    let report = render(&input).expect("example renders");
+    let file = |name: &str| {
+        let (_, bytes) = report
+            .files
+            .iter()
+            .find(|(p, _)| p == &format!("figures/{name}.svg"))
+            .expect("figure present");
+        String::from_utf8(bytes.clone()).expect("UTF-8")
+    };
+    // Small multiples of the phases, no label at the tip.
+    let arms = file("arm_stiffness");
+    for phase in [
+        "exploration, t =",
+        "approach, t =",
+        "final hold, t =",
+        "end of the task, t = 1",
+    ] {
+        assert!(arms.contains(phase), "arm_stiffness lacks {phase}");
+    }
+    // The variability beside each stiffness map.
+    assert_eq!(file("stiffness_maps").matches("GMR variability").count(), 2);
+    // The degenerate component is marked.
+    assert!(file("joint_surfaces").contains("degenerate"));
+    // Reproduction: markers and the final-phase error.
+    let repro = file("reproduction");
+    for text in [
+        "start",
+        "end",
+        "target",
+        "GMR mean",
+        "demonstrations&apos; mean",
+        "tip error",
+    ] {
+        assert!(
+            repro.contains(text) || repro.contains(&text.replace("&apos;", "'")),
+            "reproduction lacks {text}"
+        );
+    }
+    // One legend entry per joint variable in the diagonal figure.
+    let diag = file("joint_stiffness");
+    for j in ["theta_x", "theta_y", "theta_z", "dL"] {
+        assert!(diag.contains(j), "joint_stiffness lacks {j}");
+    }
+}

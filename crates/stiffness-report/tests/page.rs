@@ -67,3 +67,25 @@ fn pipeline_sized_page_stays_small() {
     let mb = report.html.len() as f64 / 1e6;
     assert!(mb < 4.0, "report.html is {mb:.2} MB");
 }
+
+#[test]
+fn warnings_sit_in_a_box_at_the_top() {
+    let mut input = stiffness_report::ReportInput::example(30, 11, 3);
+    input.warnings = vec!["demo 3 is <short>".into()];
+    let page = stiffness_report::render(&input).expect("renders").html;
+    let boxed = page.find("class=\"warnings\"").expect("a warnings box");
+    assert!(boxed < page.find("<nav>").expect("a table of contents"));
+    assert!(page.contains("demo 3 is &lt;short&gt;"));
+    // The example's collapsed component is a warning too.
+    assert!(page.contains("has almost no extent along s"));
+    // Captions state the boundary condition.
+    assert!(page.contains("--horizon finite --terminal stationary"));
+    let mut clean = stiffness_report::ReportInput::example(30, 11, 3);
+    clean.components.pop();
+    assert!(
+        !stiffness_report::render(&clean)
+            .expect("renders")
+            .html
+            .contains("class=\"warnings\"")
+    );
+}

@@ -518,16 +518,33 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
         .copied()
         .unwrap_or([0.0; 3]);
     let place = args.out.display().to_string();
+    let system = match args.system {
+        SystemArg::Time => "time",
+        SystemArg::ArmIndex => "arm-index",
+    };
+    // The figure beside the CSV (docs/cli.md): drawn before anything is written.
+    let figure_path = report_input::figure_path(&args.out);
+    let figure = stiffness_report::render_trajectory(&stiffness_report::TrajectoryInput {
+        title: "stiffness reproduce".into(),
+        system: system.into(),
+        perturbation: args.perturb.clone(),
+        time_s: traj.time_s.clone(),
+        run: traj.points.clone(),
+        reference: mean.points.clone(),
+    })
+    .map_err(|e| CliError::other(format!("reproduce figure: {e}")))?;
     write_atomic(
         &args.out,
         format_csv(&place, &header, rows.iter().map(|r| r.as_slice()))?.as_bytes(),
     )?;
+    write_atomic(&figure_path, figure.as_bytes())?;
     print_summary(&json!({
         "times": traj.t.len(),
         "markers": model.markers(),
         "links": model.links(),
         "duration_s": model.duration_s(),
-        "system": match args.system { SystemArg::Time => "time", SystemArg::ArmIndex => "arm-index" },
+        "system": system,
+        "figure": figure_path.display().to_string(),
         "rmse_from_unperturbed": (sq / n.max(1) as f64).sqrt(),
         "final_tip_error": (0..3).map(|c| (last[c] - last_mean[c]).powi(2)).sum::<f64>().sqrt(),
         "reproduce_seconds": seconds,

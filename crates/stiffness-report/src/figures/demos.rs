@@ -2,13 +2,22 @@
 
 use plotters::prelude::*;
 
-use super::space::{Projection, chart_box, projection_chart};
+use super::space::{Projection, chart_box, projection_chart, views};
 use crate::input::{DemoMarkers, ReportInput};
 use crate::plot::{Area, Drawn, FONT, TICK, clip_runs, inside, palette, svg_figure};
 
 /// Text under the figure.
-pub(crate) const CAPTION: &str = "Every recorded demonstration, seen from above (x-y) and from the \
-side (x-z). Each demonstration has its own colour. The thick line is the path of the tip \
+pub(crate) fn caption(input: &ReportInput) -> String {
+    let view = if views(&all_points(input)).len() == 1 {
+        "Every recorded demonstration, in the plane of the motion (the recordings are planar, so \
+only that plane is drawn)."
+    } else {
+        "Every recorded demonstration, seen from above (x-y) and from the side (x-z)."
+    };
+    format!("{view} {CAPTION_REST}")
+}
+
+const CAPTION_REST: &str = "Each demonstration has its own colour. The thick line is the path of the tip \
 (the last marker) over the whole task; the thin lines are the arm itself (the markers joined \
 from the base, black dot, to the tip) at five moments of the task. Where the paths fan out, \
 the demonstrator varied the movement (exploration); where they bundle together, the task \
@@ -21,23 +30,24 @@ const LEGEND_MAX: usize = 10;
 
 /// Draw the figure.
 pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
-    svg_figure((1160, 540), |root| {
-        let (left, right) = root.split_horizontally(580);
-        let all: Vec<[f64; 3]> = input
-            .demos
-            .iter()
-            .flat_map(|d| d.markers.iter().flatten().copied())
-            .collect();
-        panel(&left, input, Projection::XY, "Top view (x-y)", &all, true)?;
-        panel(
-            &right,
-            input,
-            Projection::XZ,
-            "Side view (x-z)",
-            &all,
-            false,
-        )
+    let all = all_points(input);
+    let views = views(&all);
+    let width = if views.len() == 1 { 760 } else { 1160 };
+    svg_figure((width, 540), |root| {
+        let areas = root.split_evenly((1, views.len()));
+        for (k, ((proj, title), area)) in views.iter().zip(&areas).enumerate() {
+            panel(area, input, *proj, title, &all, k == 0)?;
+        }
+        Ok(())
     })
+}
+
+fn all_points(input: &ReportInput) -> Vec<[f64; 3]> {
+    input
+        .demos
+        .iter()
+        .flat_map(|d| d.markers.iter().flatten().copied())
+        .collect()
 }
 
 fn panel(

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use crate::colormap::ColorScale;
 use crate::input::ReportInput;
 use crate::plot::{
-    Area, CAPTION, Drawn, FONT, LABEL, TICK, Xy, cell_edges, draw_colorbar, draw_heatmap, fmt_num,
+    Area, CAPTION, Drawn, FONT, LABEL, TICK, Xy, cell_edges, draw_colorbar, draw_heatmap, ticks,
 };
 
 /// Width of the colour bar's column, pixels.
@@ -74,8 +74,8 @@ pub(crate) fn heatmap_panel(
             .y_desc("s (0 = base, 1 = tip)")
             .label_style((FONT, TICK))
             .axis_desc_style((FONT, LABEL))
-            .x_label_formatter(&|v| fmt_num(*v))
-            .y_label_formatter(&|v| fmt_num(*v))
+            .x_label_formatter(&ticks((t0, t1), 10))
+            .y_label_formatter(&ticks((s0, s1), 10))
             .draw()?;
         draw_heatmap(chart, &te, &se, spec.values, &spec.scale)
     };
@@ -89,7 +89,7 @@ pub(crate) fn heatmap_panel(
             .x_desc("time (s)")
             .label_style((FONT, TICK))
             .axis_desc_style((FONT, LABEL))
-            .x_label_formatter(&|v| fmt_num(*v))
+            .x_label_formatter(&ticks((t0 * duration, t1 * duration), 10))
             .draw()?;
     } else {
         let mut chart = chart;

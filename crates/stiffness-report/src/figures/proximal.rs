@@ -5,37 +5,62 @@ use plotters::prelude::*;
 use super::stiffness::explore_line;
 use crate::input::ReportInput;
 use crate::plot::{
-    CAPTION as CAPTION_PX, Drawn, FONT, LABEL, TICK, fmt_num, keep_near, padded_range, palette,
-    svg_figure,
+    CAPTION as CAPTION_PX, Drawn, FONT, LABEL, TICK, keep_near, padded_range, palette, svg_figure,
+    ticks,
 };
 
 /// Text under the figure.
-pub(crate) const CAPTION: &str = "The stiffness of the proximal half of the arm (s < 0.5, near the \
-base) and of the distal half (s ≥ 0.5, near the tip) over the task: the mean of kp_t_norm over the \
-grid points of each half at every t (seconds on the top axis). In the paper's reaching task both \
-halves are compliant during the exploration, where the demonstrations vary, and stiffen towards the \
-end, where every demonstration goes straight to the same target.";
+pub(crate) fn caption(input: &ReportInput) -> String {
+    let mut c =
+        "The stiffness of the proximal half of the arm (s < 0.5, near the base) and of the \
+distal half (s ≥ 0.5, near the tip) over the task: the mean of kp_t_norm over the grid points of \
+each half at every t (seconds on the top axis). In the paper's reaching task both halves are \
+compliant during the exploration, where the demonstrations vary, and stiffen towards the end, \
+where every demonstration goes straight to the same target. The norm hides which joint variable \
+stiffens: the next figure shows each one."
+            .to_string();
+    if let Some(note) = super::stiffness::boundary_note(input) {
+        c.push(' ');
+        c.push_str(&note);
+    }
+    c
+}
 
 /// Split point between the proximal and the distal half of the arm.
-const SPLIT: f64 = 0.5;
+pub(crate) const SPLIT: f64 = 0.5;
 
 /// Mean of kp_t_norm over the s columns selected by `keep`, per t; `None` if no
 /// column is selected.
 pub(crate) fn half_mean(input: &ReportInput, keep: impl Fn(f64) -> bool) -> Option<Vec<f64>> {
-    let cols: Vec<usize> = (0..input.grid_s.len())
-        .filter(|&j| input.grid_s.get(j).is_some_and(|&s| keep(s)))
+    half_mean_of(&input.kp_t_norm, &input.grid_s, keep)
+}
+
+/// Mean of `grid` over the s columns selected by `keep`, per t, over its finite
+/// values (NaN where a row has none); `None` if no column is selected.
+pub(crate) fn half_mean_of(
+    grid: &ts_grid::Grid<f64>,
+    grid_s: &[f64],
+    keep: impl Fn(f64) -> bool,
+) -> Option<Vec<f64>> {
+    let cols: Vec<usize> = (0..grid_s.len())
+        .filter(|&j| grid_s.get(j).is_some_and(|&s| keep(s)))
         .collect();
     if cols.is_empty() {
         return None;
     }
     Some(
-        (0..input.kp_t_norm.nt())
+        (0..grid.nt())
             .map(|i| {
-                let sum: f64 = cols
+                let v: Vec<f64> = cols
                     .iter()
-                    .map(|&j| input.kp_t_norm.get(i, j).copied().unwrap_or(0.0))
-                    .sum();
-                sum / cols.len() as f64
+                    .filter_map(|&j| grid.get(i, j).copied())
+                    .filter(|v| v.is_finite())
+                    .collect();
+                if v.is_empty() {
+                    f64::NAN
+                } else {
+                    v.iter().sum::<f64>() / v.len() as f64
+                }
             })
             .collect(),
     )
@@ -79,15 +104,15 @@ pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
             .y_desc("mean kp_t_norm (1/s²)")
             .label_style((FONT, TICK))
             .axis_desc_style((FONT, LABEL))
-            .x_label_formatter(&|v| fmt_num(*v))
-            .y_label_formatter(&|v| fmt_num(*v))
+            .x_label_formatter(&ticks((t0, t1), 10))
+            .y_label_formatter(&ticks((y0, y1), 10))
             .draw()?;
         chart
             .configure_secondary_axes()
             .x_desc("time (s)")
             .label_style((FONT, TICK))
             .axis_desc_style((FONT, LABEL))
-            .x_label_formatter(&|v| fmt_num(*v))
+            .x_label_formatter(&ticks((t0 * d, t1 * d), 10))
             .draw()?;
         explore_line(&mut chart, input, RGBColor(90, 90, 90))?;
         let lines = [

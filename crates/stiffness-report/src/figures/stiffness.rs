@@ -1,4 +1,5 @@
-//! Figure 4: the stiffness maps kp_t_norm(t, s) and kp_s_norm(t, s).
+//! Figure: the stiffness maps kp_t_norm(t, s) and kp_s_norm(t, s), each beside
+//! the GMR variability that sets it.
 
 use plotters::prelude::*;
 
@@ -8,23 +9,92 @@ use crate::input::ReportInput;
 use crate::plot::{Drawn, FONT, TICK, draw_vline, svg_figure};
 
 /// Text under the figure.
-pub(crate) const CAPTION: &str = "The learned stiffness of every part of the arm (s, vertical) at \
-every moment of the task (t, horizontal; seconds on the top axis). Left: the spectral norm of the \
-stiffness matrix Kp of the time-directed system (eq. 5): how hard the controller pulls that point \
-of the arm back to the GMR mean when it is pushed away, in 1/s² on standardised joint variables \
-(each joint variable divided by its spread over the demonstrations). Right: the same for the \
-arm-index-directed system, which reads as the arm's resistance to bending and elongation at that \
-point. Bright = stiff = the demonstrations were consistent there; dark = compliant = they varied. \
-The dashed line marks the believed end of the exploration phase. When the values span more than a \
-factor of 100 the colours follow a log scale (marked on the colour bar).";
+pub(crate) fn caption(input: &ReportInput) -> String {
+    let mut c = String::from(
+        "The learned stiffness of every part of the arm (s, vertical) at every moment of the task \
+(t, horizontal; seconds on the top axis). ",
+    );
+    if input.variability.is_some() {
+        c.push_str(
+            "Left column: the variability of the demonstrations as GMR reads it, the square root of \
+the largest eigenvalue of the GMR covariance in standardised units (each joint variable divided by \
+its spread over the demonstrations); it is the same map in both rows. Right column: the stiffness \
+that follows from it. Read each row across: where the left map is bright (the demonstrations \
+varied) the right map is dark (compliant), and the other way round. ",
+        );
+    }
+    c.push_str(
+        "kp_t_norm: the spectral norm of the stiffness matrix Kp of the time-directed system (eq. 5), \
+how hard the controller pulls that point of the arm back to the GMR mean, in 1/s² on standardised \
+joint variables. kp_s_norm: the same for the arm-index-directed system, which reads as the arm's \
+resistance to bending and elongation at that point. The dashed line marks the believed end of the \
+exploration phase. When the values span more than a factor of 100 the colours follow a log scale \
+(marked on the colour bar).",
+    );
+    if let Some(note) = boundary_note(input) {
+        c.push(' ');
+        c.push_str(&note);
+    }
+    if maps_coincide(input) {
+        c.push_str(
+            " Here the two stiffness maps hold the same numbers: they differ only in their units.",
+        );
+    }
+    c
+}
+
+/// What the terminal condition does at the end of the horizon (t = 1 along time,
+/// s = 1 along the arm), in the command line's names; `None` if unknown.
+pub(crate) fn boundary_note(input: &ReportInput) -> Option<String> {
+    let h = input.controller.horizon.as_str();
+    let term = input.controller.terminal.as_str();
+    match (h, term) {
+        ("", _) => None,
+        ("infinite", _) => Some(
+            "The run used --horizon infinite: the gains are the stationary LQR gains of the local \
+cost at every point, with no end of horizon, so nothing changes near t = 1 or s = 1, and the \
+time-directed and arm-index-directed stiffness coincide up to their units."
+                .to_string(),
+        ),
+        (h, "zero") => Some(format!(
+            "The run used --horizon {h} --terminal zero: the cost ends at zero at the end of the \
+horizon, so the stiffness falls towards 0 at t = 1 (time-directed) and at the tip s = 1 \
+(arm-index-directed). That drop is the boundary condition, not something the demonstrations showed."
+        )),
+        (h, "stationary") => Some(format!(
+            "The run used --horizon {h} --terminal stationary: the cost at the end of the horizon \
+is the stationary one for the last point, so the gains there equal the infinite-horizon gains and \
+the maps show no drop at t = 1 or s = 1."
+        )),
+        (h, t) => Some(format!("The run used --horizon {h} --terminal {t}.")),
+    }
+}
+
+/// Whether the two stiffness maps hold the same numbers (relative 1e-9).
+pub(crate) fn maps_coincide(input: &ReportInput) -> bool {
+    let scale = input
+        .kp_t_norm
+        .iter()
+        .chain(input.kp_s_norm.iter())
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    scale > 0.0
+        && input.kp_t_norm.shape() == input.kp_s_norm.shape()
+        && input
+            .kp_t_norm
+            .iter()
+            .zip(input.kp_s_norm.iter())
+            .all(|(a, b)| (a - b).abs() <= 1e-9 * scale)
+}
 
 /// Ratio of largest to smallest value above which the maps use a log colour scale.
 const LOG_RATIO: f64 = 100.0;
 
 /// Draw the figure.
 pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
-    svg_figure((1160, 470), |root| {
-        let (left, right) = root.split_horizontally(580);
+    let rows = 2u32;
+    let with_var = input.variability.is_some();
+    let height = if with_var { 470 * rows } else { 470 };
+    svg_figure((1160, height), |root| {
         let unit_s = if input.kp_s_unit.trim().is_empty() {
             "unit not given".to_string()
         } else {
@@ -33,23 +103,51 @@ pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
         let bar_s = format!("kp_s_norm ({unit_s})");
         let maps = [
             (
-                "kp_t_norm: along time",
+                "kp_t_norm: stiffness along time",
                 &input.kp_t_norm,
                 "kp_t_norm (1/s²)",
             ),
-            ("kp_s_norm: along the arm", &input.kp_s_norm, bar_s.as_str()),
+            (
+                "kp_s_norm: stiffness along the arm",
+                &input.kp_s_norm,
+                bar_s.as_str(),
+            ),
         ];
-        for ((title, grid, bar), area) in maps.into_iter().zip([&left, &right]) {
-            let spec = HeatSpec {
-                title,
-                values: grid,
-                scale: ColorScale::auto(grid.iter(), LOG_RATIO),
-                bar_label: bar,
-                seconds: Some(input.duration_s),
+        let cells: Vec<_> = if with_var {
+            root.split_evenly((2, 2))
+        } else {
+            root.split_evenly((1, 2))
+        };
+        for (r, (title, grid, bar)) in maps.into_iter().enumerate() {
+            let (var_area, kp_area) = if with_var {
+                (cells.get(2 * r), cells.get(2 * r + 1))
+            } else {
+                (None, cells.get(r))
             };
-            heatmap_panel(area, input, &spec, |chart| {
-                explore_line(chart, input, WHITE)
-            })?;
+            if let (Some(area), Some(var)) = (var_area, &input.variability) {
+                let spec = HeatSpec {
+                    title: "GMR variability (standardised)",
+                    values: var,
+                    scale: ColorScale::auto(var.iter().filter(|v| v.is_finite()), LOG_RATIO),
+                    bar_label: "sqrt of largest eigenvalue",
+                    seconds: Some(input.duration_s),
+                };
+                heatmap_panel(area, input, &spec, |chart| {
+                    explore_line(chart, input, WHITE)
+                })?;
+            }
+            if let Some(area) = kp_area {
+                let spec = HeatSpec {
+                    title,
+                    values: grid,
+                    scale: ColorScale::auto(grid.iter(), LOG_RATIO),
+                    bar_label: bar,
+                    seconds: Some(input.duration_s),
+                };
+                heatmap_panel(area, input, &spec, |chart| {
+                    explore_line(chart, input, WHITE)
+                })?;
+            }
         }
         Ok(())
     })
@@ -78,4 +176,25 @@ pub(crate) fn explore_line(
         (FONT, TICK).into_font().color(&color),
     )))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn captions_state_the_boundary() {
+        let mut input = ReportInput::example(6, 4, 2);
+        input.controller.horizon = "finite".into();
+        input.controller.terminal = "zero".into();
+        assert!(caption(&input).contains("falls towards 0 at t = 1"));
+        input.controller.terminal = "stationary".into();
+        assert!(caption(&input).contains("no drop"));
+        input.controller.horizon = "infinite".into();
+        input.kp_s_norm = input.kp_t_norm.clone();
+        let c = caption(&input);
+        assert!(c.contains("--horizon infinite") && c.contains("differ only in their units"));
+        input.controller.horizon = String::new();
+        assert!(boundary_note(&input).is_none());
+    }
 }

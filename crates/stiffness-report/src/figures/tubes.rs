@@ -8,12 +8,34 @@ use ts_grid::Grid;
 use crate::input::ReportInput;
 use crate::plot::{
     Area, Drawn, FONT, LABEL, TICK, clip_runs, fmt_num, keep_near, nearest_index, padded_range,
-    svg_figure,
+    svg_figure, ticks,
 };
 
 /// Text under the figure.
-pub(crate) const CAPTION: &str = "Each row is one joint variable, each column one position along \
-the arm (s = 0 at the base, 1 at the tip; the nearest grid column is used). The grey lines are \
+pub(crate) fn caption(input: &ReportInput) -> String {
+    let s: Vec<String> = columns(input)
+        .iter()
+        .map(|&j| fmt_num(input.grid_s.get(j).copied().unwrap_or(f64::NAN)))
+        .collect();
+    format!(
+        "Each row is one joint variable, each column one position along the arm (s = 0 at the \
+base, 1 at the tip): the grid columns s = {} nearest to s = 0.25, 0.5, 0.75 and 1, as the panel \
+titles say. {CAPTION_REST}",
+        s.join(", ")
+    )
+}
+
+/// The grid columns shown (nearest to [`S_TARGETS`], without repeats).
+fn columns(input: &ReportInput) -> Vec<usize> {
+    let mut cols: Vec<usize> = S_TARGETS
+        .iter()
+        .map(|&s| nearest_index(&input.grid_s, s))
+        .collect();
+    cols.dedup();
+    cols
+}
+
+const CAPTION_REST: &str = "The grey lines are \
 the demonstrations (their smoothed joint variables at that s), the dark blue line is the GMR mean \
 and the light band is the mean plus or minus two GMR standard deviations. A wide band means the \
 demonstrations disagreed there, so the controller is allowed to deviate and stays soft; a narrow \
@@ -30,11 +52,7 @@ const DEMO: RGBColor = RGBColor(0x80, 0x80, 0x80);
 
 /// Draw the figure.
 pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
-    let mut cols: Vec<usize> = S_TARGETS
-        .iter()
-        .map(|&s| nearest_index(&input.grid_s, s))
-        .collect();
-    cols.dedup();
+    let cols = columns(input);
     let rows = input.joints.len();
     let size = (PANEL.0 * cols.len() as u32, PANEL.1 * rows as u32);
     svg_figure(size, |root| {
@@ -119,8 +137,8 @@ fn panel(area: &Area<'_>, input: &ReportInput, p: &Panel<'_>) -> Drawn {
         .y_desc(p.ylabel)
         .label_style((FONT, TICK))
         .axis_desc_style((FONT, TICK))
-        .x_label_formatter(&|v| fmt_num(*v))
-        .y_label_formatter(&|v| fmt_num(*v))
+        .x_label_formatter(&ticks((t0, t1), 6))
+        .y_label_formatter(&ticks((y0, y1), 5))
         .draw()?;
     let xb = (t0, t1);
     let yb = (y0, y1);

@@ -2,14 +2,73 @@
 //! becomes the report's input (`stiffness_report::ReportInput`). Neither
 //! library knows the other.
 
+use continuum_kinematics::LinkJoint;
 use serde_json::Value;
-use stiffness_learn::{JOINT_NAMES, Learned, Recordings, normalised_times};
-use stiffness_report::{ArmSnapshot, DemoMarkers, Ellipse2, JointVariable, ReportInput, Row};
+use stiffness_learn::{
+    JOINT_NAMES, Learned, Model, Recordings, SmootherKind, ValidLearnSettings, normalised_times,
+};
+use stiffness_report::{
+    ArmSnapshot, Component, Controller, DemoMarkers, Ellipse2, JointVariable, ReportInput, Row,
+};
 
 use crate::CliError;
 
-/// Times at which the report draws the mean arm shape.
-const SNAPSHOT_T: [f64; 7] = [0.0, 0.15, 0.3, 0.45, 0.6, 0.8, 1.0];
+/// Start of the final phase of the task (as the summary's `tip_error_final`).
+const FINAL_PHASE: f64 = 0.8;
+
+/// Times at which the report draws the mean arm shape, one per phase of the task:
+/// inside the exploration (ending at `explore_end`), the approach, the final hold
+/// and the end of the task.
+fn snapshot_times(explore_end: f64) -> [f64; 4] {
+    let e = explore_end.clamp(0.0, FINAL_PHASE);
+    [0.5 * e, 0.5 * (e + FINAL_PHASE), 0.9, 1.0]
+}
+
+/// Where `reproduce --out TRAJ.csv` puts its figure: `TRAJ.svg` beside it
+/// (`TRAJ.svg.figure.svg` if the output itself ends in `.svg`).
+pub(crate) fn figure_path(out: &std::path::Path) -> std::path::PathBuf {
+    let svg = out.with_extension("svg");
+    if svg == out {
+        let mut name = out.as_os_str().to_owned();
+        name.push(".figure.svg");
+        std::path::PathBuf::from(name)
+    } else {
+        svg
+    }
+}
+
+/// A number with 4 significant digits (integers as they are, no trailing zeros).
+pub(crate) fn sig4(v: f64) -> String {
+    if !v.is_finite() {
+        return v.to_string();
+    }
+    if v.fract() == 0.0 && v.abs() < 1e15 {
+        return format!("{v:.0}");
+    }
+    let a = v.abs();
+    if !(1e-4..1e6).contains(&a) {
+        return format!("{v:.3e}");
+    }
+    let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// Text with every number in it (a whitespace-separated token that parses as a
+/// decimal with a fraction) cut to 4 significant digits.
+fn round_numbers_in(text: &str) -> String {
+    text.split(' ')
+        .map(|tok| match tok.parse::<f64>() {
+            Ok(v) if tok.contains('.') => sig4(v),
+            _ => tok.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
 
 /// Units of the joint variables, in [`JOINT_NAMES`] order.
 const UNITS: [&str; 4] = ["rad", "rad", "rad", "m"];
@@ -36,9 +95,121 @@ fn flatten(prefix: &str, value: &Value, out: &mut Vec<Row>) {
                 flatten(&key, v, out);
             }
         }
-        Value::String(s) => out.push(Row::new(prefix, s)),
+        Value::String(s) => out.push(Row::new(prefix, round_numbers_in(s))),
+        Value::Number(n) => out.push(Row::new(
+            prefix,
+            n.as_i64()
+                .map(|i| i.to_string())
+                .or_else(|| n.as_u64().map(|u| u.to_string()))
+                .unwrap_or_else(|| n.as_f64().map_or_else(|| n.to_string(), sig4)),
+        )),
+        Value::Array(items) if items.iter().all(Value::is_number) => {
+            let v: Vec<String> = items
+                .iter()
+                .map(|x| x.as_f64().map_or_else(|| x.to_string(), sig4))
+                .collect();
+            out.push(Row::new(prefix, format!("[{}]", v.join(", "))));
+        }
         other => out.push(Row::new(prefix, other)),
     }
+}
+
+/// The settings of a run as the command line's options (`--horizon finite`,
+/// `--smoother pspline`, ...), values with 4 significant digits.
+pub(crate) fn settings_rows(s: &ValidLearnSettings) -> Vec<Row> {
+    let mut rows = vec![
+        Row::new("--links", s.links),
+        Row::new("--components", s.gmm.components),
+    ];
+    match s.smoother {
+        SmootherKind::PSpline(p) => rows.extend([
+            Row::new("--smoother", "pspline"),
+            Row::new("--segments-t", p.segments_t),
+            Row::new("--segments-s", p.segments_s),
+        ]),
+        SmootherKind::Polynomial(p) => rows.extend([
+            Row::new("--smoother", "polynomial"),
+            Row::new("--degree", p.degree),
+        ]),
+    }
+    rows.extend([
+        Row::new("--horizon", s.lqr.horizon),
+        Row::new("--terminal", s.lqr.terminal),
+        Row::new("--r", sig4(s.lqr.r)),
+        Row::new("--grid-t", s.grid.grid_t),
+        Row::new("--train-s", s.grid.train_s),
+        Row::new("--norm", s.norm),
+        Row::new(
+            "--rest-length",
+            s.rest_length
+                .map_or_else(|| "estimated from the data".to_string(), sig4),
+        ),
+        Row::new("--explore-end", sig4(s.explore_end())),
+        Row::new("--max-iter", s.gmm.max_iter),
+        Row::new("--tol", sig4(s.gmm.tol)),
+        Row::new("--reg", sig4(s.gmm.reg)),
+        Row::new("--seed", s.gmm.seed),
+    ]);
+    rows
+}
+
+/// The GMM's components in physical units, in all six dimensions (t, s, joint
+/// variables).
+fn components_of(m: &Model) -> Vec<Component> {
+    let (centre, scale) = (m.standardisation().centre(), m.standardisation().scale());
+    let gmm = m.gmm();
+    let d = centre.len();
+    (0..gmm.n_components())
+        .map(|k| {
+            let (mu, c) = (gmm.mean(k), gmm.covariance(k));
+            Component {
+                weight: gmm.weights()[k],
+                mean: (0..d).map(|a| mu[a] * scale[a] + centre[a]).collect(),
+                cov: (0..d * d)
+                    .map(|i| {
+                        let (a, b) = (i / d, i % d);
+                        c[(a, b)] * scale[a] * scale[b]
+                    })
+                    .collect(),
+            }
+        })
+        .collect()
+}
+
+/// The mean arm shape at the grid time nearest `t`, with the frames at its
+/// points (base and link ends) and the stiffness colours of `colours`.
+fn mean_snapshot(
+    m: &Model,
+    t: f64,
+    colours: &dyn Fn(usize, usize) -> Vec<f64>,
+) -> Result<ArmSnapshot, CliError> {
+    let mean = m.arm_shape(t).map_err(CliError::other)?;
+    let joints: Vec<LinkJoint> = mean
+        .joints
+        .iter()
+        .map(|j| LinkJoint::from_array([j[0], j[1], j[2], j[3]]))
+        .collect();
+    let frames = m
+        .chain()
+        .and_then(|c| c.forward(&joints))
+        .map(|shape| {
+            shape
+                .frames()
+                .iter()
+                .map(|f| {
+                    let r = f.rotation.to_rotation_matrix();
+                    let r = r.matrix();
+                    [0, 1, 2].map(|i| [0, 1, 2].map(|j| r[(i, j)]))
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    Ok(ArmSnapshot {
+        t: mean.t,
+        stiffness: colours(mean.t_index, mean.shape.points.len()),
+        frames,
+        points: mean.shape.points,
+    })
 }
 
 /// Every field of the report's input from a learning run, its recordings and
@@ -86,14 +257,21 @@ pub(crate) fn report_input(
             .map(|p| *kp_t.at(i, p.saturating_sub(1).min(ns - 1)))
             .collect()
     };
-    let arm_snapshots = SNAPSHOT_T
+    let arm_snapshots = snapshot_times(m.settings().explore_end())
+        .iter()
+        .map(|&t| mean_snapshot(m, t, &colours))
+        .collect::<Result<Vec<_>, CliError>>()?;
+    // The GMR mean path: the mean shape at every grid time (no frames needed).
+    let mean_path = m
+        .grid_t()
         .iter()
         .map(|&t| {
             let mean = m.arm_shape(t).map_err(CliError::other)?;
             Ok(ArmSnapshot {
                 t: mean.t,
-                stiffness: colours(mean.t_index, mean.shape.points.len()),
                 points: mean.shape.points,
+                stiffness: Vec::new(),
+                frames: Vec::new(),
             })
         })
         .collect::<Result<Vec<_>, CliError>>()?;
@@ -109,6 +287,7 @@ pub(crate) fn report_input(
             t,
             points: pts.clone(),
             stiffness: colours(i, pts.len()),
+            frames: Vec::new(),
         })
         .collect();
     let demos = rec
@@ -124,11 +303,23 @@ pub(crate) fn report_input(
                 .collect(),
         })
         .collect();
-    let settings = serde_json::to_value(m.settings()).map_err(CliError::other)?;
+    let settings = m.settings();
+    let diag = |kp: &stiffness_learn::Grid<stiffness_learn::Matrix4<f64>>| -> Vec<_> {
+        (0..4).map(|v| kp.map(|k| k[(v, v)])).collect()
+    };
+    let warnings = summary
+        .get("warnings")
+        .and_then(Value::as_array)
+        .map(|w| {
+            w.iter()
+                .map(|x| x.as_str().map_or_else(|| x.to_string(), str::to_string))
+                .collect()
+        })
+        .unwrap_or_default();
     Ok(ReportInput {
         title: title.into(),
         summary: rows_of(summary),
-        settings: rows_of(&settings),
+        settings: settings_rows(settings),
         grid_t: m.grid_t().to_vec(),
         grid_s: m.grid_s().to_vec(),
         duration_s: m.duration_s(),
@@ -140,7 +331,20 @@ pub(crate) fn report_input(
         kp_s_unit: "1/(unit arm index)²".into(),
         arm_snapshots,
         reproduction,
-        explore_end: Some(m.settings().explore_end()),
+        explore_end: Some(settings.explore_end()),
+        warnings,
+        variability: Some(
+            m.cov()
+                .map(|c| c.symmetric_eigenvalues().max().max(0.0).sqrt()),
+        ),
+        gmm: components_of(m),
+        kp_t_diag: diag(m.along_t().kp()),
+        kp_s_diag: diag(m.along_s().kp()),
+        mean_path,
+        controller: Controller {
+            horizon: settings.lqr.horizon.to_string(),
+            terminal: settings.lqr.terminal.to_string(),
+        },
     })
 }
 
@@ -167,5 +371,45 @@ mod tests {
             ]
         );
         assert!(rows_of(&Value::Null).is_empty());
+    }
+
+    #[test]
+    fn numbers_get_four_significant_digits() {
+        assert_eq!(sig4(0.44546377083935695), "0.4455");
+        assert_eq!(sig4(4.003125), "4.003");
+        assert_eq!(sig4(25.0), "25");
+        assert_eq!(sig4(0.0019395829144385362), "0.00194");
+        assert_eq!(sig4(1.5e-7), "1.500e-7");
+        assert_eq!(round_numbers_in("t <= 0.44546377083935695"), "t <= 0.4455");
+        let rows = rows_of(&serde_json::json!({"x": 0.01627755404526021, "q": [0.25, 0.123456]}));
+        assert_eq!(rows[0].value, "[0.25, 0.1235]");
+        assert_eq!(rows[1].value, "0.01628");
+    }
+
+    #[test]
+    fn the_reproduce_figure_sits_beside_its_csv() {
+        use std::path::Path;
+        assert_eq!(
+            figure_path(Path::new("out/traj.csv")),
+            Path::new("out/traj.svg")
+        );
+        assert_eq!(figure_path(Path::new("traj")), Path::new("traj.svg"));
+        assert_eq!(
+            figure_path(Path::new("t.svg")),
+            Path::new("t.svg.figure.svg")
+        );
+    }
+
+    #[test]
+    fn settings_use_the_option_names() {
+        let s = stiffness_learn::LearnSettings::default()
+            .check()
+            .expect("defaults are valid");
+        let rows = settings_rows(&s);
+        let get = |n: &str| rows.iter().find(|r| r.name == n).map(|r| r.value.clone());
+        assert_eq!(get("--horizon").as_deref(), Some("finite"));
+        assert_eq!(get("--smoother").as_deref(), Some("pspline"));
+        assert_eq!(get("--terminal").as_deref(), Some("stationary"));
+        assert!(rows.iter().all(|r| r.name.starts_with("--")));
     }
 }
