@@ -6,8 +6,9 @@
 //!
 //! DIR receives one folder per run (`demo`, `planar`, `spatial_small`: the
 //! command's own output, report.html included) and `png/<run>/<figure>.png`.
-//! `--docs` also copies the demo's SVG figures and the reproduce figure to
-//! `docs/figures/` (the figures of docs/report.md). Every run uses
+//! `--docs` also copies the demo's SVG figures and the reproduce figures to
+//! `docs/figures/` (the figures of docs/report.md) and refreshes the
+//! `planar-<name>.svg` files already there (those of docs/results.md). Every run uses
 //! `--threads 1`, so the figures are the same on every machine.
 
 use std::path::{Path, PathBuf};
@@ -190,7 +191,22 @@ pub fn shots(o: &ShotsOptions) -> Result<(), String> {
                 )
             })?;
         }
-        eprintln!("xtask: docs/figures refreshed from the demo");
+        // docs/results.md shows some planar figures as `planar-<name>.svg`:
+        // refresh those that are there.
+        for (_, svg) in svgs.iter().filter(|(c, _)| c == "planar") {
+            let Some(name) = svg.file_name().and_then(|n| n.to_str()) else {
+                continue;
+            };
+            let target = docs.join(format!("planar-{name}"));
+            if target.exists() {
+                std::fs::copy(svg, &target).map_err(|e| {
+                    format!("cannot copy {} to {}: {e}", svg.display(), target.display())
+                })?;
+            }
+        }
+        eprintln!(
+            "xtask: docs/figures refreshed from the demo (and the planar figures of docs/results.md)"
+        );
     }
     Ok(())
 }

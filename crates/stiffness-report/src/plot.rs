@@ -91,7 +91,7 @@ pub(crate) fn fmt_num(v: f64) -> String {
 /// tick spacing needs) for moderate magnitudes, scientific notation with three
 /// significant digits for every label when the axis reaches below 1e-3 or to 1e5
 /// and above. So an axis never mixes `0.0006` with `5.00e-5`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum TickFormat {
     /// `decimals` digits after the point.
     Fixed(usize),

@@ -7,7 +7,9 @@ use plotters::prelude::*;
 use super::phase::phase_name;
 use super::space::{Projection, chart_box, flat_axis, projection_chart, views};
 use crate::input::{ArmSnapshot, ReportInput};
-use crate::plot::{Area, Drawn, FONT, TICK, fmt_num, keep_near, palette, svg_figure, ticks};
+use crate::plot::{
+    Area, Drawn, FONT, TICK, fmt_num, keep_near, padded_range, palette, svg_figure, ticks,
+};
 use crate::validate::snapshot_is_drawable;
 
 /// Text under the figure.
@@ -94,11 +96,10 @@ fn frame_axis(snap: &ArmSnapshot, k: usize, a: usize) -> Option<[f64; 3]> {
 fn axis_length(all: &[[f64; 3]]) -> f64 {
     let span = (0..3)
         .map(|c| {
-            let lo = all.iter().map(|p| p[c]).fold(f64::INFINITY, f64::min);
-            let hi = all.iter().map(|p| p[c]).fold(f64::NEG_INFINITY, f64::max);
+            let v: Vec<f64> = all.iter().map(|p| p[c]).collect();
+            let (lo, hi) = padded_range(&v, 0.0);
             hi - lo
         })
-        .filter(|v| v.is_finite())
         .fold(0.0, f64::max);
     0.05 * if span > 0.0 { span } else { 1.0 }
 }
@@ -112,31 +113,27 @@ fn label(snap: &ArmSnapshot, input: &ReportInput) -> String {
 }
 
 fn space(root: &Area<'_>, input: &ReportInput, snaps: &[&ArmSnapshot], all: &[[f64; 3]]) -> Drawn {
-    // Equal scale: a cube around the centre of the points.
-    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    for p in all {
-        for c in 0..3 {
-            lo[c] = lo[c].min(p[c]);
-            hi[c] = hi[c].max(p[c]);
-        }
-    }
-    let half = (0..3)
-        .map(|c| hi[c] - lo[c])
-        .filter(|v| v.is_finite())
+    // Equal scale: a cube around the centre of the points (ranges clamped to
+    // finite, moderate magnitudes by `padded_range`).
+    let range = |c: usize| {
+        let v: Vec<f64> = all.iter().map(|p| p[c]).collect();
+        padded_range(&v, 0.0)
+    };
+    let ranges = [range(0), range(1), range(2)];
+    let half = ranges
+        .iter()
+        .map(|(lo, hi)| hi - lo)
         .fold(0.0, f64::max)
         .max(1e-6)
         * 0.55;
-    let mid = [0, 1, 2].map(|c| {
-        let m = 0.5 * (lo[c] + hi[c]);
-        if m.is_finite() { m } else { 0.0 }
-    });
+    let mid = ranges.map(|(lo, hi)| 0.5 * (lo + hi));
     let r = |c: usize| (mid[c] - half)..(mid[c] + half);
     // Plotters' 3-D y axis is vertical: (x, z, y) so that z is up.
     let to = |p: &[f64; 3]| (p[0], p[2], p[1]);
     let clamp =
         |p: [f64; 3]| [0, 1, 2].map(|c| p[c].clamp(mid[c] - 3.0 * half, mid[c] + 3.0 * half));
     let mut chart = ChartBuilder::on(root)
-        .caption("The arm in 3-D (z up) with its frames", (FONT, 17))
+        .caption("The arm in 3-D with its frames (metres, z up)", (FONT, 17))
         .margin(20)
         .build_cartesian_3d(r(0), r(2), r(1))?;
     chart.with_projection(|mut pb| {
@@ -145,9 +142,16 @@ fn space(root: &Area<'_>, input: &ReportInput, snaps: &[&ArmSnapshot], all: &[[f
         pb.scale = 0.8;
         pb.into_matrix()
     });
-    let fx = ticks((mid[0] - half, mid[0] + half), 5);
-    let fy = ticks((mid[1] - half, mid[1] + half), 5);
-    let fz = ticks((mid[2] - half, mid[2] + half), 5);
+    // Each tick names its axis (plotters puts the 3-D labels on whichever
+    // edges face the viewer, so a separate axis title would float).
+    let (tx, ty, tz) = (
+        ticks((mid[0] - half, mid[0] + half), 5),
+        ticks((mid[1] - half, mid[1] + half), 5),
+        ticks((mid[2] - half, mid[2] + half), 5),
+    );
+    let fx = |v: &f64| format!("x {}", tx(v));
+    let fy = |v: &f64| format!("y {}", ty(v));
+    let fz = |v: &f64| format!("z {}", tz(v));
     chart
         .configure_axes()
         .light_grid_style(RGBColor(235, 235, 235))
@@ -160,20 +164,6 @@ fn space(root: &Area<'_>, input: &ReportInput, snaps: &[&ArmSnapshot], all: &[[f
         .y_formatter(&fz)
         .z_formatter(&fy)
         .draw()?;
-    // Axis names at the ends of the axes.
-    for (text, p) in [
-        (
-            "x (m)",
-            [mid[0] + 1.15 * half, mid[1] - half, mid[2] - half],
-        ),
-        (
-            "y (m)",
-            [mid[0] + half, mid[1] + 1.15 * half, mid[2] - half],
-        ),
-        ("z (m)", [mid[0] - half, mid[1] - half, mid[2] + 1.1 * half]),
-    ] {
-        chart.draw_series(std::iter::once(Text::new(text, to(&p), (FONT, 14))))?;
-    }
     for demo in &input.demos {
         let tip = demo
             .markers
