@@ -25,6 +25,7 @@ pub mod fuzz;
 pub mod model;
 pub mod outputs;
 pub mod refs;
+pub mod shots;
 pub mod tasks;
 
 #[cfg(test)]
