@@ -2,8 +2,8 @@
 //! cases of `fixtures/oracle/` ([`cases`], a Rust port of
 //! `check_contract.py`), benchmarks and the comparison with the Python peers
 //! ([`bench`]), the CI sequence ([`tasks`]), the fuzz harness ([`fuzz`]),
-//! and the check that the repository names no document outside it
-//! ([`refs`]).
+//! the PNG renderings of every report figure ([`shots`]), and the check
+//! that the repository names no document outside it ([`refs`]).
 //!
 //! ```no_run
 //! use std::path::Path;
