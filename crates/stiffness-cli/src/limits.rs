@@ -321,6 +321,12 @@ pub const LEARN_REG: Limit = limit(
     Bounds::closed(1e-8, 1e6),
     "EM regulariser in standardised units; below 1e-8 a collapsing component's covariance is not positive definite in double precision",
 );
+/// `learn --align-band`.
+pub const LEARN_ALIGN_BAND: Limit = limit(
+    "--align-band",
+    Bounds::above(0.0, 1.0),
+    "Sakoe-Chiba band of --align dtw, a fraction of the length",
+);
 
 // demo
 /// `demo --n-demos`.
@@ -340,6 +346,12 @@ pub const DEMO_RATE: Limit = limit(
     "--rate",
     Bounds::closed(2.0, 1000.0),
     "Hz; a demo of 3.5 s needs at least 8 samples, memory grows with the rate",
+);
+/// `demo --timing-spread`.
+pub const DEMO_TIMING_SPREAD: Limit = limit(
+    "--timing-spread",
+    Bounds::closed(0.0, stiffness_learn::synthetic::MAX_TIMING_SPREAD),
+    "normalised time; the phases stay inside the demo (exploration ends 0.22-0.68, approach 0.47-0.93)",
 );
 /// `demo --noise`.
 pub const DEMO_NOISE: Limit = limit(
@@ -421,6 +433,7 @@ pub const TABLE: &[(&str, &[Limit])] = &[
             LEARN_MAX_ITER,
             LEARN_TOL,
             LEARN_REG,
+            LEARN_ALIGN_BAND,
         ],
     ),
     (
@@ -431,6 +444,7 @@ pub const TABLE: &[(&str, &[Limit])] = &[
             DEMO_MARKERS,
             DEMO_RATE,
             DEMO_NOISE,
+            DEMO_TIMING_SPREAD,
             LEARN_LINKS,
             LEARN_COMPONENTS,
             LEARN_DEGREE,
@@ -444,6 +458,7 @@ pub const TABLE: &[(&str, &[Limit])] = &[
             LEARN_MAX_ITER,
             LEARN_TOL,
             LEARN_REG,
+            LEARN_ALIGN_BAND,
         ],
     ),
 ];

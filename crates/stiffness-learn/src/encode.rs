@@ -89,17 +89,9 @@ pub(crate) struct Encoded {
     pub avg_log_likelihood: f64,
 }
 
-/// Standardises the rows and fits the mixture with `k` components (the
-/// caller caps it with [`effective_components`]).
-pub(crate) fn encode(
-    mut rows: Vec<Row>,
-    k: usize,
-    gmm: &GmmSettings,
-) -> Result<Encoded, LearnError> {
-    let std = Standardisation::from_rows(&rows);
-    std.apply(&mut rows);
-    let x = faer::Mat::from_fn(rows.len(), COLUMNS.len(), |i, j| rows[i][j]);
-    let cfg = gmm_em::EmConfig {
+/// EM settings of the mixture with `k` components.
+pub(crate) fn em_config(k: usize, gmm: &GmmSettings) -> gmm_em::EmConfig {
+    gmm_em::EmConfig {
         components: k,
         max_iter: gmm.max_iter,
         tol: gmm.tol,
@@ -110,7 +102,20 @@ pub(crate) fn encode(
         },
         n_init: 1,
         seed: gmm.seed,
-    };
+    }
+}
+
+/// Standardises the rows and fits the mixture with `k` components (the
+/// caller caps it with [`effective_components`]).
+pub(crate) fn encode(
+    mut rows: Vec<Row>,
+    k: usize,
+    gmm: &GmmSettings,
+) -> Result<Encoded, LearnError> {
+    let std = Standardisation::from_rows(&rows);
+    std.apply(&mut rows);
+    let x = faer::Mat::from_fn(rows.len(), COLUMNS.len(), |i, j| rows[i][j]);
+    let cfg = em_config(k, gmm);
     let fit = gmm_em::fit(x.as_ref(), &cfg).map_err(|source| LearnError::Gmm {
         stage: Stage::Gmm,
         context: format!("{} rows, {k} components", rows.len()),

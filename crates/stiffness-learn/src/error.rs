@@ -8,10 +8,13 @@ use gmr::GmrError;
 use riccati::RiccatiError;
 use surface_fit::SurfaceError;
 use thiserror::Error;
+use time_align::AlignError;
 
 /// The part of the work an error arose in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stage {
+    /// Putting the demonstrations on a common timeline.
+    Alignment,
     /// Rest length, base pose and joint variables from the markers.
     JointVariables,
     /// The joint-variable surfaces and the fit error.
@@ -34,6 +37,7 @@ impl Stage {
     /// The stage's name in messages.
     pub const fn name(self) -> &'static str {
         match self {
+            Self::Alignment => "alignment",
             Self::JointVariables => "joint variables",
             Self::Smoothing => "smoothing",
             Self::Gmm => "GMM",
@@ -88,6 +92,17 @@ pub enum LearnError {
         /// The cause.
         #[source]
         source: KinematicsError,
+    },
+    /// time-align failed.
+    #[error("{stage} ({context}): {source}")]
+    Align {
+        /// Where.
+        stage: Stage,
+        /// What was being done (which demo).
+        context: String,
+        /// The cause.
+        #[source]
+        source: AlignError,
     },
     /// surface-fit failed.
     #[error("{stage} ({context}): {source}")]
@@ -156,6 +171,7 @@ impl LearnError {
             | Self::ModelFile(_) => true,
             Self::Kinematics { source, .. } => kinematics_is_input(source),
             Self::Surface { source, .. } => surface_is_input(source),
+            Self::Align { source, .. } => !matches!(source, AlignError::InvalidWarp(_)),
             Self::Gmm { source, .. } => gmm_is_input(source),
             Self::Riccati { source, .. } => matches!(source, RiccatiError::InvalidParameter { .. }),
             Self::Gmr { .. } | Self::NonFinite { .. } => false,

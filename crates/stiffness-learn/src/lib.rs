@@ -77,6 +77,8 @@
 //! ```
 #![deny(missing_docs)]
 
+mod align;
+mod components;
 mod encode;
 mod error;
 mod gains;
@@ -91,13 +93,17 @@ mod smooth;
 pub mod synthetic;
 mod table;
 
+pub use align::{AlignMethod, AlignSettings, Alignment, DemoWarp, NEAR_FRACTION};
+pub use components::{ComponentRange, ComponentSelection, DEFAULT_COMPONENT_RANGE};
 pub use continuum_kinematics::{Demo, Recordings};
 pub use encode::{COLUMNS, Standardisation, effective_components};
 pub use error::{LearnError, Stage};
 pub use gains::{GainField, contrast, matrix_scalar, window_mean};
 pub use model::{BasePose, MODEL_FORMAT, MODEL_VERSION, Model};
 pub use nalgebra::{Matrix4, Point3, Vector4};
-pub use pipeline::{LearnStats, Learned, StageSeconds, check_recordings, learn};
+pub use pipeline::{
+    AlignmentStats, DemoQuartiles, LearnStats, Learned, StageSeconds, check_recordings, learn,
+};
 pub use prepare::{MIN_SAMPLES, normalised_times};
 pub use reproduce::{
     ArmPoints, JOINT_NAMES, MeanShape, Perturbation, Trajectory, reproduce, reproduce_static,
@@ -109,6 +115,7 @@ pub use settings::{
     MAX_DEGREE, NormKind, PSplineSettings, PolynomialSettings, SmootherKind, ValidLearnSettings,
 };
 pub use table::stiffness_table;
+pub use time_align::Warp;
 pub use ts_grid::Grid;
 
 /// The README's examples, compiled and run as doctests.

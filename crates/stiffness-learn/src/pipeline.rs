@@ -7,6 +7,8 @@ use nalgebra::{Point3, Vector4};
 use serde::Serialize;
 use ts_grid::Grid;
 
+use crate::align::{self, Alignment};
+use crate::components::{self, ComponentSelection};
 use crate::error::Stage;
 use crate::gains::{self, contrast};
 use crate::model::{Model, ModelParts};
@@ -17,6 +19,8 @@ use crate::{LearnError, Recordings, ValidLearnSettings, encode, kinematics, regr
 /// Wall-clock seconds of each stage.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct StageSeconds {
+    /// Temporal alignment (0 without).
+    pub alignment: f64,
     /// Joint variables from markers.
     pub joints: f64,
     /// Surfaces and fit error.
@@ -72,6 +76,44 @@ pub struct LearnStats {
     pub learn_seconds: f64,
     /// Warnings (e.g. a single demonstration).
     pub warnings: Vec<String>,
+    /// Where each demo's own t = 0.25, 0.5, 0.75 landed (stage 0).
+    pub alignment: AlignmentStats,
+    /// The scores behind K when it was chosen from the data.
+    pub selection: Option<ComponentSelection>,
+}
+
+/// The summary of stage 0: the method and each demo's quartiles.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AlignmentStats {
+    /// `none`, `dtw` or `landmarks`.
+    pub method: &'static str,
+    /// One entry per demo, in the order of the recordings.
+    pub demos: Vec<DemoQuartiles>,
+}
+
+/// Where one demo's own t = 0.25, 0.5, 0.75 landed on the common timeline.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DemoQuartiles {
+    /// The demo's id.
+    pub demo: i64,
+    /// Aligned times of its own quartiles.
+    pub quartiles: [f64; 3],
+}
+
+impl AlignmentStats {
+    fn of(a: &Alignment) -> Self {
+        Self {
+            method: a.method.name(),
+            demos: a
+                .demos
+                .iter()
+                .map(|d| DemoQuartiles {
+                    demo: d.demo,
+                    quartiles: d.quartiles(),
+                })
+                .collect(),
+        }
+    }
 }
 
 /// Everything a learning run produces.
@@ -84,6 +126,7 @@ pub struct Learned {
     demo_surfaces: Vec<Grid<Vector4<f64>>>,
     demo_velocities: Vec<Grid<Vector4<f64>>>,
     reproduction: Trajectory,
+    alignment: Alignment,
 }
 
 impl Learned {
@@ -126,6 +169,11 @@ impl Learned {
     /// The reproduction from the mean initial shape.
     pub fn reproduction(&self) -> &Trajectory {
         &self.reproduction
+    }
+
+    /// Stage 0: every demo's warp onto the common timeline.
+    pub fn alignment(&self) -> &Alignment {
+        &self.alignment
     }
 }
 
@@ -190,22 +238,32 @@ pub fn learn(
     settings: &ValidLearnSettings,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Learned, LearnError> {
-    let warnings = check_recordings(rec, settings)?;
+    let mut warnings = check_recordings(rec, settings)?;
     let start = Instant::now();
     let mut st = StageSeconds::default();
     let n = settings.links;
 
-    progress("joint variables");
     let clock = Instant::now();
     let rest_length = match settings.rest_length {
         Some(l) => l,
         None => kinematics::estimate_rest_length(rec)?,
     };
+    st.joints = clock.elapsed().as_secs_f64();
+    progress("alignment");
+    let clock = Instant::now();
+    let aligned = align::align(rec, &settings.align, rest_length)?;
+    warnings.extend(aligned.warnings);
+    let alignment = aligned.alignment;
+    let rec = &aligned.recordings;
+    st.alignment = clock.elapsed().as_secs_f64();
+
+    progress("joint variables");
+    let clock = Instant::now();
     let base = kinematics::estimate_base(rec)?;
     let chain = Chain::new(n, rest_length, base)
         .map_err(kinematics::kin_error(Stage::JointVariables, "the chain"))?;
     let demos = prepare::extract_all(rec, &chain)?;
-    st.joints = clock.elapsed().as_secs_f64();
+    st.joints += clock.elapsed().as_secs_f64();
 
     progress("smoothing");
     let clock = Instant::now();
@@ -237,8 +295,25 @@ pub fn learn(
         }
     }
     let n_rows = rows.len();
-    let k = encode::effective_components(settings.gmm.components, n_rows, nt);
-    let enc = encode::encode(rows, k, &settings.gmm)?;
+    let (enc, selection) = match settings.gmm.auto {
+        None => {
+            let k = encode::effective_components(settings.gmm.components, n_rows, nt);
+            (encode::encode(rows, k, &settings.gmm)?, None)
+        }
+        Some(range) => {
+            let capped = range.capped(encode::effective_components(range.max, n_rows, nt));
+            if capped != range {
+                warnings.push(format!(
+                    "--components auto:{}-{}: {} training rows and {nt} grid times allow at most \
+                     {} components; fitting {}-{}",
+                    range.min, range.max, n_rows, capped.max, capped.min, capped.max
+                ));
+            }
+            let (enc, sel) = components::encode_selected(rows, capped, &settings.gmm)?;
+            (enc, Some(sel))
+        }
+    };
+    let k = enc.gmm.n_components();
     st.gmm = clock.elapsed().as_secs_f64();
 
     progress("GMR");
@@ -310,6 +385,8 @@ pub fn learn(
         stage_seconds: st,
         learn_seconds: start.elapsed().as_secs_f64(),
         warnings,
+        alignment: AlignmentStats::of(&alignment),
+        selection,
     };
     let (demo_surfaces, demo_velocities) = surfaces.into_iter().map(|s| (s.values, s.d_dt)).unzip();
     Ok(Learned {
@@ -320,6 +397,7 @@ pub fn learn(
         demo_surfaces,
         demo_velocities,
         reproduction,
+        alignment,
     })
 }
 

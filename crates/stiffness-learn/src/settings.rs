@@ -13,6 +13,8 @@ use riccati::double_integrator::{Horizon, Terminal};
 use serde::{Deserialize, Serialize};
 
 use crate::LearnError;
+use crate::align::AlignSettings;
+use crate::components::ComponentRange;
 
 /// Normalised time where the exploration ends, for the contrast figures,
 /// when [`LearnSettings::explore_end`] is `None`.
@@ -108,6 +110,10 @@ pub struct GmmSettings {
     pub seed: u64,
     /// How EM starts (default [`GmmInit::Time`]).
     pub init: GmmInit,
+    /// Choose K by BIC over this range instead of using `components`
+    /// (default `None`; [`ComponentRange::default`] is 5-40).
+    #[serde(default)]
+    pub auto: Option<ComponentRange>,
 }
 
 impl Default for GmmSettings {
@@ -119,6 +125,7 @@ impl Default for GmmSettings {
             reg: 1e-4,
             seed: 0,
             init: GmmInit::Time,
+            auto: None,
         }
     }
 }
@@ -247,6 +254,10 @@ pub struct LearnSettings {
     /// Normalised time where the exploration ends, for the contrast figures
     /// (`None`: [`DEFAULT_EXPLORE_END`]).
     pub explore_end: Option<f64>,
+    /// Stage 0: the temporal alignment (default none; absent in older model
+    /// files, read as none).
+    #[serde(default)]
+    pub align: AlignSettings,
 }
 
 impl Default for LearnSettings {
@@ -260,6 +271,7 @@ impl Default for LearnSettings {
             rest_length: None,
             norm: NormKind::default(),
             explore_end: None,
+            align: AlignSettings::default(),
         }
     }
 }
@@ -320,6 +332,10 @@ impl LearnSettings {
         if let Some(e) = self.explore_end {
             check_explore_end(e)?;
         }
+        if let Some(r) = &g.auto {
+            r.check()?;
+        }
+        self.align.check()?;
         match self.smoother {
             SmootherKind::PSpline(p) => {
                 if p.segments_t == 0 || p.segments_s == 0 {

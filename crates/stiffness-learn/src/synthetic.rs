@@ -15,6 +15,7 @@
 use continuum_kinematics::Chain;
 use nalgebra::{Isometry3, Point3, Vector4};
 use rand::rngs::StdRng;
+use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 
@@ -39,6 +40,36 @@ pub struct SyntheticConfig {
     pub rest_length: f64,
     /// Seed of the random numbers.
     pub seed: u64,
+    /// Spread of the phase boundaries across demonstrations, in normalised
+    /// time (default 0, range 0 to [`MAX_TIMING_SPREAD`]): each demo's
+    /// exploration end and approach end move together by a shift in
+    /// [-spread, spread], stratified over the demos (demo d of n in a random
+    /// stratum π(d): shift = spread (2 (π(d) + U) / n - 1)), so the phases
+    /// start at visibly different times. Drawn from a second random stream of
+    /// the same seed: 0 gives exactly the demos of before.
+    pub timing_spread: f64,
+}
+
+/// Largest [`SyntheticConfig::timing_spread`]: the exploration then ends
+/// between 0.22 and 0.68 and the approach between 0.47 and 0.93 of a demo.
+pub const MAX_TIMING_SPREAD: f64 = 0.2;
+
+/// Per-demo shifts of the phase boundaries (all 0 without a spread).
+fn timing_shifts(cfg: &SyntheticConfig) -> Vec<f64> {
+    let n = cfg.demos;
+    if cfg.timing_spread == 0.0 {
+        return vec![0.0; n];
+    }
+    let mut rng = StdRng::seed_from_u64(cfg.seed ^ 0x7469_6d69_6e67_5f73);
+    let mut strata: Vec<usize> = (0..n).collect();
+    strata.shuffle(&mut rng);
+    strata
+        .iter()
+        .map(|&k| {
+            let u: f64 = rng.random_range(0.0..1.0);
+            cfg.timing_spread * (2.0 * (k as f64 + u) / n as f64 - 1.0)
+        })
+        .collect()
 }
 
 impl Default for SyntheticConfig {
@@ -51,6 +82,7 @@ impl Default for SyntheticConfig {
             noise_m: 1e-3,
             rest_length: 0.4,
             seed: 0,
+            timing_spread: 0.0,
         }
     }
 }
@@ -173,6 +205,17 @@ pub fn generate(cfg: &SyntheticConfig) -> Result<Synthetic, LearnError> {
     {
         return bad("synthetic: noise must be >= 0 and the rest length positive");
     }
+    if !(cfg.timing_spread.is_finite() && (0.0..=MAX_TIMING_SPREAD).contains(&cfg.timing_spread))
+    {
+        return Err(LearnError::InvalidSetting {
+            setting: "timing-spread",
+            reason: format!(
+                "must lie in [0, {MAX_TIMING_SPREAD}] (got {})",
+                cfg.timing_spread
+            ),
+        });
+    }
+    let shifts = timing_shifts(cfg);
     let mut rng = StdRng::seed_from_u64(cfg.seed);
     let noise = Normal::new(0.0, cfg.noise_m).map_err(|e| LearnError::InvalidSetting {
         setting: "noise",
@@ -193,8 +236,8 @@ pub fn generate(cfg: &SyntheticConfig) -> Result<Synthetic, LearnError> {
     for d in 0..cfg.demos {
         let duration = cfg.duration_s + rng.random_range(-0.5..0.5);
         let origin = rng.random_range(0.0..100.0);
-        let e_end = 0.45 + rng.random_range(-0.03..0.03);
-        let a_end = 0.70 + rng.random_range(-0.03..0.03);
+        let e_end = 0.45 + rng.random_range(-0.03..0.03) + shifts[d];
+        let a_end = 0.70 + rng.random_range(-0.03..0.03) + shifts[d];
         let wander = Wander::new(&mut rng);
         let jitter = [
             rng.random_range(-0.015..0.015),
@@ -276,6 +319,53 @@ mod tests {
         assert_eq!(a, b);
         let c = generate(&SyntheticConfig { seed: 8, ..cfg }).unwrap();
         assert_ne!(a.recordings, c.recordings);
+    }
+
+    #[test]
+    fn timing_spread_moves_the_phases_and_zero_changes_nothing() {
+        let cfg = SyntheticConfig {
+            demos: 6,
+            seed: 3,
+            ..Default::default()
+        };
+        let base = generate(&cfg).unwrap();
+        let zero = generate(&SyntheticConfig {
+            timing_spread: 0.0,
+            ..cfg
+        })
+        .unwrap();
+        assert_eq!(base, zero);
+        let spread = generate(&SyntheticConfig {
+            timing_spread: 0.15,
+            ..cfg
+        })
+        .unwrap();
+        let range = |v: &[f64]| {
+            v.iter().copied().fold(f64::MIN, f64::max) - v.iter().copied().fold(f64::MAX, f64::min)
+        };
+        assert!(range(&base.explore_end) <= 0.06);
+        // stratified over 6 demos: at least 4/6 of the 0.3 wide interval
+        assert!(range(&spread.explore_end) > 0.2, "{:?}", spread.explore_end);
+        for (e, a) in spread.explore_end.iter().zip(&spread.approach_end) {
+            assert!((0.2..0.7).contains(e) && (0.45..0.95).contains(a) && a > e);
+        }
+        assert_eq!(
+            spread,
+            generate(&SyntheticConfig {
+                timing_spread: 0.15,
+                ..cfg
+            })
+            .unwrap(),
+            "reproducible by the seed"
+        );
+        for bad in [-0.1, 0.25, f64::NAN] {
+            let e = generate(&SyntheticConfig {
+                timing_spread: bad,
+                ..cfg
+            })
+            .unwrap_err();
+            assert!(e.to_string().contains("timing-spread"), "{e}");
+        }
     }
 
     #[test]

@@ -192,6 +192,8 @@ impl ReportInput {
             arm_snapshots,
             reproduction,
             explore_end: Some(0.55),
+            alignment: None,
+            selection: None,
         }
     }
 }

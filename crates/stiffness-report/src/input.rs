@@ -108,4 +108,47 @@ pub struct ReportInput {
     pub reproduction: Vec<ArmSnapshot>,
     /// Normalised time where the exploration phase is believed to end, if known (drawn as a line).
     pub explore_end: Option<f64>,
+    /// The demonstrations' warps onto a common timeline, when they were
+    /// aligned (figure `alignment`; absent without alignment).
+    #[serde(default)]
+    pub alignment: Option<AlignmentInput>,
+    /// The criterion of every K tried, when K was chosen from the data
+    /// (figure `component_selection`; absent otherwise).
+    #[serde(default)]
+    pub selection: Option<SelectionInput>,
+}
+
+/// How the demonstrations were put on a common timeline.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AlignmentInput {
+    /// The method's name, e.g. `landmarks`.
+    pub method: String,
+    /// One entry per demonstration.
+    pub demos: Vec<DemoTiming>,
+}
+
+/// One demonstration's warp and its tip's approach, before and after.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DemoTiming {
+    /// Demo id as in DEMOS.csv.
+    pub id: i64,
+    /// Points (own normalised time, aligned time) of the warp, increasing.
+    pub warp: Vec<[f64; 2]>,
+    /// Own normalised time of each sample.
+    pub own_t: Vec<f64>,
+    /// Aligned time of each sample.
+    pub aligned_t: Vec<f64>,
+    /// The tip's distance to its final position at each sample (metres).
+    pub tip_distance: Vec<f64>,
+}
+
+/// The scores behind a number of components chosen from the data.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SelectionInput {
+    /// The criterion's name, e.g. `bic`.
+    pub criterion: String,
+    /// (K, score) for every K tried, increasing K.
+    pub scores: Vec<(usize, f64)>,
+    /// The K chosen.
+    pub chosen: usize,
 }

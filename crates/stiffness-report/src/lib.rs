@@ -26,7 +26,10 @@
 //!    (s ≥ 0.5) halves of the arm over time (Fig. 5).
 //! 7. `reproduction`: the tip under the learned controller against every
 //!    demonstration (Fig. 1c).
-//! 8. The caller's summary and settings ([`Row`]s of name and value), as HTML tables.
+//! 8. Only when the input has them: `alignment` (every demo's warp, and the
+//!    tip's distance to its final position before and after alignment) and
+//!    `component_selection` (BIC against K, the chosen K marked).
+//! 9. The caller's summary and settings ([`Row`]s of name and value), as HTML tables.
 //!
 //! Heat maps use a perceptual (viridis) colour map; stiffness maps that span more
 //! than a factor of 100 switch to a logarithmic colour scale.
@@ -67,12 +70,17 @@ mod plot;
 mod validate;
 
 pub use error::ReportError;
-pub use input::{ArmSnapshot, DemoMarkers, Ellipse2, JointVariable, ReportInput, Row};
+pub use input::{
+    AlignmentInput, ArmSnapshot, DemoMarkers, DemoTiming, Ellipse2, JointVariable, ReportInput,
+    Row, SelectionInput,
+};
 pub use ts_grid::Grid;
 pub use validate::{MAX_AXIS_MAGNITUDE, MAX_DURATION_S, MAX_GRID_CELLS, MAX_JOINTS};
 
 /// The file stems of the figures, in page order: figure `name` is written to
-/// `figures/<name>.svg` and shown in the section with id `name`.
+/// `figures/<name>.svg` and shown in the section with id `name`. The
+/// optional `alignment` and `component_selection` follow when the input has
+/// their data.
 pub const FIGURE_NAMES: [&str; 7] = [
     "demos_cartesian",
     "joint_surfaces",
@@ -104,6 +112,13 @@ pub fn render(input: &ReportInput) -> Result<Report, ReportError> {
     let mut drawn = Vec::with_capacity(figures::FIGURES.len());
     for spec in &figures::FIGURES {
         let svg = (spec.draw)(input).map_err(|e| ReportError::Draw {
+            figure: spec.name.to_string(),
+            message: e.0,
+        })?;
+        drawn.push((spec, svg));
+    }
+    for (spec, svg) in figures::alignment::extra(input) {
+        let svg = svg.map_err(|e| ReportError::Draw {
             figure: spec.name.to_string(),
             message: e.0,
         })?;

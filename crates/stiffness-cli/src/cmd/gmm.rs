@@ -7,6 +7,7 @@ use clap::Args;
 use gmm_em::{Criterion, EmConfig, GaussianMixture, GmmError, Init, Selection, WarmStart};
 use serde_json::json;
 
+use crate::cmd::components::{Components, parse_components};
 use crate::cmd::model_io::{read_gmm, write_gmm};
 use crate::output::{check_out_file, print_summary};
 use crate::table::{Table, read_table};
@@ -93,64 +94,6 @@ fn gmm_error(e: GmmError, data: &str) -> CliError {
     }
 }
 
-/// Range of K that `--components auto` tries.
-pub const AUTO_RANGE: (usize, usize) = (5, 40);
-
-/// What `--components` asks for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Components {
-    Fixed(usize),
-    Auto { min: usize, max: usize },
-}
-
-impl Components {
-    /// The largest K it fits.
-    fn max(self) -> usize {
-        match self {
-            Self::Fixed(k) | Self::Auto { max: k, .. } => k,
-        }
-    }
-}
-
-/// Parses `K`, `auto` or `auto:MIN-MAX`, each K within its range.
-fn parse_components(text: &str) -> Result<Components, CliError> {
-    let bad = |why: &str| CliError::input(format!("--components {text}: {why}"));
-    let c = match text.strip_prefix("auto") {
-        Some("") => Components::Auto {
-            min: AUTO_RANGE.0,
-            max: AUTO_RANGE.1,
-        },
-        Some(range) => {
-            let parsed = range.strip_prefix(':').and_then(|r| {
-                let (a, b) = r.split_once('-')?;
-                Some((
-                    a.trim().parse::<usize>().ok()?,
-                    b.trim().parse::<usize>().ok()?,
-                ))
-            });
-            let Some((min, max)) = parsed else {
-                return Err(bad(
-                    "expected auto:MIN-MAX with whole numbers, e.g. auto:5-40",
-                ));
-            };
-            if min == 0 {
-                return Err(bad("MIN must be at least 1"));
-            }
-            if min > max {
-                return Err(bad("the range is reversed: MIN must not exceed MAX"));
-            }
-            Components::Auto { min, max }
-        }
-        None => match text.parse::<usize>() {
-            Ok(0) => return Err(CliError::input("--components must be at least 1")),
-            Ok(k) => Components::Fixed(k),
-            Err(_) => return Err(bad("expected a whole number K, auto or auto:MIN-MAX")),
-        },
-    };
-    limits::GMM_COMPONENTS.check_int(c.max())?;
-    Ok(c)
-}
-
 /// Checks `--components` against the rows of the data: K (or MIN) must not
 /// exceed them; MAX is capped there with a warning.
 fn fit_components(
@@ -181,7 +124,7 @@ fn fit_components(
 fn check_fit_options(args: &FitArgs) -> Result<Components, CliError> {
     check_model_path(&args.out)?;
     check_out_file("--out", &args.out)?;
-    let components = parse_components(&args.components)?;
+    let components = parse_components(&args.components, &limits::GMM_COMPONENTS)?;
     limits::SEED.check_int(args.seed)?;
     limits::GMM_N_INIT.check_int(args.n_init)?;
     limits::GMM_MAX_ITER.check_int(args.max_iter)?;

@@ -15,12 +15,13 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use serde_json::{Value, json};
 use stiffness_learn::{
-    GmmSettings, GridSettings, Horizon, LearnSettings, Learned, LqrSettings, Model, NormKind,
+    AlignMethod, AlignSettings, ComponentRange, ComponentSelection, GmmSettings, GridSettings, Horizon, LearnSettings, Learned, LqrSettings, Model, NormKind,
     PSplineSettings, Perturbation, PolynomialSettings, Recordings, SmootherKind, Terminal,
     ValidLearnSettings, synthetic,
 };
 
 use crate::CliError;
+use crate::cmd::components::{Components, parse_components};
 use crate::cmd::demos_csv::parse_demos;
 use crate::cmd::learn_limits;
 use crate::outdir::{self, FolderKind, OutDir};
@@ -44,9 +45,20 @@ pub struct MethodOptions {
     #[arg(long, default_value_t = LearnSettings::default().links, value_name = "N")]
     pub links: usize,
     /// GMM components K (capped by the data: at most one per 60 training rows
-    /// and one per two grid times). Range: 1 to 1000.
-    #[arg(long, default_value_t = GmmSettings::default().components, value_name = "K")]
-    pub components: usize,
+    /// and one per two grid times), or `auto` / `auto:MIN-MAX`: fit every K in
+    /// MIN..=MAX (default 5-40, MAX capped the same way) and keep the lowest
+    /// BIC. Range: 1 to 1000 (MIN at most the training rows).
+    #[arg(long, default_value_t = GmmSettings::default().components.to_string(), value_name = "K|auto|auto:MIN-MAX")]
+    pub components: String,
+    /// Temporal alignment of the demonstrations before the joint variables:
+    /// none, dtw (DTW of the tip's approach onto the medoid demo) or
+    /// landmarks (warps through the tip's approach start and arrival).
+    #[arg(long, default_value_t = AlignSettings::default().method, value_name = "METHOD")]
+    pub align: AlignMethod,
+    /// Sakoe-Chiba band of --align dtw, a fraction of the length (ignored
+    /// otherwise). Range: > 0 and <= 1.
+    #[arg(long, default_value_t = AlignSettings::default().band, value_name = "F")]
+    pub align_band: f64,
     /// Total degree of the polynomial smoother (selects it with --smoother auto).
     /// Range: 1 to 15, and below --links.
     #[arg(long, value_name = "D")]
@@ -151,6 +163,11 @@ pub struct DemoArgs {
     /// Marker noise (standard deviation, metres). Range: 0 to 0.01.
     #[arg(long, default_value_t = synthetic::SyntheticConfig::default().noise_m, value_name = "M")]
     pub noise: f64,
+    /// Spread of the phase boundaries across the demonstrations (normalised
+    /// time; each demo's exploration and approach ends shift together within
+    /// +-F, stratified over the demos; 0 = today's demos). Range: 0 to 0.2.
+    #[arg(long, default_value_t = synthetic::SyntheticConfig::default().timing_spread, value_name = "F")]
+    pub timing_spread: f64,
     /// Options of the method.
     #[command(flatten)]
     pub method: MethodOptions,
@@ -185,8 +202,20 @@ pub struct ReproduceArgs {
     pub system: SystemArg,
 }
 
-/// The settings of the options (unchecked; `LearnSettings::check` follows once).
-fn settings_from(m: &MethodOptions, seed: u64) -> LearnSettings {
+impl MethodOptions {
+    /// `--components`, parsed and range-checked.
+    pub fn components(&self) -> Result<Components, CliError> {
+        parse_components(&self.components, &crate::limits::LEARN_COMPONENTS)
+    }
+}
+
+/// The settings of the options (unchecked; `LearnSettings::check` follows
+/// once); fails only on a bad `--components`.
+fn settings_from(m: &MethodOptions, seed: u64) -> Result<LearnSettings, CliError> {
+    let (components, auto) = match m.components()? {
+        Components::Fixed(k) => (k, None),
+        Components::Auto { min, max } => (max, Some(ComponentRange { min, max })),
+    };
     let smoother = match (m.smoother, m.degree) {
         (SmootherArg::Polynomial, d) | (SmootherArg::Auto, d @ Some(_)) => {
             SmootherKind::Polynomial(d.map_or_else(PolynomialSettings::default, |degree| {
@@ -198,15 +227,16 @@ fn settings_from(m: &MethodOptions, seed: u64) -> LearnSettings {
             segments_s: m.segments_s,
         }),
     };
-    LearnSettings {
+    Ok(LearnSettings {
         links: m.links,
         smoother,
         gmm: GmmSettings {
-            components: m.components,
+            components,
             max_iter: m.max_iter,
             tol: m.tol,
             reg: m.reg,
             seed,
+            auto,
             ..GmmSettings::default()
         },
         lqr: LqrSettings {
@@ -221,7 +251,11 @@ fn settings_from(m: &MethodOptions, seed: u64) -> LearnSettings {
         rest_length: m.rest_length,
         norm: m.norm,
         explore_end: m.explore_end,
-    }
+        align: AlignSettings {
+            method: m.align,
+            band: m.align_band,
+        },
+    })
 }
 
 fn learn_error(e: stiffness_learn::LearnError) -> CliError {
@@ -243,7 +277,7 @@ impl Progress {
         let bar = if quiet || !std::io::stderr().is_terminal() {
             indicatif::ProgressBar::hidden()
         } else {
-            let b = indicatif::ProgressBar::new(7);
+            let b = indicatif::ProgressBar::new(8);
             if let Ok(style) =
                 indicatif::ProgressStyle::with_template("{prefix} [{pos}/{len}] {msg}")
             {
@@ -374,13 +408,25 @@ fn summary_of(l: &Learned, settings: &ValidLearnSettings) -> Value {
         "stage_seconds": s.stage_seconds,
         "learn_seconds": s.learn_seconds,
         "warnings": s.warnings,
+        "alignment": s.alignment,
+        "selection": s.selection.as_ref().map(selection_json),
     })
+}
+
+/// `{"criterion": "bic", "scores": {"K": bic, ...}, "chosen": K}`.
+fn selection_json(sel: &ComponentSelection) -> Value {
+    let scores: serde_json::Map<String, Value> = sel
+        .scores
+        .iter()
+        .map(|(k, score)| (k.to_string(), json!(score)))
+        .collect();
+    json!({"criterion": sel.criterion, "scores": scores, "chosen": sel.chosen})
 }
 
 /// Runs `learn`.
 pub fn learn(args: &LearnArgs) -> Result<(), CliError> {
     learn_limits::check_learn(args)?;
-    let settings = settings_from(&args.method, args.seed)
+    let settings = settings_from(&args.method, args.seed)?
         .check()
         .map_err(learn_error)?;
     // Reader warnings wait until the whole input is validated, so that for bad
@@ -407,7 +453,7 @@ pub fn learn(args: &LearnArgs) -> Result<(), CliError> {
 /// Runs `demo`.
 pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
     learn_limits::check_demo(args)?;
-    let settings = settings_from(&args.method, args.seed)
+    let settings = settings_from(&args.method, args.seed)?
         .check()
         .map_err(learn_error)?;
     let cfg = synthetic::SyntheticConfig {
@@ -416,6 +462,7 @@ pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
         rate_hz: args.rate,
         noise_m: args.noise,
         seed: args.seed,
+        timing_spread: args.timing_spread,
         ..Default::default()
     };
     let clock = Instant::now();
@@ -553,7 +600,7 @@ mod tests {
     #[test]
     fn option_defaults_are_the_library_defaults() {
         let m = parse(&[]).unwrap();
-        assert_eq!(settings_from(&m, 0), LearnSettings::default());
+        assert_eq!(settings_from(&m, 0).unwrap(), LearnSettings::default());
     }
 
     #[test]
@@ -571,7 +618,7 @@ mod tests {
             "0.4",
         ])
         .unwrap();
-        let s = settings_from(&m, 3);
+        let s = settings_from(&m, 3).unwrap();
         assert_eq!(s.lqr.terminal, Terminal::Zero);
         assert_eq!(s.lqr.horizon, Horizon::FiniteContinuous);
         assert_eq!(s.norm, NormKind::MaxEig);
@@ -582,10 +629,25 @@ mod tests {
         assert_eq!((s.explore_end, s.gmm.seed), (Some(0.4), 3));
         let m = parse(&["--smoother", "polynomial"]).unwrap();
         assert_eq!(
-            settings_from(&m, 0).smoother,
+            settings_from(&m, 0).unwrap().smoother,
             SmootherKind::Polynomial(PolynomialSettings::default())
         );
+        let m = parse(&["--align", "dtw", "--align-band", "0.1", "--components", "auto:3-9"])
+            .unwrap();
+        let s = settings_from(&m, 0).unwrap();
+        assert_eq!(
+            s.align,
+            AlignSettings {
+                method: AlignMethod::Dtw,
+                band: 0.1
+            }
+        );
+        assert_eq!(s.gmm.auto, Some(ComponentRange { min: 3, max: 9 }));
+        assert_eq!(s.gmm.components, 9);
+        let m = parse(&["--components", "auto:9-3"]).unwrap();
+        assert!(settings_from(&m, 0).unwrap_err().to_string().contains("reversed"));
         for bad in [
+            ["--align", "warp"],
             ["--terminal", "sometimes"],
             ["--horizon", "forever"],
             ["--norm", "frobenius"],

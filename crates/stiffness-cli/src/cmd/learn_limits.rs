@@ -9,8 +9,9 @@
 //! synthetic, so everything is known up front); `reproduce` calls
 //! [`check_reproduce`], then [`check_perturbation`] once the model is read.
 
-use stiffness_learn::{Model, Perturbation, Recordings};
+use stiffness_learn::{AlignMethod, Model, Perturbation, Recordings};
 
+use super::components::Components;
 use super::learn::{DemoArgs, LearnArgs, MethodOptions, ReproduceArgs};
 use crate::limits::show;
 use crate::output::check_out_file;
@@ -26,7 +27,8 @@ const DEMO_MAX_DURATION_S: f64 = 4.5;
 /// Checks the ranges of the method's options (shared by `learn` and `demo`).
 pub fn check_method(m: &MethodOptions) -> Result<(), CliError> {
     limits::LEARN_LINKS.check_int(m.links)?;
-    limits::LEARN_COMPONENTS.check_int(m.components)?;
+    m.components()?;
+    limits::LEARN_ALIGN_BAND.check_real(m.align_band)?;
     if let Some(d) = m.degree {
         limits::LEARN_DEGREE.check_int(d)?;
     }
@@ -90,7 +92,7 @@ fn learn_sizes(
         links: m.links,
         grid_t: m.grid_t,
         train_s: m.train_s,
-        components: m.components,
+        components: m.components().map_or(1, Components::max),
         design_per_sample: design_per_sample(m),
         report: !m.no_report,
     }
@@ -103,6 +105,45 @@ fn sizes_text(m: &MethodOptions, data: &str) -> String {
         "--grid-t {} with --links {} and --components {} ({data})",
         m.grid_t, m.links, m.components
     )
+}
+
+/// Bytes of the two stages the estimate of [`memory::learn`] does not
+/// cover: the retimed copy of the recordings (`--align` other than none) and
+/// the mixtures of every K kept while `--components auto` chooses one.
+fn align_and_selection_bytes(m: &MethodOptions, samples: usize, markers: usize) -> f64 {
+    const F64: f64 = 8.0;
+    let align = match m.align {
+        AlignMethod::None => 0.0,
+        _ => (samples as f64) * (markers as f64 * 3.0 + 8.0) * F64,
+    };
+    let selection = match m.components() {
+        Ok(Components::Auto { min, max }) => {
+            let d = stiffness_learn::COLUMNS.len() as f64;
+            (min..=max).map(|k| k as f64 * (1.0 + d + d * d)).sum::<f64>() * 2.0 * F64
+        }
+        _ => 0.0,
+    };
+    align + selection
+}
+
+/// With `--components auto:MIN-MAX`, MIN must not exceed the GMM's
+/// training rows (demos x grid-t x the links that train).
+fn check_components_rows(m: &MethodOptions, demos: usize) -> Result<(), CliError> {
+    if let Components::Auto { min, .. } = m.components()? {
+        let rows = demos
+            .saturating_mul(m.grid_t)
+            .saturating_mul(m.train_s.min(m.links));
+        if min > rows {
+            return Err(CliError::input(format!(
+                "--components {}: MIN = {min} exceeds the {rows} training rows of the mixture \
+                 ({demos} demos x --grid-t {} x {} links)",
+                m.components,
+                m.grid_t,
+                m.train_s.min(m.links)
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// `learn`, before reading anything: option ranges.
@@ -118,9 +159,11 @@ pub fn check_learn(args: &LearnArgs) -> Result<(), CliError> {
 pub fn check_learn_data(m: &MethodOptions, rec: &Recordings, src: &str) -> Result<(), CliError> {
     let samples: usize = rec.demos.iter().map(|d| d.times.len()).sum();
     let data = format!("{} demos, {samples} samples of {src}", rec.demos.len());
+    check_components_rows(m, rec.demos.len())?;
     memory::check(
         &sizes_text(m, &data),
-        memory::learn(&learn_sizes(m, rec.demos.len(), samples, rec.n_markers)),
+        memory::learn(&learn_sizes(m, rec.demos.len(), samples, rec.n_markers))
+            + align_and_selection_bytes(m, samples, rec.n_markers),
     )?;
     for d in &rec.demos {
         let (Some(first), Some(last)) = (d.times.first(), d.times.last()) else {
@@ -152,7 +195,9 @@ pub fn check_demo(args: &DemoArgs) -> Result<(), CliError> {
     limits::DEMO_MARKERS.check_int(args.markers)?;
     limits::DEMO_RATE.check_real(args.rate)?;
     limits::DEMO_NOISE.check_real(args.noise)?;
+    limits::DEMO_TIMING_SPREAD.check_real(args.timing_spread)?;
     check_method(&args.method)?;
+    check_components_rows(&args.method, args.n_demos)?;
     let per_demo = (DEMO_MAX_DURATION_S * args.rate).round() as usize + 1;
     let samples = per_demo.saturating_mul(args.n_demos);
     let data = format!(
@@ -165,7 +210,8 @@ pub fn check_demo(args: &DemoArgs) -> Result<(), CliError> {
             args.n_demos,
             samples,
             args.markers,
-        ));
+        ))
+        + align_and_selection_bytes(&args.method, samples, args.markers);
     memory::check(&sizes_text(&args.method, &data), bytes)
 }
 
@@ -255,6 +301,13 @@ mod tests {
             (&["--max-iter", "1000000000"], "--max-iter"),
             (&["--links", "4", "--smoother", "polynomial"], "--degree 7"),
             (&["--links", "5", "--degree", "5"], "--degree 5"),
+            (&["--timing-spread", "0.5"], "--timing-spread"),
+            (&["--align-band", "0"], "--align-band"),
+            (&["--align-band", "1.5"], "--align-band"),
+            (&["--components", "auto:8-2"], "--components"),
+            (&["--components", "auto:0-2"], "--components"),
+            (&["--components", "auto:1-2000"], "--components"),
+            (&["--n-demos", "1", "--grid-t", "2", "--train-s", "1", "--components", "auto:5-9"], "--components"),
         ] {
             let m = demo_error(args);
             assert!(m.starts_with(option), "{args:?}: {m}");

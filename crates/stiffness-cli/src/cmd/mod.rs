@@ -1,5 +1,6 @@
 //! One module per command (docs/cli.md), and the shared readers and checks.
 
+pub mod components;
 pub mod demos_csv;
 pub mod gmm;
 pub mod gmr;

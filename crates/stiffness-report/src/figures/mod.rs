@@ -1,6 +1,7 @@
 //! The figures of the report, one module each. Every figure is a function from the
 //! validated input to the SVG text.
 
+pub(crate) mod alignment;
 pub(crate) mod arms;
 pub(crate) mod demos;
 pub(crate) mod heat;

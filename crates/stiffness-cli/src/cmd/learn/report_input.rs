@@ -3,8 +3,11 @@
 //! library knows the other.
 
 use serde_json::Value;
-use stiffness_learn::{JOINT_NAMES, Learned, Recordings, normalised_times};
-use stiffness_report::{ArmSnapshot, DemoMarkers, Ellipse2, JointVariable, ReportInput, Row};
+use stiffness_learn::{AlignMethod, JOINT_NAMES, Learned, Recordings, normalised_times};
+use stiffness_report::{
+    AlignmentInput, ArmSnapshot, DemoMarkers, DemoTiming, Ellipse2, JointVariable, ReportInput,
+    Row, SelectionInput,
+};
 
 use crate::CliError;
 
@@ -13,6 +16,9 @@ const SNAPSHOT_T: [f64; 7] = [0.0, 0.15, 0.3, 0.45, 0.6, 0.8, 1.0];
 
 /// Units of the joint variables, in [`JOINT_NAMES`] order.
 const UNITS: [&str; 4] = ["rad", "rad", "rad", "m"];
+
+/// Segments of each warp curve drawn in the report.
+const WARP_POINTS: usize = 50;
 
 /// Flattens JSON into labelled rows: nested objects give dotted names, strings
 /// are shown as they are, everything else as compact JSON; `null` alone gives
@@ -141,6 +147,58 @@ pub(crate) fn report_input(
         arm_snapshots,
         reproduction,
         explore_end: Some(m.settings().explore_end()),
+        alignment: timing_input(learned, rec),
+        selection: learned.stats().selection.as_ref().map(|s| SelectionInput {
+            criterion: s.criterion.into(),
+            scores: s.scores.clone(),
+            chosen: s.chosen,
+        }),
+    })
+}
+
+/// Every demo's warp and its tip's distance to its final position at own
+/// and at aligned time; `None` without alignment.
+fn timing_input(learned: &Learned, rec: &Recordings) -> Option<AlignmentInput> {
+    let a = learned.alignment();
+    if a.method == AlignMethod::None {
+        return None;
+    }
+    let demos = rec
+        .demos
+        .iter()
+        .zip(&a.demos)
+        .map(|(d, w)| {
+            let own_t = normalised_times(&d.times);
+            let aligned_t = own_t
+                .iter()
+                .map(|&t| w.warp.eval(t).unwrap_or(t))
+                .collect();
+            let tip = |k: usize| d.markers[k].last().map_or([0.0; 3], |p| [p.x, p.y, p.z]);
+            let end = tip(d.markers.len().saturating_sub(1));
+            let tip_distance = (0..d.markers.len())
+                .map(|k| {
+                    let p = tip(k);
+                    (0..3).map(|c| (p[c] - end[c]).powi(2)).sum::<f64>().sqrt()
+                })
+                .collect();
+            let warp = (0..=WARP_POINTS)
+                .map(|i| {
+                    let t = i as f64 / WARP_POINTS as f64;
+                    [t, w.warp.eval(t).unwrap_or(t)]
+                })
+                .collect();
+            DemoTiming {
+                id: d.id,
+                warp,
+                own_t,
+                aligned_t,
+                tip_distance,
+            }
+        })
+        .collect();
+    Some(AlignmentInput {
+        method: a.method.name().into(),
+        demos,
     })
 }
 
