@@ -8,6 +8,11 @@
 //!
 //! The pipeline ([`learn`]), with no file I/O:
 //!
+//! 0. **Alignment** ([`AlignSettings`], default none): every demo's samples
+//!    are retimed by a smooth monotone warp onto a common timeline, found on
+//!    the tip marker by landmarks (approach start, arrival) or by DTW
+//!    (time-align); [`Learned::alignment`] has the warps. (The paper assumes
+//!    equal normalised time is the same moment of the task.)
 //! 1. **Joint variables.** Each demo's time is rescaled to t in [0, 1]
 //!    ([`normalised_times`]); every sample's markers become the joint variables
 //!    (theta_x, theta_y, theta_z, dL) of an N-link chain, with the rest length
@@ -20,7 +25,8 @@
 //!    [t, s, theta_x, theta_y, theta_z, dL] of all demos on the grid, each column
 //!    standardised ([`Standardisation`]), EM from the deterministic time-based
 //!    initialisation; K is capped by the data ([`effective_components`]: at most
-//!    one component per 60 training rows and one per two grid times).
+//!    one component per 60 training rows and one per two grid times), or
+//!    chosen by BIC over a [`ComponentRange`] ([`GmmSettings::auto`]).
 //! 4. **GMR**, eq. (1)-(4): conditioning on (t, s) gives the mean joint
 //!    variables and their covariance Σ̂ everywhere (exact moment matching with
 //!    the conditional means).
@@ -42,8 +48,8 @@
 //! 4 x 4 covariances and gains are nalgebra's [`Matrix4`].
 //!
 //! # Settings
-//! [`LearnSettings`] holds one sub-settings struct per stage (smoother, gmm,
-//! lqr, grid); [`LearnSettings::check`] validates it once into the
+//! [`LearnSettings`] holds one sub-settings struct per stage (align, smoother,
+//! gmm, lqr, grid); [`LearnSettings::check`] validates it once into the
 //! [`ValidLearnSettings`] that [`learn`] takes. The defaults are the ones that
 //! decide the result; docs/stiffness-learn.md explains each.
 //!

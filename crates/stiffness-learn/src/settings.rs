@@ -543,6 +543,26 @@ mod tests {
                 },
                 "segments",
             ),
+            (
+                LearnSettings {
+                    align: AlignSettings {
+                        band: 0.0,
+                        ..AlignSettings::default()
+                    },
+                    ..d()
+                },
+                "align-band",
+            ),
+            (
+                LearnSettings {
+                    gmm: GmmSettings {
+                        auto: Some(ComponentRange { min: 9, max: 3 }),
+                        ..GmmSettings::default()
+                    },
+                    ..d()
+                },
+                "components",
+            ),
         ];
         for (s, name) in cases {
             match s.check() {
@@ -567,6 +587,11 @@ mod tests {
         assert!(text.contains(r#""kind":"pspline""#), "{text}");
         let back: ValidLearnSettings = serde_json::from_str(&text).unwrap();
         assert_eq!(back, v);
+        assert!(text.contains(r#""align":{"method":"none","band":0.2}"#), "{text}");
+        // a model file written before the alignment existed reads as none
+        let old = text.replace(r#","align":{"method":"none","band":0.2}"#, "");
+        assert_ne!(old, text);
+        assert_eq!(serde_json::from_str::<ValidLearnSettings>(&old).unwrap(), v);
         let bad = text.replace(r#""links":20"#, r#""links":0"#);
         assert!(serde_json::from_str::<ValidLearnSettings>(&bad).is_err());
         let bad = text.replace(r#""horizon":"finite""#, r#""horizon":"forever""#);

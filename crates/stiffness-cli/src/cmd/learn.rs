@@ -380,7 +380,7 @@ fn summary_of(l: &Learned, settings: &ValidLearnSettings) -> Value {
         }
         SmootherKind::Polynomial(p) => json!({"kind": "polynomial", "degree": p.degree}),
     };
-    json!({
+    let mut summary = json!({
         "demos": s.demos,
         "markers": s.markers,
         "links": s.links,
@@ -409,8 +409,11 @@ fn summary_of(l: &Learned, settings: &ValidLearnSettings) -> Value {
         "learn_seconds": s.learn_seconds,
         "warnings": s.warnings,
         "alignment": s.alignment,
-        "selection": s.selection.as_ref().map(selection_json),
-    })
+    });
+    if let (Some(sel), Some(obj)) = (&s.selection, summary.as_object_mut()) {
+        obj.insert("selection".into(), selection_json(sel));
+    }
+    summary
 }
 
 /// `{"criterion": "bic", "scores": {"K": bic, ...}, "chosen": K}`.

@@ -202,7 +202,11 @@ pub(crate) fn draw_selection(input: &ReportInput) -> Drawn<String> {
         };
         let mut chart = ChartBuilder::on(root)
             .caption(
-                format!("{} against K (chosen K = {})", sel.criterion, sel.chosen),
+                format!(
+                    "{} against K (chosen K = {})",
+                    sel.criterion.to_uppercase(),
+                    sel.chosen
+                ),
                 (FONT, CAPTION_PX),
             )
             .margin(12)
