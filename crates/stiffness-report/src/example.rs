@@ -289,6 +289,8 @@ impl ReportInput {
                 horizon: "finite".to_string(),
                 terminal: "stationary".to_string(),
             },
+            alignment: None,
+            selection: None,
         }
     }
 }

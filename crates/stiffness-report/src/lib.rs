@@ -35,7 +35,10 @@
 //! 10. `reproduction`: the tip under the learned controller against every
 //!     demonstration, their mean and the GMR mean, with start, end and target
 //!     markers and the final-phase error (Fig. 1c).
-//! 11. The caller's summary and settings ([`Row`]s of name and value), as HTML
+//! 11. Only when the input has them: `alignment` (every demo's warp, and the
+//!     tip's distance to its final position before and after alignment) and
+//!     `component_selection` (BIC against K, the chosen K marked).
+//! 12. The caller's summary and settings ([`Row`]s of name and value), as HTML
 //!     tables, and the caller's warnings in a box at the top.
 //!
 //! [`render_trajectory`] draws the figure of one `stiffness reproduce` run.
@@ -81,14 +84,17 @@ mod validate;
 
 pub use error::ReportError;
 pub use input::{
-    ArmSnapshot, Component, Controller, DemoMarkers, Ellipse2, JointVariable, ReportInput, Row,
+    AlignmentInput, ArmSnapshot, Component, Controller, DemoMarkers, DemoTiming, Ellipse2,
+    JointVariable, ReportInput, Row, SelectionInput,
 };
 pub use trajectory::{TrajectoryInput, render_trajectory, trajectory_caption};
 pub use ts_grid::Grid;
 pub use validate::{MAX_AXIS_MAGNITUDE, MAX_DURATION_S, MAX_GRID_CELLS, MAX_JOINTS};
 
 /// The file stems of the figures, in page order: figure `name` is written to
-/// `figures/<name>.svg` and shown in the section with id `name`.
+/// `figures/<name>.svg` and shown in the section with id `name`. The
+/// optional `alignment` and `component_selection` follow when the input has
+/// their data.
 pub const FIGURE_NAMES: [&str; 10] = [
     "demos_cartesian",
     "arm_3d",
@@ -123,6 +129,13 @@ pub fn render(input: &ReportInput) -> Result<Report, ReportError> {
     let mut drawn = Vec::with_capacity(figures::FIGURES.len());
     for spec in &figures::FIGURES {
         let svg = (spec.draw)(input).map_err(|e| ReportError::Draw {
+            figure: spec.name.to_string(),
+            message: e.0,
+        })?;
+        drawn.push((spec, svg));
+    }
+    for (spec, svg) in figures::alignment::extra(input) {
+        let svg = svg.map_err(|e| ReportError::Draw {
             figure: spec.name.to_string(),
             message: e.0,
         })?;
