@@ -7,10 +7,9 @@
 //!   `gmm-cbor`, `riccati-problem`, `stiffness-model` — the command line's
 //!   parsers called on mutated bytes under `catch_unwind`;
 //! - through the release binary ([`commands`]): `cli-options` (absurd and
-//!   boundary values of every option of every command) and `cli-inputs`
-//!   (mutated input files through whole commands);
-//! - on request only ([`EXTRA_TARGETS`]): `cli-model`, mutated learned models
-//!   through `reproduce`.
+//!   boundary values of every option of every command), `cli-inputs`
+//!   (mutated input files through whole commands) and `cli-model` (mutated
+//!   learned models, CBOR and JSON, through `reproduce` and `gains`).
 //!
 //! The seed corpus comes from `fixtures/` (the sample recordings, the oracle
 //! cases' tables, models and problems) plus every file of
@@ -39,12 +38,7 @@ use mutate::Kind;
 use rng::Rng;
 
 /// The binary targets of the default set.
-pub const COMMAND_TARGETS: [&str; 2] = ["cli-options", "cli-inputs"];
-
-/// Targets run only when named with `--target`: `cli-model` mutates the
-/// learned model read by `reproduce`, which stiffness-learn does not validate
-/// on read yet (a mutated model can make the arm diverge: exit 1).
-pub const EXTRA_TARGETS: [&str; 1] = ["cli-model"];
+pub const COMMAND_TARGETS: [&str; 3] = ["cli-options", "cli-inputs", "cli-model"];
 
 /// Settings of `cargo xtask fuzz`.
 #[derive(Debug, Clone)]
@@ -133,9 +127,11 @@ pub fn corpus(root: &Path, target: &str) -> Vec<Vec<u8>> {
         "gmm-cbor" => files.extend(in_cases("model.cbor")),
         "riccati-problem" => files.extend(in_cases("P.json")),
         "stiffness-model" => {
-            let p = root.join("target/fuzz/base/model.cbor");
-            if p.is_file() {
-                files.push(p);
+            for name in commands::LEARNED_MODELS {
+                let p = root.join("target/fuzz/base").join(name);
+                if p.is_file() {
+                    files.push(p);
+                }
             }
         }
         _ => {}
@@ -326,11 +322,10 @@ pub fn fuzz(f: &Fuzz) -> Result<bool, String> {
         f.targets.clone()
     };
     for n in &names {
-        if !all_targets().contains(&n.as_str()) && !EXTRA_TARGETS.contains(&n.as_str()) {
+        if !all_targets().contains(&n.as_str()) {
             return Err(format!(
-                "unknown fuzz target {n} (targets: {}; on request: {})",
-                all_targets().join(", "),
-                EXTRA_TARGETS.join(", ")
+                "unknown fuzz target {n} (targets: {})",
+                all_targets().join(", ")
             ));
         }
     }
@@ -347,9 +342,7 @@ pub fn fuzz(f: &Fuzz) -> Result<bool, String> {
     // The binary is needed for the command targets and for the seed of the
     // learned-model target.
     let needs_bin = names.iter().any(|n| {
-        COMMAND_TARGETS.contains(&n.as_str())
-            || EXTRA_TARGETS.contains(&n.as_str())
-            || n == "stiffness-model"
+        COMMAND_TARGETS.contains(&n.as_str()) || n == "stiffness-model"
     });
     let base = root.join("target/fuzz/base");
     let mut bin_path = None;

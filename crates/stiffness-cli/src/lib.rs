@@ -79,6 +79,9 @@ pub enum Command {
     Demo(cmd::learn::DemoArgs),
     /// Drive the arm with a learned controller and write its shape over time.
     Reproduce(cmd::learn::ReproduceArgs),
+    /// Export the full stiffness and damping matrices of a learned model in
+    /// physical units (NPY arrays and a CSV table).
+    Gains(cmd::gains::GainsArgs),
 }
 
 /// `stiffness gmm ...`.
@@ -132,6 +135,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Learn(a) => cmd::learn::learn(&a),
         Command::Demo(a) => cmd::learn::demo(&a),
         Command::Reproduce(a) => cmd::learn::reproduce(&a),
+        Command::Gains(a) => cmd::gains::run(&a),
     }
 }
 

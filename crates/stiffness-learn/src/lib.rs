@@ -32,7 +32,11 @@
 //!    a finite horizon (eq. 6) from a stationary or a zero terminal cost
 //!    ([`Terminal`]), or the infinite horizon (eq. 7).
 //! 6. **The model** ([`Model`]), serialised as "stiffness-model" version
-//!    [`MODEL_VERSION`] ([`Model::to_cbor`]).
+//!    [`MODEL_VERSION`] in CBOR or JSON ([`Model::to_bytes`], [`ModelFormat`]),
+//!    read back by content and validated field by field ([`Model::from_bytes`]).
+//!    [`Model::gains_at`] gives Kp and Kv of both systems at any (t, s) in
+//!    physical units, `Kp = D Kp_z D^-1` with `D` the joint variables' scales
+//!    ([`PhysicalGains`]), for a controller to call every tick.
 //! 7. **Reproduction** ([`reproduce()`], [`reproduce_static`], [`static_pose`]):
 //!    eq. (5) drives every link from the mean initial shape;
 //!    `reproduction_rmse` compares the resulting markers with the demos' mean.
@@ -80,8 +84,10 @@
 mod encode;
 mod error;
 mod gains;
+mod gains_at;
 mod kinematics;
 mod model;
+mod model_format;
 mod pipeline;
 mod prepare;
 mod regress;
@@ -95,7 +101,9 @@ pub use continuum_kinematics::{Demo, Recordings};
 pub use encode::{COLUMNS, Standardisation, effective_components};
 pub use error::{LearnError, Stage};
 pub use gains::{GainField, contrast, matrix_scalar, window_mean};
+pub use gains_at::PhysicalGains;
 pub use model::{BasePose, MODEL_FORMAT, MODEL_VERSION, Model};
+pub use model_format::ModelFormat;
 pub use nalgebra::{Matrix4, Point3, Vector4};
 pub use pipeline::{LearnStats, Learned, StageSeconds, check_recordings, learn};
 pub use prepare::{MIN_SAMPLES, normalised_times};

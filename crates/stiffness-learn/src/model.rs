@@ -1,7 +1,7 @@
 //! Stage 6: the learned model and its serialised form ("stiffness-model",
-//! version [`MODEL_VERSION`]).
+//! version [`MODEL_VERSION`]), in CBOR or JSON ([`ModelFormat`]).
 //!
-//! The file is one map: `format`, `version`, then the model's fields
+//! The file is one map (the same fields in both encodings): `format`, `version`, then the model's fields
 //! (`settings`, `links`, `rest_length`, `base`, `markers`,
 //! `marker_fractions`, `duration_s`, `demos`, `grid_t`, `grid_s`,
 //! `standardisation`, `gmm` in gmm-em's own schema, `mean`, `cov`,
@@ -17,7 +17,11 @@ use serde::{Deserialize, Serialize};
 use ts_grid::Grid;
 
 use crate::gains::GainField;
+use crate::model_format::{self, ModelFormat};
 use crate::{LearnError, Standardisation, ValidLearnSettings};
+
+#[path = "model_check.rs"]
+mod check;
 
 /// Format name written into every model file.
 pub const MODEL_FORMAT: &str = "stiffness-model";
@@ -57,8 +61,9 @@ impl BasePose {
 /// Everything `reproduce` and the report need: the chain, the grid, the
 /// mixture, the GMR mean and covariance, and the gains of both systems.
 ///
-/// Made only by [`learn`](crate::learn) or read by [`Model::from_cbor`], so
-/// its contents are always consistent (sizes agree, numbers are finite).
+/// Made only by [`learn`](crate::learn) or read by [`Model::from_bytes`]
+/// (which validates every field), so its contents are always consistent
+/// (sizes agree, numbers are finite, covariances positive definite).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Model {
     settings: ValidLearnSettings,
@@ -105,22 +110,6 @@ struct FileOut<'a> {
     version: u32,
     #[serde(flatten)]
     model: &'a Model,
-}
-
-#[derive(Deserialize)]
-struct Header {
-    format: String,
-    version: u32,
-}
-
-/// Words for a CBOR reading error (never a serde debug string).
-fn cbor_read_error(e: ciborium::de::Error<std::io::Error>) -> String {
-    match e {
-        ciborium::de::Error::Io(_) => "the file ends early (truncated?)".to_string(),
-        ciborium::de::Error::Syntax(at) => format!("not CBOR (syntax error at byte {at})"),
-        ciborium::de::Error::Semantic(_, what) => what,
-        ciborium::de::Error::RecursionLimitExceeded => "nested too deeply".to_string(),
-    }
 }
 
 impl Model {
@@ -252,45 +241,87 @@ impl Model {
     /// # Errors
     /// [`LearnError::ModelFile`] if the encoder fails (not expected).
     pub fn to_cbor(&self) -> Result<Vec<u8>, LearnError> {
-        let mut out = Vec::new();
+        self.to_bytes(ModelFormat::Cbor)
+    }
+
+    /// Serialises to JSON text (compact, UTF-8): the same map of fields as
+    /// the CBOR file, numbers written so that they read back exactly.
+    ///
+    /// # Errors
+    /// [`LearnError::ModelFile`] if the encoder fails (not expected).
+    pub fn to_json(&self) -> Result<String, LearnError> {
+        let bytes = self.to_bytes(ModelFormat::Json)?;
+        String::from_utf8(bytes)
+            .map_err(|e| LearnError::ModelFile(format!("cannot encode as JSON: {e}")))
+    }
+
+    /// Serialises in `format`.
+    ///
+    /// # Errors
+    /// [`LearnError::ModelFile`] if the encoder fails (not expected).
+    pub fn to_bytes(&self, format: ModelFormat) -> Result<Vec<u8>, LearnError> {
         let file = FileOut {
             format: MODEL_FORMAT,
             version: MODEL_VERSION,
             model: self,
         };
-        ciborium::into_writer(&file, &mut out)
-            .map_err(|e| LearnError::ModelFile(format!("cannot encode: {e}")))?;
-        Ok(out)
+        model_format::encode(&file, format)
     }
 
-    /// Reads CBOR bytes: the format must be "stiffness-model" and the version
-    /// [`MODEL_VERSION`]; every part is checked while reading (settings, the
-    /// mixture, the grids' shapes) and then the whole for consistency.
+    /// Reads CBOR bytes (see [`Model::from_bytes`]; JSON text is refused here).
     ///
     /// # Errors
     /// [`LearnError::ModelFile`] saying what is wrong, in words.
     pub fn from_cbor(bytes: &[u8]) -> Result<Self, LearnError> {
+        Self::from_bytes_as(bytes, Some(ModelFormat::Cbor))
+    }
+
+    /// Reads JSON text (see [`Model::from_bytes`]; a byte order mark is skipped).
+    ///
+    /// # Errors
+    /// [`LearnError::ModelFile`] saying what is wrong, in words.
+    pub fn from_json(text: &str) -> Result<Self, LearnError> {
+        Self::from_bytes_as(text.as_bytes(), Some(ModelFormat::Json))
+    }
+
+    /// Reads a model file in either encoding, told by content
+    /// ([`ModelFormat::sniff`]), not by a file name. The format must be
+    /// "stiffness-model" and the version [`MODEL_VERSION`]; after reading,
+    /// every field is validated: sizes against the grid, finite numbers,
+    /// positive scales and lengths, a unit base quaternion (norm within 1e-6
+    /// of 1), the grid axes and steps, covariances symmetric positive
+    /// definite, the stored settings. Bytes after the model are refused in
+    /// both encodings.
+    ///
+    /// # Errors
+    /// [`LearnError::ModelFile`] saying what is wrong, in words, e.g. "not a
+    /// stiffness model file: expected a map of fields, found a text string"
+    /// or "not a stiffness model file: CBOR: the file ends early (truncated?)".
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, LearnError> {
+        Self::from_bytes_as(bytes, None)
+    }
+
+    fn from_bytes_as(bytes: &[u8], expected: Option<ModelFormat>) -> Result<Self, LearnError> {
         let bad = |m: String| LearnError::ModelFile(m);
-        let header: Header = ciborium::from_reader(bytes).map_err(|e| {
-            bad(format!(
-                "not a stiffness model (a CBOR map with format and version): {}",
-                cbor_read_error(e)
-            ))
-        })?;
-        if header.format != MODEL_FORMAT {
+        if let (Some(want), Some(got)) = (expected, ModelFormat::sniff(bytes))
+            && want != got
+        {
             return Err(bad(format!(
-                "format is '{}', expected '{MODEL_FORMAT}'",
-                header.format
+                "{}: expected {}, found {}",
+                model_format::NOT_A_MODEL,
+                want.name().to_uppercase(),
+                got.name().to_uppercase()
             )));
         }
-        match header.version {
+        let tree = model_format::read_tree(bytes)?;
+        match tree.header(MODEL_FORMAT)? {
             0 => return Err(bad("version 0 is not a valid version".into())),
             1 => {
                 return Err(bad(
                     "model version 1 was written by an older stiffness; re-run learn".into(),
                 ));
             }
-            v if v > MODEL_VERSION => {
+            v if v > u64::from(MODEL_VERSION) => {
                 return Err(bad(format!(
                     "model version {v} is newer than this program reads ({MODEL_VERSION})"
                 )));
@@ -298,75 +329,9 @@ impl Model {
             _ => {}
         }
         // The model's fields ignore `format` and `version`, read above.
-        let model: Model = ciborium::from_reader(bytes)
-            .map_err(|e| bad(format!("malformed contents: {}", cbor_read_error(e))))?;
+        let model: Model = tree.into_value()?;
         model.check()?;
         Ok(model)
-    }
-
-    /// Consistency of the sizes and finiteness of the numbers.
-    fn check(&self) -> Result<(), LearnError> {
-        let bad = |m: String| Err(LearnError::ModelFile(m));
-        let shape = (self.grid_t.len(), self.grid_s.len());
-        if self.links == 0 || self.grid_s.len() != self.links {
-            return bad(format!(
-                "{} links but {} grid s values",
-                self.links,
-                self.grid_s.len()
-            ));
-        }
-        if self.grid_t.len() < 2 {
-            return bad("fewer than 2 grid t values".into());
-        }
-        if self.mean.shape() != shape || self.cov.shape() != shape {
-            return bad("mean or covariance does not match the grid".into());
-        }
-        for (name, g) in [("along_t", &self.along_t), ("along_s", &self.along_s)] {
-            if !g.is_consistent(shape) {
-                return bad(format!(
-                    "{name} gains do not match the grid, hold a non-finite number or have no positive step"
-                ));
-            }
-        }
-        if !self.standardisation.is_valid() {
-            return bad("standardisation scales must be positive and finite".into());
-        }
-        if self.gmm.dim() != crate::COLUMNS.len() {
-            return bad(format!(
-                "the mixture has {} dimensions, expected {}",
-                self.gmm.dim(),
-                crate::COLUMNS.len()
-            ));
-        }
-        if self.marker_fractions.len() != self.markers {
-            return bad("marker fractions do not match the marker count".into());
-        }
-        if !(self.rest_length.is_finite()
-            && self.rest_length > 0.0
-            && self.duration_s.is_finite()
-            && self.duration_s > 0.0)
-        {
-            return bad("rest length and duration must be positive".into());
-        }
-        let finite = |v: &f64| v.is_finite();
-        if !(self.mean.iter().all(|m| m.iter().all(finite))
-            && self.cov.iter().all(|m| m.iter().all(finite))
-            && self.grid_t.iter().all(finite)
-            && self.grid_s.iter().all(finite)
-            && self.marker_fractions.iter().all(finite))
-        {
-            return bad("non-finite number in the grid, mean or covariance".into());
-        }
-        if !self
-            .base
-            .translation
-            .iter()
-            .chain(&self.base.rotation)
-            .all(finite)
-        {
-            return bad("non-finite base pose".into());
-        }
-        Ok(())
     }
 }
 

@@ -211,6 +211,27 @@ pub const TEMPLATES: &[Template] = &[
         inputs: &[("model.cbor", Kind::Binary)],
         outputs: &[Output::File("traj.csv")],
     },
+    Template {
+        name: "reproduce-json",
+        command: &["reproduce"],
+        args: &["--model", "learned.json", "--out", "traj.csv"],
+        inputs: &[("learned.json", Kind::Json)],
+        outputs: &[Output::File("traj.csv")],
+    },
+    Template {
+        name: "gains",
+        command: &["gains"],
+        args: &["--model", "model.cbor", "--out", "g"],
+        inputs: &[("model.cbor", Kind::Binary)],
+        outputs: &[Output::Folder("g")],
+    },
+    Template {
+        name: "gains-json",
+        command: &["gains"],
+        args: &["--model", "learned.json", "--out", "g"],
+        inputs: &[("learned.json", Kind::Json)],
+        outputs: &[Output::Folder("g")],
+    },
 ];
 
 /// Options given to every run unless fuzzed: one thread (the machine is
@@ -430,17 +451,17 @@ pub fn plan_options(rng: &mut Rng, base: &Path) -> Plan {
     }
 }
 
-/// The input of the `reproduce` template: a learned model, whose reader
-/// (stiffness-learn) does not validate models yet. Mutating it is the
-/// `cli-model` target, outside the default set until it does.
-pub const LEARNED_MODEL: &str = "model.cbor";
+/// The learned models (CBOR and JSON) read by the `reproduce` and `gains`
+/// templates: mutating them is the `cli-model` target.
+pub const LEARNED_MODELS: [&str; 2] = ["model.cbor", "learned.json"];
 
 /// A `cli-inputs` run (one input file of a random template mutated), or with
-/// `learned_model`, a `cli-model` run (the learned model of `reproduce`).
+/// `learned_model`, a `cli-model` run (the learned model of `reproduce` or
+/// `gains`).
 pub fn plan_inputs(rng: &mut Rng, base: &Path, learned_model: bool) -> Plan {
     let t = loop {
         let t = rng.pick(TEMPLATES);
-        let reads_model = t.inputs.iter().any(|(f, _)| *f == LEARNED_MODEL);
+        let reads_model = t.inputs.iter().any(|(f, _)| LEARNED_MODELS.contains(f));
         if !t.inputs.is_empty()
             && reads_model == learned_model
             && t.inputs.iter().all(|(f, _)| base.join(f).is_file())
@@ -794,38 +815,45 @@ pub fn prepare_base(root: &Path, base: &Path, bin: &Path) -> Result<(), String> 
         .map_err(|e| format!("cannot read the sample recordings: {e}"))?;
     std::fs::write(base.join("DEMOS.csv"), small_demos(&demos, 40))
         .map_err(|e| format!("cannot write DEMOS.csv: {e}"))?;
-    let model_dir = base.join("demo-model");
-    let _ = std::fs::remove_dir_all(&model_dir);
-    let args: Vec<String> = [
-        "demo",
-        "--out",
-        "demo-model",
-        "--n-demos",
-        "2",
-        "--rate",
-        "10",
-        "--links",
-        "4",
-        "--grid-t",
-        "12",
-        "--no-report",
-        "--quiet",
-        "--threads",
-        "1",
-    ]
-    .iter()
-    .map(|s| (*s).to_string())
-    .collect();
-    let ran = execute(bin, &args, base, Duration::from_secs(300))?;
-    if ran.code != Some(0) {
-        return Err(format!(
-            "the model for reproduce could not be made ({}): {}",
-            command_line(&args),
-            ran.stderr.lines().next().unwrap_or_default()
-        ));
+    for (format, from, to) in [
+        ("cbor", "model.cbor", "model.cbor"),
+        ("json", "model.json", "learned.json"),
+    ] {
+        let model_dir = base.join("demo-model");
+        let _ = std::fs::remove_dir_all(&model_dir);
+        let args: Vec<String> = [
+            "demo",
+            "--out",
+            "demo-model",
+            "--n-demos",
+            "2",
+            "--rate",
+            "10",
+            "--links",
+            "4",
+            "--grid-t",
+            "12",
+            "--no-report",
+            "--quiet",
+            "--threads",
+            "1",
+            "--model-format",
+            format,
+        ]
+        .iter()
+        .map(|s| (*s).to_string())
+        .collect();
+        let ran = execute(bin, &args, base, Duration::from_secs(300))?;
+        if ran.code != Some(0) {
+            return Err(format!(
+                "the model for reproduce could not be made ({}): {}",
+                command_line(&args),
+                ran.stderr.lines().next().unwrap_or_default()
+            ));
+        }
+        std::fs::copy(model_dir.join(from), base.join(to))
+            .map_err(|e| format!("cannot copy the learned model: {e}"))?;
     }
-    std::fs::copy(model_dir.join("model.cbor"), base.join("model.cbor"))
-        .map_err(|e| format!("cannot copy the learned model: {e}"))?;
     Ok(())
 }
 

@@ -179,13 +179,37 @@ fn riccati_problem(bytes: &[u8]) -> Result<(), String> {
     }
 }
 
-/// The slot for the learned model: today `Model::from_cbor`, which must not
-/// panic. Its validation on read and the wording of its CBOR errors belong to
-/// stiffness-learn; once they are in words, check them here with [`words`]
-/// as for the mixture models.
+/// The learned model's reader (`Model::from_bytes`, CBOR or JSON by
+/// content): its errors must be words, and an accepted model must write and
+/// read back identically in both encodings and answer `gains_at`.
 fn stiffness_model(bytes: &[u8]) -> Result<(), String> {
-    let _ = stiffness_learn::Model::from_cbor(bytes);
-    Ok(())
+    use stiffness_learn::{Model, ModelFormat};
+    match Model::from_bytes(bytes) {
+        Ok(model) => {
+            for format in ModelFormat::ALL {
+                let again = model
+                    .to_bytes(format)
+                    .and_then(|b| Model::from_bytes(&b))
+                    .map_err(|e| format!("accepted model does not round-trip as {format}: {e}"))?;
+                if again.to_cbor().ok() != model.to_cbor().ok() {
+                    return Err(format!("accepted model changes in a {format} round trip"));
+                }
+            }
+            for (t, s) in [(0.0, 0.0), (0.37, 0.61), (1.0, 1.0)] {
+                let g = model
+                    .gains_at(t, s)
+                    .map_err(|e| format!("accepted model has no gains at ({t}, {s}): {e}"))?;
+                let finite = [g.kp_t, g.kv_t, g.kp_s, g.kv_s]
+                    .iter()
+                    .all(|m| m.iter().all(|v| v.is_finite()));
+                if !finite {
+                    return Err(format!("accepted model gives non-finite gains at ({t}, {s})"));
+                }
+            }
+            Ok(())
+        }
+        Err(e) => words(&e.to_string()),
+    }
 }
 
 /// The message of the last panic on this process's threads (set by the

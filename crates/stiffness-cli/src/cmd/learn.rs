@@ -15,7 +15,7 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use serde_json::{Value, json};
 use stiffness_learn::{
-    GmmSettings, GridSettings, Horizon, LearnSettings, Learned, LqrSettings, Model, NormKind,
+    GmmSettings, GridSettings, Horizon, LearnSettings, Learned, LqrSettings, ModelFormat, NormKind,
     PSplineSettings, Perturbation, PolynomialSettings, Recordings, SmootherKind, Terminal,
     ValidLearnSettings, synthetic,
 };
@@ -110,6 +110,9 @@ pub struct MethodOptions {
     /// Do not write report.html and its figures.
     #[arg(long)]
     pub no_report: bool,
+    /// Encoding of the learned model: cbor (model.cbor) or json (model.json).
+    #[arg(long, default_value_t = ModelFormat::default(), value_name = "FORMAT")]
+    pub model_format: ModelFormat,
 }
 
 /// Arguments of `stiffness learn`.
@@ -168,7 +171,8 @@ pub enum SystemArg {
 /// Arguments of `stiffness reproduce`.
 #[derive(Debug, Args)]
 pub struct ReproduceArgs {
-    /// Learned model (model.cbor written by learn).
+    /// Learned model (model.cbor or model.json written by learn; the
+    /// encoding is read from the content, not the name).
     #[arg(long, value_name = "MODEL")]
     pub model: PathBuf,
     /// Output: one row per (time, marker), columns time, marker, x, y, z.
@@ -295,7 +299,14 @@ fn learn_into(
     if let (Value::Object(s), Value::Object(e)) = (&mut summary, extra) {
         s.extend(e);
     }
-    let model_bytes = learned.model().to_cbor().map_err(CliError::other)?;
+    let model_file = method.model_format.file_name();
+    let model_bytes = learned
+        .model()
+        .to_bytes(method.model_format)
+        .map_err(CliError::other)?;
+    if let Value::Object(s) = &mut summary {
+        s.insert("model_file".into(), json!(model_file));
+    }
     let (header, rows) = stiffness_learn::stiffness_table(learned.model(), settings.norm);
     let csv = format_csv("stiffness.csv", &header, rows.iter().map(Vec::as_slice))?;
     let report = if method.no_report {
@@ -315,7 +326,7 @@ fn learn_into(
     for (name, bytes) in files {
         dir.write(name, &bytes)?;
     }
-    dir.write("model.cbor", &model_bytes)?;
+    dir.write(model_file, &model_bytes)?;
     dir.write("stiffness.csv", csv.as_bytes())?;
     for (name, bytes) in report.into_iter().flatten() {
         dir.write(&name, &bytes)?;
@@ -467,18 +478,11 @@ fn demos_csv(rec: &Recordings) -> Result<String, CliError> {
     format_csv("demos.csv", &header, rows.iter().map(|r| r.as_slice()))
 }
 
-/// Reads a model file (CBOR, or JSON when the name ends in .json).
-fn read_model(path: &Path) -> Result<Model, CliError> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| CliError::input(format!("cannot read {}: {e}", path.display())))?;
-    Model::from_cbor(&bytes).map_err(|e| CliError::input_at(path.display(), e))
-}
-
 /// Runs `reproduce`.
 pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
     learn_limits::check_reproduce(args)?;
     let perturb: Perturbation = args.perturb.parse().map_err(learn_error)?;
-    let model = read_model(&args.model)?;
+    let (model, _) = crate::cmd::gains::read_model(&args.model)?;
     learn_limits::check_perturbation(&perturb, &model)?;
     let clock = Instant::now();
     let traj = match args.system {

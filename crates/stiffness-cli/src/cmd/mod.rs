@@ -1,6 +1,7 @@
 //! One module per command (docs/cli.md), and the shared readers and checks.
 
 pub mod demos_csv;
+pub mod gains;
 pub mod gmm;
 pub mod gmr;
 pub mod joints;
