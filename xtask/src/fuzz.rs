@@ -341,9 +341,9 @@ pub fn fuzz(f: &Fuzz) -> Result<bool, String> {
     );
     // The binary is needed for the command targets and for the seed of the
     // learned-model target.
-    let needs_bin = names.iter().any(|n| {
-        COMMAND_TARGETS.contains(&n.as_str()) || n == "stiffness-model"
-    });
+    let needs_bin = names
+        .iter()
+        .any(|n| COMMAND_TARGETS.contains(&n.as_str()) || n == "stiffness-model");
     let base = root.join("target/fuzz/base");
     let mut bin_path = None;
     if needs_bin {

@@ -99,7 +99,10 @@ fn gains_of_a_json_model_are_the_physical_gains() {
         &["gains", "--model", "learned/model.json", "--out", "g"],
         &dir,
     ));
-    assert_eq!((g["grid_t"].as_u64(), g["grid_s"].as_u64()), (Some(24), Some(6)));
+    assert_eq!(
+        (g["grid_t"].as_u64(), g["grid_s"].as_u64()),
+        (Some(24), Some(6))
+    );
     assert_eq!(g["terminal"], "stationary");
     assert_eq!(g["model_format"], "json");
     let files: Vec<&str> = g["manifest"]
@@ -108,7 +111,15 @@ fn gains_of_a_json_model_are_the_physical_gains() {
         .iter()
         .map(|m| m["file"].as_str().unwrap())
         .collect();
-    for f in ["t.npy", "s.npy", "kp_t.npy", "kv_t.npy", "kp_s.npy", "kv_s.npy", "gains.csv"] {
+    for f in [
+        "t.npy",
+        "s.npy",
+        "kp_t.npy",
+        "kv_t.npy",
+        "kp_s.npy",
+        "kv_s.npy",
+        "gains.csv",
+    ] {
         assert!(files.contains(&f), "{f} in {files:?}");
     }
     let out = dir.join("g");
@@ -171,12 +182,17 @@ fn gains_of_a_json_model_are_the_physical_gains() {
     assert_eq!(row[6].parse::<f64>().unwrap(), want);
 
     // The library's interpolation agrees at a grid point.
-    let q = model.gains_at(model.grid_t()[i], model.grid_s()[j]).unwrap();
+    let q = model
+        .gains_at(model.grid_t()[i], model.grid_s()[j])
+        .unwrap();
     assert_eq!(q.kp_t[(0, 3)], want);
 
     // reproduce reads the JSON model too, by content (even under another name).
     std::fs::copy(learned.join("model.json"), dir.join("m.bin")).unwrap();
-    let r = ok(&run(&["reproduce", "--model", "m.bin", "--out", "T.csv"], &dir));
+    let r = ok(&run(
+        &["reproduce", "--model", "m.bin", "--out", "T.csv"],
+        &dir,
+    ));
     assert_eq!(r["links"], 6);
 
     numpy_reads_the_arrays(&out);
@@ -249,7 +265,15 @@ fn cbor_is_the_default_and_bad_models_are_one_error_line() {
         assert!(!dir.join("bad").exists() && !dir.join("bad.csv").exists());
     }
     let out = run(
-        &["learn", "--demos", "x.csv", "--out", "o", "--model-format", "yaml"],
+        &[
+            "learn",
+            "--demos",
+            "x.csv",
+            "--out",
+            "o",
+            "--model-format",
+            "yaml",
+        ],
         &dir,
     );
     assert_eq!(out.status.code(), Some(2));

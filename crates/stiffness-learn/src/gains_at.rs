@@ -43,7 +43,10 @@ fn bracket(axis: &[f64], x: f64) -> (usize, f64) {
     if n < 2 {
         return (0, 0.0);
     }
-    let i = axis.partition_point(|&a| a <= x).saturating_sub(1).min(n - 2);
+    let i = axis
+        .partition_point(|&a| a <= x)
+        .saturating_sub(1)
+        .min(n - 2);
     let w = (x - axis[i]) / (axis[i + 1] - axis[i]);
     (i, w.clamp(0.0, 1.0))
 }

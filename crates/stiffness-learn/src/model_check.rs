@@ -110,7 +110,11 @@ impl Model {
         }
         check_matrices("cov", &self.cov, grid, true)?;
         let steps = [
-            ("along_t", &self.along_t, self.duration_s / (shape.0 - 1) as f64),
+            (
+                "along_t",
+                &self.along_t,
+                self.duration_s / (shape.0 - 1) as f64,
+            ),
             (
                 "along_s",
                 &self.along_s,

@@ -202,16 +202,16 @@ impl Tree {
                 .find(|(k, _)| k.as_text() == Some(name))
                 .map(|(_, v)| match v {
                     ciborium::Value::Text(t) => Field::Text(t),
-                    ciborium::Value::Integer(i) => {
-                        u64::try_from(*i).map_or(Field::Other("a negative integer"), Field::Unsigned)
-                    }
+                    ciborium::Value::Integer(i) => u64::try_from(*i)
+                        .map_or(Field::Other("a negative integer"), Field::Unsigned),
                     other => Field::Other(cbor_kind(other)),
                 }),
             Tree::Json(serde_json::Value::Object(map)) => map.get(name).map(|v| match v {
                 serde_json::Value::String(t) => Field::Text(t),
-                serde_json::Value::Number(n) => n
-                    .as_u64()
-                    .map_or(Field::Other("a number that is not a whole count"), Field::Unsigned),
+                serde_json::Value::Number(n) => n.as_u64().map_or(
+                    Field::Other("a number that is not a whole count"),
+                    Field::Unsigned,
+                ),
                 other => Field::Other(json_kind(other)),
             }),
             _ => None,
@@ -260,8 +260,12 @@ impl Tree {
         }
         match self.field("version") {
             Some(Field::Unsigned(v)) => Ok(v),
-            Some(Field::Text(_)) => Err(bad("the model's version is text, expected a number".into())),
-            Some(Field::Other(k)) => Err(bad(format!("the model's version is {k}, expected a number"))),
+            Some(Field::Text(_)) => {
+                Err(bad("the model's version is text, expected a number".into()))
+            }
+            Some(Field::Other(k)) => Err(bad(format!(
+                "the model's version is {k}, expected a number"
+            ))),
             None => Err(bad("the model has no 'version' field".into())),
         }
     }
@@ -306,8 +310,14 @@ mod tests {
     fn sniffs_by_content() {
         assert_eq!(ModelFormat::sniff(&[0xa2, 0x01]), Some(ModelFormat::Cbor));
         assert_eq!(ModelFormat::sniff(&[0xbf]), Some(ModelFormat::Cbor));
-        assert_eq!(ModelFormat::sniff(b"  \n{\"a\": 1}"), Some(ModelFormat::Json));
-        assert_eq!(ModelFormat::sniff(b"\xef\xbb\xbf{}"), Some(ModelFormat::Json));
+        assert_eq!(
+            ModelFormat::sniff(b"  \n{\"a\": 1}"),
+            Some(ModelFormat::Json)
+        );
+        assert_eq!(
+            ModelFormat::sniff(b"\xef\xbb\xbf{}"),
+            Some(ModelFormat::Json)
+        );
         assert_eq!(ModelFormat::sniff(b"[1]"), None);
         assert_eq!(ModelFormat::sniff(b""), None);
         assert_eq!(ModelFormat::sniff(&[0x80]), None, "a CBOR array");
@@ -333,7 +343,10 @@ mod tests {
     fn errors_are_words() {
         // A CBOR text string "hi".
         let m = message(&[0x62, b'h', b'i']);
-        assert!(m.contains("expected a map of fields, found a text string"), "{m}");
+        assert!(
+            m.contains("expected a map of fields, found a text string"),
+            "{m}"
+        );
         // A truncated CBOR map.
         let mut cbor = Vec::new();
         ciborium::into_writer(&serde_json::json!({"format": "x", "version": 2}), &mut cbor)
@@ -348,7 +361,10 @@ mod tests {
         let m = message(b"{\"format\": \"gmm\", \"version\": 1}");
         assert!(m.contains("a Gaussian mixture file"), "{m}");
         let m = message(b"{\"format\": NaN}");
-        assert!(m.starts_with("model file: not a stiffness model file: JSON:"), "{m}");
+        assert!(
+            m.starts_with("model file: not a stiffness model file: JSON:"),
+            "{m}"
+        );
         let m = message(b"{\"format\": \"stiffness-model\"}");
         assert!(m.contains("no 'version'"), "{m}");
         let m = message(b"{\"format\": \"stiffness-model\", \"version\": 2} x");

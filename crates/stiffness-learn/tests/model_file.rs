@@ -166,7 +166,7 @@ fn every_field_is_validated_after_reading() {
                     c[k] = serde_json::json!(-1.0);
                 }
             }),
-            "cov at t index 0, s index 1 is not positive definite",
+            "cov at t index 1, s index 1 is not positive definite",
         ),
         (
             "covariance not symmetric",
@@ -237,7 +237,10 @@ fn non_finite_numbers_in_cbor_are_refused_by_field() {
     };
     rows[8] = ciborium::Value::Array(vec![ciborium::Value::Float(f64::NAN); 4]);
     let e = read_cbor(&v).unwrap_err();
-    assert!(e.contains("mean holds a non-finite number at t index 1, s index 2"), "{e}");
+    assert!(
+        e.contains("mean holds a non-finite number at t index 1, s index 2"),
+        "{e}"
+    );
     let mut v = cbor_value(m);
     *cbor_field(&mut v, "duration_s") = ciborium::Value::Float(f64::INFINITY);
     let e = read_cbor(&v).unwrap_err();

@@ -203,7 +203,9 @@ fn stiffness_model(bytes: &[u8]) -> Result<(), String> {
                     .iter()
                     .all(|m| m.iter().all(|v| v.is_finite()));
                 if !finite {
-                    return Err(format!("accepted model gives non-finite gains at ({t}, {s})"));
+                    return Err(format!(
+                        "accepted model gives non-finite gains at ({t}, {s})"
+                    ));
                 }
             }
             Ok(())
