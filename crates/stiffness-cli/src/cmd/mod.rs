@@ -2,6 +2,7 @@
 
 pub mod components;
 pub mod demos_csv;
+pub mod gains;
 pub mod gmm;
 pub mod gmr;
 pub mod joints;
