@@ -1,6 +1,8 @@
 //! The fitted tensor-product B-spline surfaces and their evaluation.
 
-use crate::bspline::{Basis1d, MAX_SPLINE_DEGREE};
+use crate::bspline::Basis1d;
+#[cfg(feature = "serde")]
+use crate::bspline::MAX_SPLINE_DEGREE;
 use crate::surface::{check_len, check_point};
 use crate::{Domain, FittedSurface, Surface, SurfaceError};
 
