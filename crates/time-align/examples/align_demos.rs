@@ -5,6 +5,8 @@
 //!
 //! `cargo run -p time-align --example align_demos`
 
+#![allow(clippy::print_stdout, reason = "an example prints its results")]
+
 use time_align::{
     AlignError, ApproachSettings, DtwTimeline, Series, approach_start, dtw_timeline,
     landmark_timeline, reach_landmarks,

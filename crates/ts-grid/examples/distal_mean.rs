@@ -4,6 +4,8 @@
 //!
 //! `cargo run -p ts-grid --example distal_mean`
 
+#![allow(clippy::print_stdout, reason = "an example prints its results")]
+
 use ts_grid::{Grid, GridError};
 
 fn main() -> Result<(), GridError> {
