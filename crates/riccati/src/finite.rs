@@ -18,14 +18,101 @@ use crate::{RiccatiError, validate};
 /// Local relative tolerance of the adaptive ODE integrator.
 pub const ODE_RTOL: f64 = 1e-11;
 
-/// Whole sequences of a finite-horizon solution.
-#[derive(Debug, Clone)]
+/// Whole sequences of a finite-horizon solution, stored contiguously: one
+/// allocation holds every P_t and one every K_t (column-major, one matrix
+/// after the other), so that a long horizon costs two allocations, not one
+/// per matrix. Read them through [`FiniteSolution::p`], [`FiniteSolution::k`]
+/// (one step) or [`FiniteSolution::p_seq`], [`FiniteSolution::k_seq`] (all,
+/// in time order), each a view into the storage.
+#[derive(Debug, Clone, PartialEq)]
 pub struct FiniteSolution {
-    /// Cost-to-go matrices: T+1 (P_0 … P_T) for the discrete recursion, T (at the
-    /// sample times) for the continuous ODE.
-    pub p_seq: Vec<Mat<f64>>,
-    /// Gains, T of them: `u_t = −K_t x_t`.
-    pub k_seq: Vec<Mat<f64>>,
+    n: usize,
+    m: usize,
+    p_count: usize,
+    k_count: usize,
+    p: Vec<f64>,
+    k: Vec<f64>,
+}
+
+impl FiniteSolution {
+    /// Zeros for `p_count` matrices P (n x n) and `k_count` gains K (m x n).
+    fn zeros(n: usize, m: usize, p_count: usize, k_count: usize) -> Self {
+        Self {
+            n,
+            m,
+            p_count,
+            k_count,
+            p: vec![0.0; p_count * n * n],
+            k: vec![0.0; k_count * m * n],
+        }
+    }
+
+    /// The state dimension n (P_t is n x n, K_t is m x n).
+    pub fn state_dim(&self) -> usize {
+        self.n
+    }
+
+    /// The input dimension m.
+    pub fn input_dim(&self) -> usize {
+        self.m
+    }
+
+    /// Number of cost-to-go matrices: T+1 (P_0 … P_T) for the discrete
+    /// recursion, T (at the sample times) for the continuous ODE.
+    pub fn p_len(&self) -> usize {
+        self.p_count
+    }
+
+    /// Number of gains, T: `u_t = −K_t x_t`.
+    pub fn k_len(&self) -> usize {
+        self.k_count
+    }
+
+    /// P_t (n x n), `None` when `t >= p_len()`.
+    pub fn p(&self, t: usize) -> Option<MatRef<'_, f64>> {
+        let len = self.n * self.n;
+        let slice = self.p.get(t * len..(t + 1) * len)?;
+        (t < self.p_count).then(|| MatRef::from_column_major_slice(slice, self.n, self.n))
+    }
+
+    /// K_t (m x n), `None` when `t >= k_len()`.
+    pub fn k(&self, t: usize) -> Option<MatRef<'_, f64>> {
+        let len = self.m * self.n;
+        let slice = self.k.get(t * len..(t + 1) * len)?;
+        (t < self.k_count).then(|| MatRef::from_column_major_slice(slice, self.m, self.n))
+    }
+
+    /// P_0, P_1, … in time order.
+    pub fn p_seq(&self) -> impl DoubleEndedIterator<Item = MatRef<'_, f64>> + ExactSizeIterator {
+        let n = self.n;
+        self.p
+            .chunks_exact((n * n).max(1))
+            .take(self.p_count)
+            .map(move |c| MatRef::from_column_major_slice(c, n, n))
+    }
+
+    /// K_0, K_1, … in time order.
+    pub fn k_seq(&self) -> impl DoubleEndedIterator<Item = MatRef<'_, f64>> + ExactSizeIterator {
+        let (n, m) = (self.n, self.m);
+        self.k
+            .chunks_exact((m * n).max(1))
+            .take(self.k_count)
+            .map(move |c| MatRef::from_column_major_slice(c, m, n))
+    }
+
+    /// P_t to write (n x n); `None` out of range.
+    fn p_mut(&mut self, t: usize) -> Option<MatMut<'_, f64>> {
+        let len = self.n * self.n;
+        let slice = self.p.get_mut(t * len..(t + 1) * len)?;
+        Some(MatMut::from_column_major_slice_mut(slice, self.n, self.n))
+    }
+
+    /// K_t to write (m x n); `None` out of range.
+    fn k_mut(&mut self, t: usize) -> Option<MatMut<'_, f64>> {
+        let len = self.m * self.n;
+        let slice = self.k.get_mut(t * len..(t + 1) * len)?;
+        Some(MatMut::from_column_major_slice_mut(slice, self.m, self.n))
+    }
 }
 
 /// Validates `(A, B, R, Q_seq, terminal)`; returns `(n, m)`.
@@ -159,25 +246,24 @@ pub fn finite_discrete(
         ws.p_next.copy_from_ref(term);
         ws.p_next.symmetrize();
     }
-    // Built backwards (P_T first), each output matrix written once.
-    let mut p_seq: Vec<Mat<f64>> = Vec::with_capacity(t_len + 1);
-    let mut k_seq: Vec<Mat<f64>> = Vec::with_capacity(t_len);
-    p_seq.push(ws.p_next.to_mat());
-    for q in q_seq.iter().rev() {
+    // Filled backwards (P_T first), each output matrix written once, in place.
+    let mut sol = FiniteSolution::zeros(n, m, t_len + 1, t_len);
+    if let Some(dst) = sol.p_mut(t_len) {
+        ws.p_next.write_to(dst);
+    }
+    for (t, q) in q_seq.iter().enumerate().rev() {
         ws.p.copy_from_ref(q.as_ref());
         ws.advance()?;
-        p_seq.push(ws.p.to_mat());
-        k_seq.push(ws.k.to_mat());
+        if let Some(dst) = sol.p_mut(t) {
+            ws.p.write_to(dst);
+        }
+        if let Some(dst) = sol.k_mut(t) {
+            ws.k.write_to(dst);
+        }
         std::mem::swap(&mut ws.p, &mut ws.p_next);
     }
-    p_seq.reverse();
-    k_seq.reverse();
-    debug_assert_eq!(
-        (p_seq.len(), k_seq.len(), m),
-        (t_len + 1, t_len, ws.k.rows())
-    );
-    debug_assert!(p_seq.first().is_none_or(|p| p.nrows() == n));
-    Ok(FiniteSolution { p_seq, k_seq })
+    debug_assert_eq!(m, ws.k.rows());
+    Ok(sol)
 }
 
 /// Dormand–Prince 5(4) integrator of the Riccati ODE in time-to-go.
@@ -399,8 +485,7 @@ pub fn finite_continuous(
     validate::positive("dt", dt)?;
     let g = gain_matrix(b, &mut chol_r);
     let t_len = q_seq.len();
-    let mut p_seq: Vec<Mat<f64>> = (0..t_len).map(|_| Mat::zeros(n, n)).collect();
-    let mut k_seq: Vec<Mat<f64>> = (0..t_len).map(|_| Mat::zeros(m, n)).collect();
+    let mut sol = FiniteSolution::zeros(n, m, t_len, t_len);
     let mut p = Mat::<f64>::zeros(n, n);
     if let Some(term) = terminal {
         p.copy_from(term);
@@ -417,13 +502,15 @@ pub fn finite_continuous(
             };
             ode.interval(p.as_mut(), q_late.as_ref(), q_early.as_ref(), dt)?;
         }
-        if let (Some(ps), Some(ks)) = (p_seq.get_mut(i), k_seq.get_mut(i)) {
-            ps.copy_from(p.as_ref());
-            pd.copy_from_ref(p.as_ref());
-            mm(&mut kd, &bt, &pd);
-            chol_r.solve_dense(&mut kd);
-            kd.write_to(ks.as_mut());
+        if let Some(mut dst) = sol.p_mut(i) {
+            dst.copy_from(p.as_ref());
+        }
+        pd.copy_from_ref(p.as_ref());
+        mm(&mut kd, &bt, &pd);
+        chol_r.solve_dense(&mut kd);
+        if let Some(dst) = sol.k_mut(i) {
+            kd.write_to(dst);
         }
     }
-    Ok(FiniteSolution { p_seq, k_seq })
+    Ok(sol)
 }

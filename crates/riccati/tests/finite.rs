@@ -46,13 +46,15 @@ proptest! {
         let qs: Vec<Mat<f64>> = (0..t).map(|_| spd(&mut g, n, 1.0)).collect();
         let sol = finite_discrete(a.as_ref(), b.as_ref(), r.as_ref(), &qs, None).unwrap();
         let (ps, ks) = naive_recursion(&a, &b, &r, &qs);
-        prop_assert_eq!(sol.p_seq.len(), t + 1);
-        prop_assert_eq!(sol.k_seq.len(), t);
-        for (x, y) in sol.p_seq.iter().zip(&ps) {
-            prop_assert!(rel_diff(x, y) < 1e-10);
+        prop_assert_eq!(sol.p_seq().len(), t + 1);
+        prop_assert_eq!(sol.k_seq().len(), t);
+        prop_assert_eq!((sol.p_len(), sol.k_len(), sol.state_dim(), sol.input_dim()), (t + 1, t, n, m));
+        prop_assert!(sol.p(t + 1).is_none() && sol.k(t).is_none());
+        for (x, y) in sol.p_seq().zip(&ps) {
+            prop_assert!(rel_diff(&x.to_owned(), y) < 1e-10);
         }
-        for (x, y) in sol.k_seq.iter().zip(&ks) {
-            prop_assert!(rel_diff(x, y) < 1e-10);
+        for (x, y) in sol.k_seq().zip(&ks) {
+            prop_assert!(rel_diff(&x.to_owned(), y) < 1e-10);
         }
     }
 
@@ -67,12 +69,12 @@ proptest! {
         let dare = solve_dare(ad.as_ref(), bd.as_ref(), q.as_ref(), r.as_ref()).unwrap();
         let qs = vec![q.clone(); 4000];
         let fin = finite_discrete(ad.as_ref(), bd.as_ref(), r.as_ref(), &qs, None).unwrap();
-        prop_assert!(rel_diff(&fin.k_seq[0], &dare.k) < 1e-8);
+        prop_assert!(rel_diff(&fin.k(0).unwrap().to_owned(), &dare.k) < 1e-8);
         let (ac, bc) = double_integrator::continuous(d);
         let care = solve_care(ac.as_ref(), bc.as_ref(), q.as_ref(), r.as_ref()).unwrap();
         let qs = vec![q.clone(); 2001];
         let fin = finite_continuous(ac.as_ref(), bc.as_ref(), r.as_ref(), &qs, 0.05, None).unwrap();
-        prop_assert!(rel_diff(&fin.k_seq[0], &care.k) < 1e-7);
+        prop_assert!(rel_diff(&fin.k(0).unwrap().to_owned(), &care.k) < 1e-7);
     }
 }
 
@@ -91,7 +93,7 @@ fn continuous_matches_the_tanh_closed_form() {
             None,
         )
         .unwrap();
-        for (i, p) in sol.p_seq.iter().enumerate() {
+        for (i, p) in sol.p_seq().enumerate() {
             let tau = (50 - i) as f64 * dt;
             let exact = (q * r).sqrt() * (tau * (q / r).sqrt()).tanh();
             assert!(
@@ -99,7 +101,7 @@ fn continuous_matches_the_tanh_closed_form() {
                 "{i}: {} vs {exact}",
                 p[(0, 0)]
             );
-            assert!((sol.k_seq[i][(0, 0)] - exact / r).abs() <= 1e-9 * (exact / r) + 1e-300);
+            assert!((sol.k(i).unwrap()[(0, 0)] - exact / r).abs() <= 1e-9 * (exact / r) + 1e-300);
         }
     }
 }
@@ -147,11 +149,12 @@ fn continuous_with_linear_q_matches_a_fine_rk4() {
     let dt = 0.02;
     let sol = finite_continuous(a.as_ref(), b.as_ref(), r.as_ref(), &qs, dt, None).unwrap();
     let reference = rk4_reference(&a, &b, &r, &qs, dt, 400);
-    for (x, y) in sol.p_seq.iter().zip(&reference) {
+    for (x, y) in sol.p_seq().zip(&reference) {
+        let x = x.to_owned();
         assert!(
-            (x - y).norm_max() <= 1e-8 * y.norm_max().max(1e-300),
+            (&x - y).norm_max() <= 1e-8 * y.norm_max().max(1e-300),
             "{}",
-            rel_diff(x, y)
+            rel_diff(&x, y)
         );
     }
 }
@@ -169,7 +172,7 @@ fn terminal_cost_is_used() {
     )
     .unwrap();
     // B = 0: P_t = A² P_{t+1} = 2 everywhere, K = 0.
-    assert!(sol.p_seq.iter().all(|p| (p[(0, 0)] - 2.0).abs() < 1e-15));
+    assert!(sol.p_seq().all(|p| (p[(0, 0)] - 2.0).abs() < 1e-15));
     let sol = finite_continuous(
         mat![[0.0]].as_ref(),
         mat![[0.0]].as_ref(),
@@ -179,8 +182,8 @@ fn terminal_cost_is_used() {
         Some(term.as_ref()),
     )
     .unwrap();
-    assert_eq!(sol.p_seq.len(), 3);
-    assert!(sol.p_seq.iter().all(|p| (p[(0, 0)] - 2.0).abs() < 1e-13));
+    assert_eq!(sol.p_seq().len(), 3);
+    assert!(sol.p_seq().all(|p| (p[(0, 0)] - 2.0).abs() < 1e-13));
 }
 
 #[test]
@@ -279,7 +282,7 @@ fn min_intervention_matches_the_general_solvers() {
                         fd.kv[t][(i, j - d)]
                     }
                 });
-                assert!(rel_diff(&k, &sol.k_seq[t]) < 1e-12);
+                assert!(rel_diff(&k, &sol.k(t).unwrap().to_owned()) < 1e-12);
             }
             // Finite continuous.
             let fc =
@@ -294,7 +297,7 @@ fn min_intervention_matches_the_general_solvers() {
                         fc.kv[t][(i, j - d)]
                     }
                 });
-                assert!(rel_diff(&k, &sol.k_seq[t]) < 1e-9);
+                assert!(rel_diff(&k, &sol.k(t).unwrap().to_owned()) < 1e-9);
             }
             assert!(fc.kp[sigmas.len() - 1].norm_max() == 0.0);
         }

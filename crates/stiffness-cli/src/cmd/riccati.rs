@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
-use faer::Mat;
+use faer::{Mat, MatRef};
 use serde_json::{Map, Value, json};
 
 use crate::output::{check_json_finite, check_out_file, print_summary, write_atomic};
@@ -187,16 +187,18 @@ enum Solution {
 impl Solution {
     fn to_json(&self) -> Value {
         match self {
-            Self::Algebraic(s) => json!({"P": rows(&s.p), "K": rows(&s.k), "residual": s.residual}),
+            Self::Algebraic(s) => {
+                json!({"P": rows(s.p.as_ref()), "K": rows(s.k.as_ref()), "residual": s.residual})
+            }
             Self::Finite(s) => json!({
-                "P_seq": s.p_seq.iter().map(rows).collect::<Vec<_>>(),
-                "K_seq": s.k_seq.iter().map(rows).collect::<Vec<_>>(),
+                "P_seq": s.p_seq().map(rows).collect::<Vec<_>>(),
+                "K_seq": s.k_seq().map(rows).collect::<Vec<_>>(),
             }),
         }
     }
 }
 
-fn rows(m: &Mat<f64>) -> Value {
+fn rows(m: MatRef<'_, f64>) -> Value {
     Value::Array(
         (0..m.nrows())
             .map(|i| Value::Array((0..m.ncols()).map(|j| json!(m[(i, j)])).collect()))
