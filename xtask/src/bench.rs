@@ -11,8 +11,9 @@
 //! command line, single-threaded BLAS for the peers (environment variables and
 //! threadpoolctl). When Python with numpy, scipy and scikit-learn cannot be
 //! imported, the peers are skipped with a message and the table has no peer
-//! figures. `--quick` (CI smoke use, a few minutes) shortens every
-//! measurement: fewer EM iterations on both sides, criterion's `--quick`.
+//! figures. `--quick` (CI smoke use, under two minutes once built, Python
+//! not needed) shortens every measurement: fewer EM iterations on both
+//! sides and no N = 1e6 row, criterion's `--quick`, 2e4 GMR queries.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -162,6 +163,8 @@ struct Row {
     peer_name: &'static str,
     peer: Vec<f64>,
     target: Target,
+    /// One-minute load average when each run of the row started.
+    loads: Vec<f64>,
 }
 
 impl Row {
@@ -174,6 +177,7 @@ impl Row {
             peer_name: "",
             peer: Vec::new(),
             target,
+            loads: Vec::new(),
         }
     }
 
@@ -202,6 +206,43 @@ impl Row {
             Some(true) => "met",
             Some(false) => "not met",
             None => "no peer",
+        }
+    }
+
+    /// The range of the load averages of the runs, "a-b".
+    fn load_text(&self) -> String {
+        let lo = self.loads.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = self.loads.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if lo.is_finite() && hi.is_finite() {
+            format!("{lo:.1}-{hi:.1}")
+        } else {
+            "?".into()
+        }
+    }
+
+    /// The commands that measure the row by hand.
+    fn reproduce(&self) -> &'static str {
+        match self.key {
+            "em_1e5" | "em_1e5_cpu" | "em_1e6" | "em_1e6_cpu" => {
+                "`stiffness gmm fit --threads 1 --tol 0 --init START --max-iter A`, then B; \
+                 `python3 bench/peers/gmm_sklearn.py --json --n N --iters A B`"
+            }
+            "gmr_single" => {
+                "`cargo bench -p gmr --bench gmr -- gmr/predict_into`; `python3 bench/peers/gmr_python.py`"
+            }
+            "gmr_batch" => {
+                "`stiffness gmr --threads 1 ...`; `python3 bench/peers/gmr_python.py --json`"
+            }
+            "care_n8" | "dare_n8" | "care_n12" | "dare_n12" | "finite_n8" => {
+                "`cargo bench -p riccati --bench riccati`; `python3 bench/peers/riccati_scipy.py`"
+            }
+            "learn_planar" | "learn_planar_cpu" => {
+                "`stiffness learn --demos fixtures/arm/planar/DEMOS.csv --no-report --threads 1`"
+            }
+            "learn_26k" | "learn_26k_cpu" => {
+                "`stiffness demo --rate 100`, then `stiffness learn --demos demos.csv --no-report --threads 1`"
+            }
+            _ => "",
         }
     }
 
@@ -258,6 +299,27 @@ fn output(cmd: &mut Command) -> Result<String, String> {
         ));
     }
     String::from_utf8(out.stdout).map_err(|e| format!("{shown}: output is not UTF-8: {e}"))
+}
+
+/// User + system CPU seconds of the finished child processes of this process
+/// so far (`/proc/self/stat`, fields cutime and cstime, in 1/100 s); `None`
+/// where there is no such file.
+fn children_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The fields after the command name, which is in parentheses: state is
+    // field 3, cutime and cstime are fields 16 and 17.
+    let rest = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i - 3).and_then(|v| v.parse::<f64>().ok());
+    Some((ticks(16)? + ticks(17)?) / 100.0)
+}
+
+/// [`output`], and the CPU seconds (user + system) the command used.
+fn output_cpu(cmd: &mut Command) -> Result<(String, Option<f64>), String> {
+    let before = children_cpu_seconds();
+    let text = output(cmd)?;
+    let cpu = before.zip(children_cpu_seconds()).map(|(a, b)| b - a);
+    Ok((text, cpu))
 }
 
 /// The last line of `text` that parses as a JSON object.
@@ -409,6 +471,11 @@ fn cpu() -> String {
     format!("{model}, {n} processors")
 }
 
+/// The one-minute load average now (NaN where unknown).
+fn load_now() -> f64 {
+    loadavg().parse().unwrap_or(f64::NAN)
+}
+
 fn loadavg() -> String {
     std::fs::read_to_string("/proc/loadavg")
         .ok()
@@ -425,6 +492,8 @@ struct Inputs {
     gmr_model: PathBuf,
     gmr_queries: PathBuf,
     gmr_n: usize,
+    /// DEMOS.csv of 8 synthetic demos x ~400 samples x 8 markers (26k rows).
+    demos_26k: PathBuf,
 }
 
 fn prepare(quick: bool) -> Result<Inputs, String> {
@@ -457,7 +526,14 @@ fn prepare(quick: bool) -> Result<Inputs, String> {
     let examples = root.join("target/release/examples");
     let start = dir.join("em_start.json");
     let mut em = Vec::new();
-    for n in [100_000usize, 1_000_000] {
+    // --quick (CI smoke use) leaves out the 1e6-row set: writing and reading
+    // it alone takes longer than the rest of the quick comparison.
+    let sizes: &[usize] = if quick {
+        &[100_000]
+    } else {
+        &[100_000, 1_000_000]
+    };
+    for &n in sizes {
         let csv = dir.join(format!("em_{n}.csv"));
         let text = output(Command::new(examples.join("em_data")).args([
             &n.to_string(),
@@ -475,7 +551,20 @@ fn prepare(quick: bool) -> Result<Inputs, String> {
         &*gmr_model.to_string_lossy(),
         &*gmr_queries.to_string_lossy(),
     ]))?;
+    // `stiffness demo --rate 100`: 8 demos of ~400 samples of 8 markers.
+    let demo_dir = dir.join("demo26k");
+    let _ = std::fs::remove_dir_all(&demo_dir);
+    output(Command::new(root.join("target/release/stiffness")).args([
+        "demo",
+        "--out",
+        &demo_dir.to_string_lossy(),
+        "--rate",
+        "100",
+        "--threads",
+        "1",
+    ]))?;
     Ok(Inputs {
+        demos_26k: demo_dir.join("demos.csv"),
         dir,
         bin: root.join("target/release/stiffness"),
         em,
@@ -486,10 +575,11 @@ fn prepare(quick: bool) -> Result<Inputs, String> {
     })
 }
 
-/// `stiffness gmm fit` seconds of `iters` iterations from the fixed start.
-fn fit_seconds(inp: &Inputs, data: &Path, iters: usize) -> Result<f64, String> {
+/// `stiffness gmm fit` seconds of `iters` iterations from the fixed start
+/// (its fit_seconds), and the CPU seconds of the whole command.
+fn fit_seconds(inp: &Inputs, data: &Path, iters: usize) -> Result<(f64, Option<f64>), String> {
     let out = inp.dir.join("em_fit.json");
-    let text = output(Command::new(&inp.bin).args([
+    let (text, cpu) = output_cpu(Command::new(&inp.bin).args([
         "gmm",
         "fit",
         "--data",
@@ -514,7 +604,7 @@ fn fit_seconds(inp: &Inputs, data: &Path, iters: usize) -> Result<f64, String> {
             "stiffness gmm fit ran {got} iterations, not {iters}"
         ));
     }
-    field(&v, "fit_seconds", "stiffness gmm fit")
+    Ok((field(&v, "fit_seconds", "stiffness gmm fit")?, cpu))
 }
 
 /// `cargo xtask bench --compare`. Returns the rows written.
@@ -549,6 +639,20 @@ fn compare(o: &BenchOptions) -> Result<Vec<Value>, String> {
         Row::new(
             "em_1e6",
             "EM iteration, N = 1e6, D = 6, K = 10 (`gmm fit`)",
+            "ms",
+            Target::RatioAtLeast(20.0),
+        )
+        .with_peer("scikit-learn"),
+        Row::new(
+            "em_1e5_cpu",
+            "EM iteration, N = 1e5, CPU time (whole `gmm fit` process)",
+            "ms",
+            Target::RatioAtLeast(20.0),
+        )
+        .with_peer("scikit-learn"),
+        Row::new(
+            "em_1e6_cpu",
+            "EM iteration, N = 1e6, CPU time (whole `gmm fit` process)",
             "ms",
             Target::RatioAtLeast(20.0),
         )
@@ -608,15 +712,45 @@ fn compare(o: &BenchOptions) -> Result<Vec<Value>, String> {
             "s",
             Target::AtMost(0.12),
         ),
+        Row::new(
+            "learn_26k",
+            "`learn` on 8 demos x ~400 samples x 8 markers (26k rows), `--no-report` (learn_seconds)",
+            "s",
+            Target::AtMost(0.2),
+        ),
+        Row::new(
+            "learn_planar_cpu",
+            "`learn` on fixtures/arm/planar, CPU time of the whole process (reading, writing included)",
+            "s",
+            Target::AtMost(0.12),
+        ),
+        Row::new(
+            "learn_26k_cpu",
+            "`learn` on the 26k rows, CPU time of the whole process (reading, writing included)",
+            "s",
+            Target::AtMost(0.2),
+        ),
     ];
     let idx = |key: &str| rows.iter().position(|r| r.key == key).unwrap_or(0);
-    let (e5, e6, gs, gb, ln) = (
+    let (e5, e6, gs, gb) = (
         idx("em_1e5"),
         idx("em_1e6"),
         idx("gmr_single"),
         idx("gmr_batch"),
-        idx("learn_planar"),
     );
+    let (e5c, e6c) = (idx("em_1e5_cpu"), idx("em_1e6_cpu"));
+    let learn_rows = [
+        (
+            idx("learn_planar"),
+            idx("learn_planar_cpu"),
+            workspace_root().join("fixtures/arm/planar/DEMOS.csv"),
+        ),
+        (
+            idx("learn_26k"),
+            idx("learn_26k_cpu"),
+            inp.demos_26k.clone(),
+        ),
+    ];
     let riccati_rows = [
         (idx("care_n8"), "are/care_di_n8", "care_di_n8"),
         (idx("dare_n8"), "are/dare_di_n8", "dare_di_n8"),
@@ -632,16 +766,24 @@ fn compare(o: &BenchOptions) -> Result<Vec<Value>, String> {
     let mut checked_data = false;
     for run in 0..o.runs {
         eprintln!("xtask: run {} of {} (load {})", run + 1, o.runs, loadavg());
+        let load = load_now();
+        for r in &mut rows {
+            r.loads.push(load);
+        }
         // EM, both sizes.
-        for (slot, (n, csv, sums)) in [e5, e6].into_iter().zip(&inp.em) {
+        let slots = [(e5, e5c), (e6, e6c)];
+        for ((slot, cpu_slot), (n, csv, sums)) in slots.into_iter().zip(&inp.em) {
             let (a, b) = if *n == 100_000 {
                 em_iters[0]
             } else {
                 em_iters[1]
             };
-            let ta = fit_seconds(&inp, csv, a)?;
-            let tb = fit_seconds(&inp, csv, b)?;
+            let (ta, ca) = fit_seconds(&inp, csv, a)?;
+            let (tb, cb) = fit_seconds(&inp, csv, b)?;
             rows[slot].ours.push((tb - ta) / (b - a) as f64 * 1e3);
+            if let (Some(ca), Some(cb)) = (ca, cb) {
+                rows[cpu_slot].ours.push((cb - ca) / (b - a) as f64 * 1e3);
+            }
             if let Some((py, _)) = &py {
                 let text = output(peer(py, "gmm_sklearn.py").args([
                     "--json",
@@ -669,6 +811,9 @@ fn compare(o: &BenchOptions) -> Result<Vec<Value>, String> {
                 rows[slot]
                     .peer
                     .push(field(&v, "ms_per_iter_wall", "gmm_sklearn.py")?);
+                rows[cpu_slot]
+                    .peer
+                    .push(field(&v, "ms_per_iter_cpu", "gmm_sklearn.py")?);
             }
         }
         checked_data = true;
@@ -730,24 +875,28 @@ fn compare(o: &BenchOptions) -> Result<Vec<Value>, String> {
             }
         }
         // learn.
-        let out = inp.dir.join(format!("learn_{run}"));
-        let _ = std::fs::remove_dir_all(&out);
-        let demos = workspace_root().join("fixtures/arm/planar/DEMOS.csv");
-        let text = output(Command::new(&inp.bin).args([
-            "learn",
-            "--demos",
-            &demos.to_string_lossy(),
-            "--out",
-            &out.to_string_lossy(),
-            "--no-report",
-            "--threads",
-            "1",
-        ]))?;
-        let v = last_json(&text, "stiffness learn")?;
-        rows[ln]
-            .ours
-            .push(field(&v, "learn_seconds", "stiffness learn")?);
-        let _ = std::fs::remove_dir_all(&out);
+        for (wall_slot, cpu_slot, demos) in &learn_rows {
+            let out = inp.dir.join(format!("learn_{run}"));
+            let _ = std::fs::remove_dir_all(&out);
+            let (text, cpu) = output_cpu(Command::new(&inp.bin).args([
+                "learn",
+                "--demos",
+                &demos.to_string_lossy(),
+                "--out",
+                &out.to_string_lossy(),
+                "--no-report",
+                "--threads",
+                "1",
+            ]))?;
+            let v = last_json(&text, "stiffness learn")?;
+            rows[*wall_slot]
+                .ours
+                .push(field(&v, "learn_seconds", "stiffness learn")?);
+            if let Some(cpu) = cpu {
+                rows[*cpu_slot].ours.push(cpu);
+            }
+            let _ = std::fs::remove_dir_all(&out);
+        }
     }
     let load_after = loadavg();
 
@@ -767,10 +916,18 @@ fn compare(o: &BenchOptions) -> Result<Vec<Value>, String> {
         if quick { " --quick" } else { "" },
         o.runs
     );
-    let _ = writeln!(md, "| work | ours | peer | peer / ours | target | status |");
-    let _ = writeln!(md, "|---|---|---|---|---|---|");
+    let _ = writeln!(
+        md,
+        "| work | ours | peer | peer / ours | target | status | load | reproduce |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
     let mut json_rows = Vec::new();
-    for r in &rows {
+    let skipped: Vec<&str> = rows
+        .iter()
+        .filter(|r| r.ours.is_empty())
+        .map(|r| r.work)
+        .collect();
+    for r in rows.iter().filter(|r| !r.ours.is_empty()) {
         let ours = median(&r.ours);
         let peer = median(&r.peer);
         let ratio = r.ratio();
@@ -782,13 +939,15 @@ fn compare(o: &BenchOptions) -> Result<Vec<Value>, String> {
         };
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} |",
             r.work,
             cell(ours),
             peer_cell,
             ratio.map_or("—".to_string(), |x| format!("{}x", fmt_num(x))),
             r.target_text(),
-            r.status()
+            r.status(),
+            r.load_text(),
+            r.reproduce()
         );
         json_rows.push(json!({
             "key": r.key,
@@ -801,6 +960,8 @@ fn compare(o: &BenchOptions) -> Result<Vec<Value>, String> {
             "ratio_peer_over_ours": ratio,
             "target": r.target_text(),
             "status": r.status(),
+            "load_average_runs": r.loads,
+            "reproduce": r.reproduce(),
         }));
     }
     let em_note = format!(
@@ -809,10 +970,24 @@ fn compare(o: &BenchOptions) -> Result<Vec<Value>, String> {
          GaussianMixture(covariance_type=\"full\") from the same start on the same data (checked by \
          checksum), timed the same way. GMR batch: `stiffness gmr --threads 1` predict_seconds / {} \
          queries; numpy peer vectorised over the same queries. CARE/DARE/finite: criterion medians \
-         vs SciPy / NumPy best-of-repeats per call. learn: no peer.\n",
+         vs SciPy / NumPy best-of-repeats per call. learn: no peer. CPU rows: user + system \
+         seconds of the finished processes (1/100 s ticks; for EM the difference of the two \
+         runs, so reading the data cancels), the peer's process_time the same way; on a loaded \
+         machine they show the work done where the wall-clock rows show the share of the \
+         processors the run got.\n",
         em_iters[0].1, em_iters[0].0, em_iters[1].1, em_iters[1].0, inp.gmr_n
     );
     md.push_str(&em_note);
+    if !skipped.is_empty() {
+        let _ = writeln!(md, "\nNot measured with --quick: {}.", skipped.join("; "));
+    }
+    if py.is_none() {
+        let _ = writeln!(
+            md,
+            "\nNo peer figures: Python with numpy, scipy and scikit-learn was not found, so \
+             only the absolute targets were checked."
+        );
+    }
     let report = json!({
         "date": date,
         "cpu": cpu,
