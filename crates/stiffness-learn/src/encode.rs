@@ -87,6 +87,8 @@ pub(crate) struct Encoded {
     pub iterations: usize,
     pub converged: bool,
     pub avg_log_likelihood: f64,
+    /// Average log-likelihood at each iteration's E-step.
+    pub history: Vec<f64>,
 }
 
 /// Standardises the rows and fits the mixture with `k` components (the
@@ -122,6 +124,7 @@ pub(crate) fn encode(
         iterations: fit.iterations,
         converged: fit.converged,
         avg_log_likelihood: fit.avg_log_likelihood,
+        history: fit.history,
     })
 }
 

@@ -35,7 +35,15 @@
 //!    [`MODEL_VERSION`] ([`Model::to_cbor`]).
 //! 7. **Reproduction** ([`reproduce()`], [`reproduce_static`], [`static_pose`]):
 //!    eq. (5) drives every link from the mean initial shape;
-//!    `reproduction_rmse` compares the resulting markers with the demos' mean.
+//!    [`reproduction_metrics`] compares the resulting markers with the demos'
+//!    mean: all markers over the whole task (`reproduction_rmse`) and the tip
+//!    by phase (`tip_error_final` over t >= 0.8, `tip_error_end` at t = 1),
+//!    each beside the demos' own spread.
+//!
+//! A run that succeeds may still have met problems (K capped by the data, EM
+//! stopped before converging, a rest length that hints at millimetres, a
+//! degenerate GMM component): [`LearnWarning`]s in
+//! [`LearnStats::warnings`].
 //!
 //! [`synthetic`] generates demonstrations of the paper's reaching task.
 //! Everything over the (t, s) grid is a [`Grid`] (rows: t, columns: s); the
@@ -81,6 +89,7 @@ mod encode;
 mod error;
 mod gains;
 mod kinematics;
+mod metrics;
 mod model;
 mod pipeline;
 mod prepare;
@@ -90,11 +99,13 @@ mod settings;
 mod smooth;
 pub mod synthetic;
 mod table;
+mod warnings;
 
 pub use continuum_kinematics::{Demo, Recordings};
 pub use encode::{COLUMNS, Standardisation, effective_components};
 pub use error::{LearnError, Stage};
 pub use gains::{GainField, contrast, matrix_scalar, window_mean};
+pub use metrics::{FINAL_PHASE_START, ReproductionMetrics, reproduction_metrics};
 pub use model::{BasePose, MODEL_FORMAT, MODEL_VERSION, Model};
 pub use nalgebra::{Matrix4, Point3, Vector4};
 pub use pipeline::{LearnStats, Learned, StageSeconds, check_recordings, learn};
@@ -109,6 +120,10 @@ pub use settings::{
     MAX_DEGREE, NormKind, PSplineSettings, PolynomialSettings, SmootherKind, ValidLearnSettings,
 };
 pub use table::stiffness_table;
+pub use warnings::{
+    DEGENERATE_FACTOR, DegenerateComponent, LearnWarning, REST_LENGTH_RANGE,
+    degenerate_components,
+};
 pub use ts_grid::Grid;
 
 /// The README's examples, compiled and run as doctests.

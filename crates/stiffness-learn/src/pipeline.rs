@@ -10,8 +10,10 @@ use ts_grid::Grid;
 use crate::error::Stage;
 use crate::gains::{self, contrast};
 use crate::model::{Model, ModelParts};
-use crate::prepare::{self, markers_at};
+use crate::prepare;
+use crate::metrics::{ReproductionMetrics, reproduction_metrics};
 use crate::reproduce::{self, Perturbation, Trajectory};
+use crate::warnings::{self, LearnWarning};
 use crate::{LearnError, Recordings, ValidLearnSettings, encode, kinematics, regress, smooth};
 
 /// Wall-clock seconds of each stage.
@@ -44,10 +46,12 @@ pub struct LearnStats {
     pub components: usize,
     /// Marker error of the smoothed joint surfaces (m).
     pub fit_rmse: f64,
-    /// Error of the reproduction from the mean initial shape against the mean demonstration (m).
-    pub reproduction_rmse: f64,
-    /// Root mean square distance of the demos' markers from their mean (m), for scale.
-    pub demo_spread_rmse: f64,
+    /// The reproduction from the mean initial shape against the demos' mean
+    /// (m): all markers over the whole task, and the tip over the task, the
+    /// final phase and at t = 1, each with the demos' own spread for scale.
+    /// Serialised as its fields (`reproduction_rmse`, `tip_error_final`, ...).
+    #[serde(flatten)]
+    pub reproduction: ReproductionMetrics,
     /// Mean kp_t_norm over (t >= 0.8, s >= 0.5) over its mean over (t <= explore_end, s >= 0.5).
     pub kp_t_contrast_distal: Option<f64>,
     /// The same for s < 0.5.
@@ -70,8 +74,9 @@ pub struct LearnStats {
     pub stage_seconds: StageSeconds,
     /// Total computation time (s).
     pub learn_seconds: f64,
-    /// Warnings (e.g. a single demonstration).
-    pub warnings: Vec<String>,
+    /// What the run met and got past, in the order the stages met it
+    /// (serialised as their texts).
+    pub warnings: Vec<LearnWarning>,
 }
 
 /// Everything a learning run produces.
@@ -131,15 +136,17 @@ impl Learned {
 
 /// Checks the recordings against the settings before any work (at least one
 /// demo, three markers, consistent samples, finite numbers, increasing times,
-/// enough samples for the smoother); returns the warnings. [`learn`] runs it
-/// too; call it first to report problems before preparing anything else.
+/// enough samples for the smoother); returns the warnings about the
+/// recordings ([`LearnWarning::SingleDemonstration`]). [`learn`] runs it too
+/// and starts its own warnings with these; call it first to report problems
+/// before preparing anything else.
 ///
 /// # Errors
 /// [`LearnError::InvalidDemos`] naming the demo and sample.
 pub fn check_recordings(
     rec: &Recordings,
     settings: &ValidLearnSettings,
-) -> Result<Vec<String>, LearnError> {
+) -> Result<Vec<LearnWarning>, LearnError> {
     prepare::check_recordings(rec, settings.smoother.min_samples())
 }
 
@@ -190,7 +197,7 @@ pub fn learn(
     settings: &ValidLearnSettings,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Learned, LearnError> {
-    let warnings = check_recordings(rec, settings)?;
+    let mut warnings = check_recordings(rec, settings)?;
     let start = Instant::now();
     let mut st = StageSeconds::default();
     let n = settings.links;
@@ -201,6 +208,10 @@ pub fn learn(
         Some(l) => l,
         None => kinematics::estimate_rest_length(rec)?,
     };
+    warnings.extend(warnings::rest_length_warning(
+        rest_length,
+        settings.rest_length.is_none(),
+    ));
     let base = kinematics::estimate_base(rec)?;
     let chain = Chain::new(n, rest_length, base)
         .map_err(kinematics::kin_error(Stage::JointVariables, "the chain"))?;
@@ -240,6 +251,22 @@ pub fn learn(
     let k = encode::effective_components(settings.gmm.components, n_rows, nt);
     let enc = encode::encode(rows, k, &settings.gmm)?;
     st.gmm = clock.elapsed().as_secs_f64();
+    warnings.extend(warnings::components_warning(
+        settings.gmm.components,
+        k,
+        n_rows,
+        nt,
+    ));
+    warnings.extend(warnings::em_warning(
+        enc.converged,
+        enc.iterations,
+        &enc.history,
+        settings.gmm.tol,
+    ));
+    let degenerate = warnings::degenerate_in(&enc.gmm, &enc.std, settings.gmm.reg);
+    if !degenerate.is_empty() {
+        warnings.push(LearnWarning::DegenerateComponents(degenerate));
+    }
 
     progress("GMR");
     let clock = Instant::now();
@@ -283,7 +310,7 @@ pub fn learn(
     progress("reproduction");
     let clock = Instant::now();
     let reproduction = reproduce::reproduce(&model, &Perturbation::default())?;
-    let (reproduction_rmse, demo_spread_rmse) = reproduction_error(rec, &demos, &reproduction);
+    let metrics = reproduction_metrics(rec, &reproduction)?;
     st.reproduction = clock.elapsed().as_secs_f64();
 
     let norm = settings.norm;
@@ -296,8 +323,7 @@ pub fn learn(
         links: n,
         components: k,
         fit_rmse,
-        reproduction_rmse,
-        demo_spread_rmse,
+        reproduction: metrics,
         kp_t_contrast_distal: contrast(&kp_t_norm, &grid_t, &grid_s, ee, (0.5, 1.0)),
         kp_t_contrast_proximal: contrast(&kp_t_norm, &grid_t, &grid_s, ee, (0.0, 0.5 - 1e-9)),
         kp_s_contrast_distal: contrast(&kp_s_norm, &grid_t, &grid_s, ee, (0.5, 1.0)),
@@ -321,47 +347,6 @@ pub fn learn(
         demo_velocities,
         reproduction,
     })
-}
-
-/// RMS distance of the reproduced markers from the demos' mean markers at the
-/// same normalised times, and the demos' own RMS spread about that mean.
-fn reproduction_error(
-    rec: &Recordings,
-    demos: &[prepare::DemoJoints],
-    traj: &Trajectory,
-) -> (f64, f64) {
-    let mut sq = 0.0;
-    let mut spread = 0.0;
-    let mut n = 0usize;
-    let mut ns = 0usize;
-    for (i, &t) in traj.t.iter().enumerate() {
-        let each: Vec<Vec<Point3<f64>>> = rec
-            .demos
-            .iter()
-            .zip(demos)
-            .map(|(d, dj)| markers_at(&dj.t, &d.markers, t))
-            .collect();
-        let m = rec.n_markers;
-        for mk in 0..m {
-            let mean = each
-                .iter()
-                .map(|e| e[mk].coords)
-                .sum::<nalgebra::Vector3<f64>>()
-                / each.len() as f64;
-            if let Some(p) = traj.markers.get(i).and_then(|v| v.get(mk)) {
-                sq += (nalgebra::Vector3::new(p[0], p[1], p[2]) - mean).norm_squared();
-                n += 1;
-            }
-            for e in &each {
-                spread += (e[mk].coords - mean).norm_squared();
-                ns += 1;
-            }
-        }
-    }
-    (
-        (sq / n.max(1) as f64).sqrt(),
-        (spread / ns.max(1) as f64).sqrt(),
-    )
 }
 
 #[cfg(test)]

@@ -7,6 +7,7 @@ use rayon::prelude::*;
 
 use crate::error::Stage;
 use crate::kinematics::{Extractor, Joint};
+use crate::warnings::LearnWarning;
 use crate::{LearnError, Recordings};
 
 /// Fewest samples a demonstration must have.
@@ -28,11 +29,11 @@ pub(crate) struct DemoJoints {
 /// Checks the recordings before any work: at least one demo, at least three
 /// markers, every sample with all markers, finite coordinates, strictly
 /// increasing times, at least `min_samples` samples (and [`MIN_SAMPLES`]).
-/// Returns the warnings (e.g. a single demonstration).
+/// Returns the warnings (a single demonstration).
 pub(crate) fn check_recordings(
     rec: &Recordings,
     min_samples: usize,
-) -> Result<Vec<String>, LearnError> {
+) -> Result<Vec<LearnWarning>, LearnError> {
     let bad = |m: String| Err(LearnError::InvalidDemos(m));
     if rec.demos.is_empty() {
         return bad("no demonstrations".into());
@@ -97,11 +98,7 @@ pub(crate) fn check_recordings(
     }
     let mut warnings = Vec::new();
     if rec.demos.len() == 1 {
-        warnings.push(
-            "a single demonstration: its variability across demonstrations cannot be learned, \
-             the stiffness reflects only the smoothing residual and the mixture's spread"
-                .to_string(),
-        );
+        warnings.push(LearnWarning::SingleDemonstration);
     }
     Ok(warnings)
 }
@@ -212,8 +209,8 @@ mod tests {
             n_markers: 3,
         };
         let w = check_recordings(&rec, 4).unwrap();
-        assert_eq!(w.len(), 1);
-        assert!(w[0].contains("single demonstration"));
+        assert_eq!(w, vec![LearnWarning::SingleDemonstration]);
+        assert!(w[0].to_string().contains("single demonstration"));
     }
 
     #[test]

@@ -78,10 +78,10 @@ fn planar_fixture_end_to_end() {
     assert_eq!((st.demos, st.markers, st.links), (6, 6, 8));
     assert!(st.fit_rmse < 0.003, "fit_rmse {}", st.fit_rmse);
     assert!(
-        st.reproduction_rmse < st.demo_spread_rmse,
+        st.reproduction.reproduction_rmse < st.reproduction.demo_spread_rmse,
         "{} vs {}",
-        st.reproduction_rmse,
-        st.demo_spread_rmse
+        st.reproduction.reproduction_rmse,
+        st.reproduction.demo_spread_rmse
     );
     let c = st.kp_t_contrast_distal.unwrap();
     assert!(c > 2.0, "distal contrast {c}");
@@ -277,7 +277,7 @@ fn reproduction_from_the_mean_stays_near_the_mean_and_recovers_from_a_push() {
         .flat_map(|(a, b)| a.iter().zip(b).map(|(p, q)| dist(*p, *q)))
         .collect();
     let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
-    let spread = l.stats().demo_spread_rmse;
+    let spread = l.stats().reproduction.demo_spread_rmse;
     assert!(
         rms < 0.5 * spread,
         "static pose error {rms} against the demos' spread {spread}"
@@ -302,7 +302,8 @@ fn infinite_horizon_and_single_demo_are_defined() {
             ..small()
         };
         let l = learn(&syn.recordings, &s.check().unwrap(), &mut |_| {}).unwrap();
-        assert_eq!(l.stats().warnings.len(), 1);
+        let w = &l.stats().warnings;
+        assert_eq!(w[0], stiffness_learn::LearnWarning::SingleDemonstration, "{w:?}");
         assert!(l.kp_t_norm().iter().all(|v| v.is_finite() && *v > 0.0));
     }
 }

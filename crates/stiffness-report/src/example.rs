@@ -192,6 +192,7 @@ impl ReportInput {
             arm_snapshots,
             reproduction,
             explore_end: Some(0.55),
+            warnings: Vec::new(),
         }
     }
 }

@@ -113,6 +113,16 @@ pub(crate) fn page(
         out,
         "<li><a href=\"#numbers\">The numbers and settings</a></li>\n</ol></nav>"
     );
+    if !input.warnings.is_empty() {
+        let _ = writeln!(
+            out,
+            "<div class=\"notes warnings\"><p><strong>Warnings of the run.</strong></p><ul>"
+        );
+        for w in &input.warnings {
+            let _ = writeln!(out, "<li>{}</li>", escape(w));
+        }
+        let _ = writeln!(out, "</ul></div>");
+    }
     if !notes.items.is_empty() {
         let _ = writeln!(
             out,

@@ -108,4 +108,8 @@ pub struct ReportInput {
     pub reproduction: Vec<ArmSnapshot>,
     /// Normalised time where the exploration phase is believed to end, if known (drawn as a line).
     pub explore_end: Option<f64>,
+    /// What the run warned about (one sentence each), shown in a box at the
+    /// top of the page; empty: no box.
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }

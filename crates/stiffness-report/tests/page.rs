@@ -67,3 +67,20 @@ fn pipeline_sized_page_stays_small() {
     let mb = report.html.len() as f64 / 1e6;
     assert!(mb < 4.0, "report.html is {mb:.2} MB");
 }
+
+#[test]
+fn warnings_are_listed_escaped_at_the_top_and_absent_without_any() {
+    let mut input = ReportInput::example(10, 5, 2);
+    let quiet = render(&input).expect("renders").html;
+    assert!(!quiet.contains("Warnings of the run"));
+    input.warnings = vec![
+        "GMM components: 200 requested, 50 used".to_string(),
+        "rest length <398 m>".to_string(),
+    ];
+    let html = render(&input).expect("renders").html;
+    let box_at = html.find("Warnings of the run").expect("a warnings box");
+    let first_figure = html.find("<section id=").expect("figures");
+    assert!(box_at < first_figure, "the box comes before the figures");
+    assert!(html.contains("<li>GMM components: 200 requested, 50 used</li>"));
+    assert!(html.contains("<li>rest length &lt;398 m&gt;</li>"));
+}

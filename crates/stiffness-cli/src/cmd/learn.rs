@@ -255,6 +255,11 @@ impl Progress {
         Self { bar }
     }
 
+    /// Runs `f` (which prints) with the bar hidden.
+    fn suspend(&self, f: impl FnOnce()) {
+        self.bar.suspend(f);
+    }
+
     fn stage(&self, name: &str) {
         self.bar.inc(1);
         self.bar.set_message(name.to_string());
@@ -267,31 +272,52 @@ impl Drop for Progress {
     }
 }
 
+/// The warnings of a run, each printed once as a `warning:` line on standard
+/// error when it is added, kept for summary.json's `warnings` and the report.
+#[derive(Debug, Default)]
+struct Warnings(Vec<String>);
+
+impl Warnings {
+    /// Prints and keeps `text`, unless it was added before.
+    fn add(&mut self, text: String) {
+        if !self.0.contains(&text) {
+            eprintln!("warning: {text}");
+            self.0.push(text);
+        }
+    }
+}
+
 /// Learns into the folder `out` (written as a unit, see [`outdir`]) and
-/// prints the summary; `warnings` (from checking the recordings) are printed
-/// first, `files` are written into the folder too, and `extra` is merged into
-/// the summary.
+/// prints the summary; `warnings` (from reading and checking the recordings)
+/// are printed first, then the output folder's and the learning run's;
+/// `files` are written into the folder too, and `extra` is merged into the
+/// summary. Unless `--quiet`, the report's path is the last line on
+/// standard error.
 fn learn_into(
     rec: &Recordings,
     settings: &ValidLearnSettings,
     out: (&Path, &FolderKind),
     files: Vec<(&str, Vec<u8>)>,
     method: &MethodOptions,
-    warnings: &[String],
+    warnings: Vec<String>,
     extra: Value,
 ) -> Result<(), CliError> {
-    for w in warnings {
-        eprintln!("warning: {w}");
-    }
+    let mut shown = Warnings::default();
+    warnings.into_iter().for_each(|w| shown.add(w));
     let mut dir = OutDir::begin(out.0, out.1)?;
     if let Some(w) = dir.foreign_warning() {
-        eprintln!("warning: {w}");
+        shown.add(w);
     }
     let progress = Progress::new(method.quiet);
     let learned =
         stiffness_learn::learn(rec, settings, &mut |s| progress.stage(s)).map_err(learn_error)?;
+    progress.suspend(|| {
+        for w in &learned.stats().warnings {
+            shown.add(w.to_string());
+        }
+    });
     progress.stage("writing");
-    let mut summary = summary_of(&learned, settings);
+    let mut summary = summary_of(&learned, settings, &shown.0);
     if let (Value::Object(s), Value::Object(e)) = (&mut summary, extra) {
         s.extend(e);
     }
@@ -321,7 +347,11 @@ fn learn_into(
         dir.write(&name, &bytes)?;
     }
     dir.commit(&mut summary)?;
-    print_summary(&summary)
+    print_summary(&summary)?;
+    if !method.quiet && !method.no_report {
+        eprintln!("report: {}", out.0.join("report.html").display());
+    }
+    Ok(())
 }
 
 /// The report's files (report.html first, then figures/*.svg).
@@ -338,8 +368,9 @@ fn render_report(
     Ok(files)
 }
 
-fn summary_of(l: &Learned, settings: &ValidLearnSettings) -> Value {
+fn summary_of(l: &Learned, settings: &ValidLearnSettings, warnings: &[String]) -> Value {
     let s = l.stats();
+    let m = &s.reproduction;
     let smoother = match settings.smoother {
         SmootherKind::PSpline(p) => {
             json!({"kind": "pspline", "segments_t": p.segments_t, "segments_s": p.segments_s})
@@ -353,8 +384,14 @@ fn summary_of(l: &Learned, settings: &ValidLearnSettings) -> Value {
         "components": s.components,
         "components_requested": settings.gmm.components,
         "fit_rmse": s.fit_rmse,
-        "reproduction_rmse": s.reproduction_rmse,
-        "demo_spread_rmse": s.demo_spread_rmse,
+        "reproduction_rmse": m.reproduction_rmse,
+        "demo_spread_rmse": m.demo_spread_rmse,
+        "tip_error_task": m.tip_error_task,
+        "tip_spread_task": m.tip_spread_task,
+        "tip_error_final": m.tip_error_final,
+        "tip_spread_final": m.tip_spread_final,
+        "tip_error_end": m.tip_error_end,
+        "tip_spread_end": m.tip_spread_end,
         "kp_t_contrast_distal": s.kp_t_contrast_distal,
         "kp_t_contrast_proximal": s.kp_t_contrast_proximal,
         "kp_s_contrast_distal": s.kp_s_contrast_distal,
@@ -373,7 +410,7 @@ fn summary_of(l: &Learned, settings: &ValidLearnSettings) -> Value {
         "gmm_avg_log_likelihood": s.gmm_avg_log_likelihood,
         "stage_seconds": s.stage_seconds,
         "learn_seconds": s.learn_seconds,
-        "warnings": s.warnings,
+        "warnings": warnings,
     })
 }
 
@@ -388,10 +425,11 @@ pub fn learn(args: &LearnArgs) -> Result<(), CliError> {
     let table = crate::table::read_table(&args.demos)?;
     let (rec, reader_warnings) = parse_demos(&table)?;
     learn_limits::check_learn_data(&args.method, &rec, &table.source)?;
-    let warnings = stiffness_learn::check_recordings(&rec, &settings).map_err(learn_error)?;
-    for w in reader_warnings {
-        eprintln!("warning: {w}");
-    }
+    let checked = stiffness_learn::check_recordings(&rec, &settings).map_err(learn_error)?;
+    let warnings = reader_warnings
+        .into_iter()
+        .chain(checked.iter().map(ToString::to_string))
+        .collect();
     let out = (args.out.as_path(), &outdir::LEARN);
     learn_into(
         &rec,
@@ -399,7 +437,7 @@ pub fn learn(args: &LearnArgs) -> Result<(), CliError> {
         out,
         Vec::new(),
         &args.method,
-        &warnings,
+        warnings,
         json!({}),
     )
 }
@@ -428,8 +466,11 @@ pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
             .with_explore_end(syn.mean_explore_end())
             .map_err(learn_error)?,
     };
-    let warnings =
-        stiffness_learn::check_recordings(&syn.recordings, &settings).map_err(learn_error)?;
+    let warnings = stiffness_learn::check_recordings(&syn.recordings, &settings)
+        .map_err(learn_error)?
+        .iter()
+        .map(ToString::to_string)
+        .collect();
     let recordings = demos_csv(&syn.recordings)?.into_bytes();
     let extra = json!({
         "synthetic_seconds": synth_seconds,
@@ -445,7 +486,7 @@ pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
         out,
         files,
         &args.method,
-        &warnings,
+        warnings,
         extra,
     )
 }

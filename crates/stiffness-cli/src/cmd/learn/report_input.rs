@@ -141,6 +141,10 @@ pub(crate) fn report_input(
         arm_snapshots,
         reproduction,
         explore_end: Some(m.settings().explore_end()),
+        warnings: summary["warnings"]
+            .as_array()
+            .map(|w| w.iter().filter_map(|v| v.as_str().map(String::from)).collect())
+            .unwrap_or_default(),
     })
 }
 
