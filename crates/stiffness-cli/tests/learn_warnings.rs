@@ -72,7 +72,8 @@ fn edited_planar(name: &str, edit: impl Fn(usize, &str) -> Option<String>) -> Pa
             out.push('\n');
         }
     }
-    let path = std::env::temp_dir().join(format!("stiffness-warn-{name}-{}.csv", std::process::id()));
+    let path =
+        std::env::temp_dir().join(format!("stiffness-warn-{name}-{}.csv", std::process::id()));
     std::fs::write(&path, out).expect("writes");
     path
 }
@@ -146,10 +147,8 @@ fn skipped_samples_name_the_demo_and_count_them() {
     let marker_col = column("marker");
     let csv = edited_planar("skip", |i, l| {
         let f: Vec<&str> = l.split(',').collect();
-        let drop = i > 0
-            && f[demo_col] == demo
-            && f[time_col] == time
-            && f[marker_col].trim() != "0";
+        let drop =
+            i > 0 && f[demo_col] == demo && f[time_col] == time && f[marker_col].trim() != "0";
         (!drop).then(|| l.to_string())
     });
     let out = scratch("skip");
@@ -217,7 +216,14 @@ fn a_constant_training_column_makes_degenerate_components() {
     let (s, err) = ok(&learn(
         &planar(),
         &out,
-        &["--train-s", "1", "--components", "3", "--no-report", "--quiet"],
+        &[
+            "--train-s",
+            "1",
+            "--components",
+            "3",
+            "--no-report",
+            "--quiet",
+        ],
     ));
     let w = warned(&s, &err, "degenerate");
     assert!(
@@ -247,7 +253,9 @@ fn tip_metrics_are_in_the_summary_and_consistent() {
     // the final window is a subset of the task: its mean square can exceed
     // the task's only by the ratio of the grid times (40 against 8 here: t = 32/39 .. 1)
     let n_final = 8.0;
-    assert!(get("tip_error_final").powi(2) * n_final <= get("tip_error_task").powi(2) * 40.0 + 1e-12);
+    assert!(
+        get("tip_error_final").powi(2) * n_final <= get("tip_error_task").powi(2) * 40.0 + 1e-12
+    );
     // the demos agree more at the end than over the whole task (the fixtures' design)
     assert!(get("tip_spread_final") < get("tip_spread_task"));
     // the tip at t = 1 is one of the final window's points

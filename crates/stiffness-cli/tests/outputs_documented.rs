@@ -50,18 +50,26 @@ fn every_summary_key_and_csv_column_is_documented() {
     keys(&summary, &mut all);
     assert!(all.len() > 30, "a real summary: {all:?}");
     let missing: Vec<&String> = all.iter().filter(|k| !named(&doc, k)).collect();
-    assert!(missing.is_empty(), "summary keys not in docs/outputs.md: {missing:?}");
+    assert!(
+        missing.is_empty(),
+        "summary keys not in docs/outputs.md: {missing:?}"
+    );
 
     let csv = std::fs::read_to_string(out.join("stiffness.csv")).expect("stiffness.csv");
     let header: Vec<&str> = csv.lines().next().expect("header").split(',').collect();
     assert_eq!(header.len(), 22);
     let missing: Vec<&&str> = header.iter().filter(|c| !named(&doc, c)).collect();
-    assert!(missing.is_empty(), "stiffness.csv columns not in docs/outputs.md: {missing:?}");
+    assert!(
+        missing.is_empty(),
+        "stiffness.csv columns not in docs/outputs.md: {missing:?}"
+    );
 
     // and every file the folder holds
     for entry in summary["manifest"].as_array().expect("manifest") {
         let file = entry["file"].as_str().expect("name");
-        let shown = file.strip_prefix("figures/").map_or(file.to_string(), |_| "figures/NAME.svg".into());
+        let shown = file
+            .strip_prefix("figures/")
+            .map_or(file.to_string(), |_| "figures/NAME.svg".into());
         assert!(named(&doc, &shown), "file {file} not in docs/outputs.md");
     }
     let _ = std::fs::remove_dir_all(&out);

@@ -120,11 +120,10 @@ pub use settings::{
     MAX_DEGREE, NormKind, PSplineSettings, PolynomialSettings, SmootherKind, ValidLearnSettings,
 };
 pub use table::stiffness_table;
-pub use warnings::{
-    DEGENERATE_FACTOR, DegenerateComponent, LearnWarning, REST_LENGTH_RANGE,
-    degenerate_components,
-};
 pub use ts_grid::Grid;
+pub use warnings::{
+    DEGENERATE_FACTOR, DegenerateComponent, LearnWarning, REST_LENGTH_RANGE, degenerate_components,
+};
 
 /// The README's examples, compiled and run as doctests.
 #[cfg(doctest)]

@@ -75,7 +75,11 @@ pub fn reproduction_metrics(
     rec: &Recordings,
     traj: &Trajectory,
 ) -> Result<ReproductionMetrics, LearnError> {
-    let bad = |m: String| Err(LearnError::InvalidRequest(format!("reproduction metrics: {m}")));
+    let bad = |m: String| {
+        Err(LearnError::InvalidRequest(format!(
+            "reproduction metrics: {m}"
+        )))
+    };
     let m = rec.n_markers;
     if rec.demos.is_empty() || traj.t.is_empty() || m == 0 {
         return bad("no demonstrations, grid times or markers".into());
@@ -93,7 +97,11 @@ pub fn reproduction_metrics(
     {
         return bad(format!("demo {} has no samples or mismatched ones", d.id));
     }
-    let times: Vec<Vec<f64>> = rec.demos.iter().map(|d| normalised_times(&d.times)).collect();
+    let times: Vec<Vec<f64>> = rec
+        .demos
+        .iter()
+        .map(|d| normalised_times(&d.times))
+        .collect();
     let tip = m - 1;
     let last = traj.t.len() - 1;
     let (mut all, mut spread) = (Rms::default(), Rms::default());

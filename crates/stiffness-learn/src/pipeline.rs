@@ -9,9 +9,9 @@ use ts_grid::Grid;
 
 use crate::error::Stage;
 use crate::gains::{self, contrast};
+use crate::metrics::{ReproductionMetrics, reproduction_metrics};
 use crate::model::{Model, ModelParts};
 use crate::prepare;
-use crate::metrics::{ReproductionMetrics, reproduction_metrics};
 use crate::reproduce::{self, Perturbation, Trajectory};
 use crate::warnings::{self, LearnWarning};
 use crate::{LearnError, Recordings, ValidLearnSettings, encode, kinematics, regress, smooth};

@@ -23,9 +23,10 @@ use crate::encode::{COLUMNS, Standardisation};
 pub const REST_LENGTH_RANGE: (f64, f64) = (0.01, 5.0);
 
 /// A GMM component is degenerate when its covariance (standardised units)
-/// has an eigenvalue below this many times the regulariser: the data add
-/// almost nothing to the regulariser along that direction.
-pub const DEGENERATE_FACTOR: f64 = 10.0;
+/// has an eigenvalue below this many times the regulariser: along that
+/// direction the data add less variance than the regulariser itself, so the
+/// regulariser alone holds the component up.
+pub const DEGENERATE_FACTOR: f64 = 2.0;
 
 /// A problem a run met and got past.
 #[derive(Debug, Clone, PartialEq)]
@@ -292,7 +293,10 @@ mod tests {
         assert_eq!(rest_length_warning(5.0, false), None);
         let w = rest_length_warning(398.58, true).expect("warns");
         let text = w.to_string();
-        assert!(text.contains("398.58") && text.contains("millimetres"), "{text}");
+        assert!(
+            text.contains("398.58") && text.contains("millimetres"),
+            "{text}"
+        );
         assert!(text.contains("estimated"), "{text}");
         assert!(rest_length_warning(0.005, false).is_some());
     }
@@ -324,8 +328,13 @@ mod tests {
             }
         );
         let text = w.to_string();
-        assert!(text.contains("--max-iter 3") && text.contains("5.000e-1"), "{text}");
-        let one = em_warning(false, 1, &[1.0], 1e-3).expect("warns").to_string();
+        assert!(
+            text.contains("--max-iter 3") && text.contains("5.000e-1"),
+            "{text}"
+        );
+        let one = em_warning(false, 1, &[1.0], 1e-3)
+            .expect("warns")
+            .to_string();
         assert!(one.contains("one iteration"), "{one}");
     }
 
@@ -340,9 +349,9 @@ mod tests {
         let std = Standardisation::from_rows(&rows);
         let reg = 1e-4;
         let round = faer::Mat::<f64>::identity(6, 6);
-        // variance 2e-4 along theta_y only: below 10 reg = 1e-3
+        // variance 1.5e-4 along theta_y only: below 2 reg = 2e-4
         let flat = faer::Mat::from_fn(6, 6, |i, j| match (i, j) {
-            (3, 3) => 2e-4,
+            (3, 3) => 1.5e-4,
             (i, j) if i == j => 1.0,
             _ => 0.0,
         });
@@ -356,7 +365,7 @@ mod tests {
         assert_eq!(found.len(), 1, "{found:?}");
         let d = found[0];
         assert_eq!((d.component, d.axis), (1, "theta_y"));
-        assert!((d.variance - 2e-4).abs() < 1e-12);
+        assert!((d.variance - 1.5e-4).abs() < 1e-12);
         // the mean in physical t, s
         assert!((d.t - (std.centre()[0] + std.scale()[0])).abs() < 1e-12);
         assert!((d.s - (std.centre()[1] - std.scale()[1])).abs() < 1e-12);
@@ -364,14 +373,17 @@ mod tests {
         assert!(
             text.starts_with("1 GMM component is degenerate")
                 && text.contains("component 1 (mean t = ")
-                && text.contains("along theta_y: 2.000e-4"),
+                && text.contains("along theta_y: 1.500e-4"),
             "{text}"
         );
         // a larger regulariser makes the round one degenerate too
-        let both = degenerate_in(&gmm, &std, 0.2);
+        let both = degenerate_in(&gmm, &std, 0.6);
         assert_eq!(both.len(), 2);
         let text = LearnWarning::DegenerateComponents(vec![d; 6]).to_string();
-        assert!(text.starts_with("6 GMM components are") && text.contains("and 2 more"), "{text}");
+        assert!(
+            text.starts_with("6 GMM components are") && text.contains("and 2 more"),
+            "{text}"
+        );
     }
 
     #[test]

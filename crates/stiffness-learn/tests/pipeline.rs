@@ -303,7 +303,11 @@ fn infinite_horizon_and_single_demo_are_defined() {
         };
         let l = learn(&syn.recordings, &s.check().unwrap(), &mut |_| {}).unwrap();
         let w = &l.stats().warnings;
-        assert_eq!(w[0], stiffness_learn::LearnWarning::SingleDemonstration, "{w:?}");
+        assert_eq!(
+            w[0],
+            stiffness_learn::LearnWarning::SingleDemonstration,
+            "{w:?}"
+        );
         assert!(l.kp_t_norm().iter().all(|v| v.is_finite() && *v > 0.0));
     }
 }

@@ -143,7 +143,11 @@ pub(crate) fn report_input(
         explore_end: Some(m.settings().explore_end()),
         warnings: summary["warnings"]
             .as_array()
-            .map(|w| w.iter().filter_map(|v| v.as_str().map(String::from)).collect())
+            .map(|w| {
+                w.iter()
+                    .filter_map(|v| v.as_str().map(String::from))
+                    .collect()
+            })
             .unwrap_or_default(),
     })
 }
