@@ -131,7 +131,7 @@ fn em_at_max_iter_warns_with_the_last_change_and_the_tolerance() {
 #[test]
 fn quiet_runs_without_warnings_print_nothing_and_list_none() {
     let out = scratch("quiet");
-    let (s, err) = ok(&learn(&planar(), &out, &["--quiet"]));
+    let (s, err) = ok(&learn(&planar(), &out, &["--components", "20", "--quiet"]));
     assert_eq!(s["warnings"], serde_json::json!([]));
     assert_eq!(err, "", "--quiet and no warning: standard error is empty");
     let _ = std::fs::remove_dir_all(&out);
