@@ -107,6 +107,7 @@ pub(crate) fn encode_selected(
         iterations: r.fit.iterations,
         converged: r.fit.converged,
         avg_log_likelihood: r.fit.avg_log_likelihood,
+        history: r.fit.history,
     };
     Ok((enc, selection))
 }

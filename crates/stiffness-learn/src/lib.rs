@@ -45,7 +45,15 @@
 //!    ([`PhysicalGains`]), for a controller to call every tick.
 //! 7. **Reproduction** ([`reproduce()`], [`reproduce_static`], [`static_pose`]):
 //!    eq. (5) drives every link from the mean initial shape;
-//!    `reproduction_rmse` compares the resulting markers with the demos' mean.
+//!    [`reproduction_metrics`] compares the resulting markers with the demos'
+//!    mean: all markers over the whole task (`reproduction_rmse`) and the tip
+//!    by phase (`tip_error_final` over t >= 0.8, `tip_error_end` at t = 1),
+//!    each beside the demos' own spread.
+//!
+//! A run that succeeds may still have met problems (K capped by the data, EM
+//! stopped before converging, a rest length that hints at millimetres, a
+//! degenerate GMM component): [`LearnWarning`]s in
+//! [`LearnStats::warnings`].
 //!
 //! [`synthetic`] generates demonstrations of the paper's reaching task.
 //! Everything over the (t, s) grid is a [`Grid`] (rows: t, columns: s); the
@@ -94,6 +102,7 @@ mod error;
 mod gains;
 mod gains_at;
 mod kinematics;
+mod metrics;
 mod model;
 mod model_format;
 mod pipeline;
@@ -104,6 +113,7 @@ mod settings;
 mod smooth;
 pub mod synthetic;
 mod table;
+mod warnings;
 
 pub use align::{AlignMethod, AlignSettings, Alignment, DemoWarp, NEAR_FRACTION};
 pub use components::{ComponentRange, ComponentSelection, DEFAULT_COMPONENT_RANGE};
@@ -112,6 +122,7 @@ pub use encode::{COLUMNS, Standardisation, effective_components};
 pub use error::{LearnError, Stage};
 pub use gains::{GainField, contrast, matrix_scalar, window_mean};
 pub use gains_at::PhysicalGains;
+pub use metrics::{FINAL_PHASE_START, ReproductionMetrics, reproduction_metrics};
 pub use model::{BasePose, MODEL_FORMAT, MODEL_VERSION, Model};
 pub use model_format::ModelFormat;
 pub use nalgebra::{Matrix4, Point3, Vector4};
@@ -131,6 +142,9 @@ pub use settings::{
 pub use table::stiffness_table;
 pub use time_align::Warp;
 pub use ts_grid::Grid;
+pub use warnings::{
+    DEGENERATE_FACTOR, DegenerateComponent, LearnWarning, REST_LENGTH_RANGE, degenerate_components,
+};
 
 /// The README's examples, compiled and run as doctests.
 #[cfg(doctest)]
