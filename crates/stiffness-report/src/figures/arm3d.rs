@@ -56,7 +56,7 @@ const FRAME_EVERY: usize = 4;
 
 /// Whether the frame at point `k` of `n` is drawn.
 fn frame_drawn(k: usize, n: usize) -> bool {
-    k % FRAME_EVERY == 0 || k + 1 == n
+    k.is_multiple_of(FRAME_EVERY) || k + 1 == n
 }
 
 fn snapshots(input: &ReportInput) -> Vec<&ArmSnapshot> {

@@ -34,6 +34,8 @@ const MEAN_DEMO: RGBColor = RGBColor(110, 110, 110);
 const GMR: RGBColor = RGBColor(0x21, 0x66, 0xac);
 
 type TipPath = Vec<(f64, [f64; 3])>;
+/// One line of the plan view: label, tip path, style, dashed.
+type PlanLine<'a> = (&'a str, &'a [(f64, [f64; 3])], ShapeStyle, bool);
 
 /// Tip positions (t, point) of the drawable snapshots, in increasing time.
 fn snapshot_tip(snaps: &[crate::input::ArmSnapshot]) -> TipPath {
@@ -212,7 +214,7 @@ fn plan(
             }
         }
     }
-    let lines: [(&str, &[(f64, [f64; 3])], ShapeStyle, bool); 3] = [
+    let lines: [PlanLine<'_>; 3] = [
         (
             "demonstrations' mean",
             paths.mean,
