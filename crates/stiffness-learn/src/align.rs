@@ -381,7 +381,12 @@ mod tests {
         let times: Vec<f64> = (0..n)
             .map(|k| {
                 let u = k as f64 / (n - 1) as f64;
-                5.0 + 2.0 * if uneven { u + 0.02 * (6.0 * u).sin() * u * (1.0 - u) } else { u }
+                5.0 + 2.0
+                    * if uneven {
+                        u + 0.02 * (6.0 * u).sin() * u * (1.0 - u)
+                    } else {
+                        u
+                    }
             })
             .collect();
         let markers = times
@@ -391,11 +396,7 @@ mod tests {
                 let f = ((t - start) / (arrive - start)).clamp(0.0, 1.0);
                 let f = f * f * (3.0 - 2.0 * f);
                 let wander = (1.0 - f) * 0.3;
-                let tip = Point3::new(
-                    f + wander * (9.0 * t).cos(),
-                    wander * (7.0 * t).sin(),
-                    0.0,
-                );
+                let tip = Point3::new(f + wander * (9.0 * t).cos(), wander * (7.0 * t).sin(), 0.0);
                 vec![Point3::origin(), Point3::new(0.5, 0.0, 0.0), tip]
             })
             .collect();
@@ -411,7 +412,10 @@ mod tests {
 
     #[test]
     fn none_keeps_the_recordings_and_gives_identity_quartiles() {
-        let r = rec(vec![reach(1, 0.3, 0.6, 80, false), reach(2, 0.5, 0.8, 90, true)]);
+        let r = rec(vec![
+            reach(1, 0.3, 0.6, 80, false),
+            reach(2, 0.5, 0.8, 90, true),
+        ]);
         let a = align(&r, &settings(AlignMethod::None), 0.4).unwrap();
         assert_eq!(a.recordings, r);
         assert!(a.warnings.is_empty());
@@ -460,7 +464,10 @@ mod tests {
 
     #[test]
     fn identical_demos_get_the_identity() {
-        let r = rec(vec![reach(1, 0.3, 0.6, 100, false), reach(2, 0.3, 0.6, 100, false)]);
+        let r = rec(vec![
+            reach(1, 0.3, 0.6, 100, false),
+            reach(2, 0.3, 0.6, 100, false),
+        ]);
         for m in [AlignMethod::Landmarks, AlignMethod::Dtw] {
             let a = align(&r, &settings(m), 0.4).unwrap();
             for d in &a.alignment.demos {
@@ -491,12 +498,20 @@ mod tests {
         let one = rec(vec![reach(1, 0.3, 0.6, 80, false)]);
         let a = align(&one, &settings(AlignMethod::Dtw), 0.4).unwrap();
         assert_eq!(a.recordings, one);
-        assert!(a.warnings[0].contains("single demonstration"), "{:?}", a.warnings);
+        assert!(
+            a.warnings[0].contains("single demonstration"),
+            "{:?}",
+            a.warnings
+        );
         let mut still = reach(2, 0.3, 0.6, 80, false);
         for m in &mut still.markers {
             m[2] = Point3::new(1.0, 0.0, 0.0);
         }
-        let r = rec(vec![reach(1, 0.3, 0.6, 80, false), still, reach(3, 0.5, 0.8, 80, false)]);
+        let r = rec(vec![
+            reach(1, 0.3, 0.6, 80, false),
+            still,
+            reach(3, 0.5, 0.8, 80, false),
+        ]);
         let a = align(&r, &settings(AlignMethod::Landmarks), 0.4).unwrap();
         assert_eq!(a.warnings.len(), 1, "{:?}", a.warnings);
         assert!(a.warnings[0].contains("demo 2"), "{}", a.warnings[0]);

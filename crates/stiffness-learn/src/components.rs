@@ -145,11 +145,7 @@ mod tests {
         assert_eq!(enc.gmm.n_components(), 3);
         let ks: Vec<usize> = sel.scores.iter().map(|s| s.0).collect();
         assert_eq!(ks, (1..=6).collect::<Vec<_>>());
-        let best = sel
-            .scores
-            .iter()
-            .map(|s| s.1)
-            .fold(f64::INFINITY, f64::min);
+        let best = sel.scores.iter().map(|s| s.1).fold(f64::INFINITY, f64::min);
         assert_eq!(sel.scores[2].1, best);
         // the chosen fit's BIC is the one reported for K = 3
         let bic = gmm_em::bic(enc.avg_log_likelihood, 600, 3, 6);

@@ -587,7 +587,10 @@ mod tests {
         assert!(text.contains(r#""kind":"pspline""#), "{text}");
         let back: ValidLearnSettings = serde_json::from_str(&text).unwrap();
         assert_eq!(back, v);
-        assert!(text.contains(r#""align":{"method":"none","band":0.2}"#), "{text}");
+        assert!(
+            text.contains(r#""align":{"method":"none","band":0.2}"#),
+            "{text}"
+        );
         // a model file written before the alignment existed reads as none
         let old = text.replace(r#","align":{"method":"none","band":0.2}"#, "");
         assert_ne!(old, text);

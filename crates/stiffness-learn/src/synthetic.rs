@@ -205,8 +205,7 @@ pub fn generate(cfg: &SyntheticConfig) -> Result<Synthetic, LearnError> {
     {
         return bad("synthetic: noise must be >= 0 and the rest length positive");
     }
-    if !(cfg.timing_spread.is_finite() && (0.0..=MAX_TIMING_SPREAD).contains(&cfg.timing_spread))
-    {
+    if !(cfg.timing_spread.is_finite() && (0.0..=MAX_TIMING_SPREAD).contains(&cfg.timing_spread)) {
         return Err(LearnError::InvalidSetting {
             setting: "timing-spread",
             reason: format!(

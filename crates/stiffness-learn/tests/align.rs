@@ -109,7 +109,11 @@ fn components_auto_trains_the_chosen_k_and_reports_every_score() {
     assert_eq!(sel.criterion, "bic");
     let ks: Vec<usize> = sel.scores.iter().map(|p| p.0).collect();
     assert_eq!(ks, (2..=7).collect::<Vec<_>>());
-    let best = sel.scores.iter().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+    let best = sel
+        .scores
+        .iter()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
     assert_eq!(sel.chosen, best.0);
     assert_eq!(l.stats().components, sel.chosen);
     assert_eq!(l.model().settings().gmm.components, sel.chosen);

@@ -2,8 +2,8 @@
 //! a fixed number of mixture components, or a range in which the lowest BIC
 //! chooses K (docs/cli.md).
 
-use crate::limits::Limit;
 use crate::CliError;
+use crate::limits::Limit;
 
 /// Range of K that `--components auto` tries (stiffness-learn's default range).
 pub const AUTO_RANGE: (usize, usize) = (

@@ -15,9 +15,9 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use serde_json::{Value, json};
 use stiffness_learn::{
-    AlignMethod, AlignSettings, ComponentRange, ComponentSelection, GmmSettings, GridSettings, Horizon, LearnSettings, Learned, LqrSettings, Model, NormKind,
-    PSplineSettings, Perturbation, PolynomialSettings, Recordings, SmootherKind, Terminal,
-    ValidLearnSettings, synthetic,
+    AlignMethod, AlignSettings, ComponentRange, ComponentSelection, GmmSettings, GridSettings,
+    Horizon, LearnSettings, Learned, LqrSettings, Model, NormKind, PSplineSettings, Perturbation,
+    PolynomialSettings, Recordings, SmootherKind, Terminal, ValidLearnSettings, synthetic,
 };
 
 use crate::CliError;
@@ -635,8 +635,15 @@ mod tests {
             settings_from(&m, 0).unwrap().smoother,
             SmootherKind::Polynomial(PolynomialSettings::default())
         );
-        let m = parse(&["--align", "dtw", "--align-band", "0.1", "--components", "auto:3-9"])
-            .unwrap();
+        let m = parse(&[
+            "--align",
+            "dtw",
+            "--align-band",
+            "0.1",
+            "--components",
+            "auto:3-9",
+        ])
+        .unwrap();
         let s = settings_from(&m, 0).unwrap();
         assert_eq!(
             s.align,
@@ -648,7 +655,12 @@ mod tests {
         assert_eq!(s.gmm.auto, Some(ComponentRange { min: 3, max: 9 }));
         assert_eq!(s.gmm.components, 9);
         let m = parse(&["--components", "auto:9-3"]).unwrap();
-        assert!(settings_from(&m, 0).unwrap_err().to_string().contains("reversed"));
+        assert!(
+            settings_from(&m, 0)
+                .unwrap_err()
+                .to_string()
+                .contains("reversed")
+        );
         for bad in [
             ["--align", "warp"],
             ["--terminal", "sometimes"],

@@ -119,7 +119,11 @@ fn align_and_selection_bytes(m: &MethodOptions, samples: usize, markers: usize) 
     let selection = match m.components() {
         Ok(Components::Auto { min, max }) => {
             let d = stiffness_learn::COLUMNS.len() as f64;
-            (min..=max).map(|k| k as f64 * (1.0 + d + d * d)).sum::<f64>() * 2.0 * F64
+            (min..=max)
+                .map(|k| k as f64 * (1.0 + d + d * d))
+                .sum::<f64>()
+                * 2.0
+                * F64
         }
         _ => 0.0,
     };
@@ -307,7 +311,19 @@ mod tests {
             (&["--components", "auto:8-2"], "--components"),
             (&["--components", "auto:0-2"], "--components"),
             (&["--components", "auto:1-2000"], "--components"),
-            (&["--n-demos", "1", "--grid-t", "2", "--train-s", "1", "--components", "auto:5-9"], "--components"),
+            (
+                &[
+                    "--n-demos",
+                    "1",
+                    "--grid-t",
+                    "2",
+                    "--train-s",
+                    "1",
+                    "--components",
+                    "auto:5-9",
+                ],
+                "--components",
+            ),
         ] {
             let m = demo_error(args);
             assert!(m.starts_with(option), "{args:?}: {m}");

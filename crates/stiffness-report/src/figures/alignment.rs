@@ -107,7 +107,9 @@ fn panel(
         chart
             .draw_series(LineSeries::new(c.iter().copied(), color.stroke_width(2)))?
             .label(format!("demo {id}"))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
     }
     if diagonal && curves.len() <= 12 {
         chart
@@ -143,7 +145,11 @@ pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
         .demos
         .iter()
         .map(|d| {
-            let pts = d.aligned_t.iter().copied().zip(d.tip_distance.iter().copied());
+            let pts = d
+                .aligned_t
+                .iter()
+                .copied()
+                .zip(d.tip_distance.iter().copied());
             (d.id, finite(pts))
         })
         .collect();

@@ -169,10 +169,7 @@ fn timing_input(learned: &Learned, rec: &Recordings) -> Option<AlignmentInput> {
         .zip(&a.demos)
         .map(|(d, w)| {
             let own_t = normalised_times(&d.times);
-            let aligned_t = own_t
-                .iter()
-                .map(|&t| w.warp.eval(t).unwrap_or(t))
-                .collect();
+            let aligned_t = own_t.iter().map(|&t| w.warp.eval(t).unwrap_or(t)).collect();
             let tip = |k: usize| d.markers[k].last().map_or([0.0; 3], |p| [p.x, p.y, p.z]);
             let end = tip(d.markers.len().saturating_sub(1));
             let tip_distance = (0..d.markers.len())
