@@ -232,11 +232,11 @@ pub fn generate(cfg: &SyntheticConfig) -> Result<Synthetic, LearnError> {
     let mut demos = Vec::with_capacity(cfg.demos);
     let mut explore_end = Vec::with_capacity(cfg.demos);
     let mut approach_end = Vec::with_capacity(cfg.demos);
-    for d in 0..cfg.demos {
+    for (d, &shift) in shifts.iter().enumerate().take(cfg.demos) {
         let duration = cfg.duration_s + rng.random_range(-0.5..0.5);
         let origin = rng.random_range(0.0..100.0);
-        let e_end = 0.45 + rng.random_range(-0.03..0.03) + shifts[d];
-        let a_end = 0.70 + rng.random_range(-0.03..0.03) + shifts[d];
+        let e_end = 0.45 + rng.random_range(-0.03..0.03) + shift;
+        let a_end = 0.70 + rng.random_range(-0.03..0.03) + shift;
         let wander = Wander::new(&mut rng);
         let jitter = [
             rng.random_range(-0.015..0.015),

@@ -125,7 +125,10 @@ fn components_auto_trains_the_chosen_k_and_reports_every_score() {
     let sel = l.stats().selection.as_ref().unwrap();
     assert_eq!(sel.range.max, 20, "grid_t 40 allows at most 20");
     assert!(
-        l.stats().warnings.iter().any(|w| w.contains("auto:2-900")),
+        l.stats()
+            .warnings
+            .iter()
+            .any(|w| w.to_string().contains("auto:2-900")),
         "{:?}",
         l.stats().warnings
     );

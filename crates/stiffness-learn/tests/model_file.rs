@@ -112,7 +112,7 @@ fn trailing_bytes_and_truncation_are_refused_in_both() {
     let e = Model::from_bytes(&cbor).unwrap_err().to_string();
     assert!(e.contains("1 byte(s) after the end"), "{e}");
     let json = m.to_json().unwrap();
-    let e = Model::from_bytes(json[..json.len() / 2].as_bytes())
+    let e = Model::from_bytes(&json.as_bytes()[..json.len() / 2])
         .unwrap_err()
         .to_string();
     assert!(e.contains("EOF"), "{e}");
@@ -125,7 +125,8 @@ fn trailing_bytes_and_truncation_are_refused_in_both() {
 #[test]
 fn every_field_is_validated_after_reading() {
     let m = model();
-    let cases: Vec<(&str, Box<dyn Fn(&mut serde_json::Value)>, &str)> = vec![
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let cases: Vec<(&str, Edit, &str)> = vec![
         (
             "zero quaternion",
             Box::new(|v| v["base"]["rotation"] = serde_json::json!([0.0, 0.0, 0.0, 0.0])),
