@@ -214,7 +214,7 @@ fn model_round_trip_and_version_checks() {
     let e = Model::from_cbor(&to_bytes(&other_grid))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("match the grid"), "{e}");
+    assert!(e.contains("grid_t has 2 values"), "{e}");
     let no_gmm = with_key(&v, "gmm", ciborium::Value::Text("none".into()));
     assert!(Model::from_cbor(&to_bytes(&no_gmm)).is_err());
     let mut settings = small();
