@@ -1,7 +1,7 @@
 //! Project tasks behind `cargo xtask`: the regression suite over the oracle
 //! cases of `fixtures/oracle/` ([`cases`], a Rust port of
 //! `check_contract.py`), benchmarks and the comparison with the Python peers
-//! ([`bench`]), the CI sequence ([`tasks`]), the fuzz harness ([`fuzz`]),
+//! ([`bench`](mod@bench)), the CI sequence ([`tasks`]), the fuzz harness ([`fuzz`]),
 //! the PNG renderings of every report figure ([`shots`]), and the check
 //! that the repository names no document outside it ([`refs`]).
 //!

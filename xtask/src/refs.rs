@@ -4,7 +4,7 @@
 //!
 //! Instead of such a reference, link docs/cli.md (the command line),
 //! docs/method.md (the method, with the paper's bibliographic reference) or
-//! docs/<crate>.md.
+//! `docs/<crate>.md`.
 
 use std::path::{Path, PathBuf};
 

@@ -114,6 +114,17 @@ fn example_args(name: &str, scratch: &Path) -> Vec<String> {
         // N, K, iterations: a few milliseconds instead of the timing run's seconds.
         "em_timing" => ["20000", "4", "2"].map(String::from).to_vec(),
         "gmr_timing" => vec!["10000".into()],
+        "arm_timing" => vec![
+            "align".into(),
+            "--demos".into(),
+            root.join("fixtures/arm/warped_small/DEMOS.csv")
+                .display()
+                .to_string(),
+            "--out".into(),
+            scratch.join("aligned.csv").display().to_string(),
+            "--method".into(),
+            "landmarks".into(),
+        ],
         "em_data" => vec![
             "2000".into(),
             "3".into(),

@@ -3,7 +3,7 @@
 //! The work is done by `stiffness_learn`; this module parses the options
 //! (their defaults are `stiffness_learn::LearnSettings::default()`'s),
 //! validates the inputs before any work, turns the learned model into the
-//! report's input ([`report_input`]), writes every file atomically and prints
+//! report's input (module `report_input`), writes every file atomically and prints
 //! the one JSON summary.
 
 mod report_input;
