@@ -103,6 +103,9 @@ pub const FEATURED_CRATES: &[&str] = &[
     "time-align",
 ];
 
+/// Seed of the fuzz smoke run of `cargo xtask ci`.
+pub const CI_FUZZ_SEED: u64 = 20_261_215;
+
 /// Seconds of the fuzz smoke run of `cargo xtask ci`.
 pub const CI_FUZZ_SECONDS: f64 = 60.0;
 
@@ -330,6 +333,9 @@ fn ci_steps(steps: &mut Steps) -> Result<bool, String> {
     let f = crate::fuzz::Fuzz {
         seconds: CI_FUZZ_SECONDS,
         bin: Some(bin),
+        // A fixed seed, as for the property tests: a red CI must be a real
+        // regression, replayable; `cargo xtask fuzz` draws a new seed.
+        seed: Some(CI_FUZZ_SEED),
         ..crate::fuzz::Fuzz::default()
     };
     if !crate::fuzz::fuzz(&f)? {

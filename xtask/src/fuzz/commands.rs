@@ -629,8 +629,17 @@ fn non_finite_cbor(v: &ciborium::Value) -> bool {
     }
 }
 
+/// A text column's value (e.g. gains.csv's `direction` and `kind`): a word
+/// of letters, never a spelling of NaN or infinity.
+fn is_label(field: &str) -> bool {
+    let lower = field.to_ascii_lowercase();
+    !field.is_empty()
+        && field.chars().all(|c| c.is_ascii_alphabetic() || c == '_')
+        && !["nan", "inf", "infinity"].contains(&lower.as_str())
+}
+
 /// Checks one file written by a successful run: every number finite (CSV:
-/// every field after the header; JSON: no `null` either; CBOR: no
+/// every field after the header, or a word label; JSON: no `null` either; CBOR: no
 /// non-finite float).
 fn check_file(path: &Path, label: &str) -> Result<(), String> {
     let name = label;
@@ -638,7 +647,8 @@ fn check_file(path: &Path, label: &str) -> Result<(), String> {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
         for (i, line) in text.lines().enumerate().skip(1) {
             for field in line.split(',') {
-                let ok = field.trim().parse::<f64>().is_ok_and(f64::is_finite);
+                let ok =
+                    field.trim().parse::<f64>().is_ok_and(f64::is_finite) || is_label(field.trim());
                 if !ok {
                     return Err(format!(
                         "{name}: line {}: non-finite or non-numeric '{field}'",

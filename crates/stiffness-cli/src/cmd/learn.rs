@@ -576,14 +576,23 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
     let perturb: Perturbation = args.perturb.parse().map_err(learn_error)?;
     let (model, _) = crate::cmd::gains::read_model(&args.model)?;
     learn_limits::check_perturbation(&perturb, &model)?;
+    // The model passed validation; if its gains still drive the arm away,
+    // the model file is at fault (a learned model does not diverge).
+    let model_error = |e: stiffness_learn::LearnError| match e {
+        stiffness_learn::LearnError::NonFinite { .. } => CliError::input(format!(
+            "{}: {e}: the model's gains drive the arm away (a model edited by hand?)",
+            args.model.display()
+        )),
+        e => learn_error(e),
+    };
     let clock = Instant::now();
     let traj = match args.system {
-        SystemArg::Time => stiffness_learn::reproduce(&model, &perturb).map_err(learn_error)?,
+        SystemArg::Time => stiffness_learn::reproduce(&model, &perturb).map_err(model_error)?,
         SystemArg::ArmIndex => {
-            stiffness_learn::reproduce_static(&model, &perturb).map_err(learn_error)?
+            stiffness_learn::reproduce_static(&model, &perturb).map_err(model_error)?
         }
     };
-    let mean = stiffness_learn::reproduce(&model, &Perturbation::default()).map_err(learn_error)?;
+    let mean = stiffness_learn::reproduce(&model, &Perturbation::default()).map_err(model_error)?;
     let seconds = clock.elapsed().as_secs_f64();
     let header: Vec<String> = ["time", "marker", "x", "y", "z"]
         .iter()
