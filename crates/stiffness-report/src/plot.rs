@@ -414,6 +414,22 @@ pub(crate) fn draw_colorbar<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Draw the chart's series legend at `position`, in the report's one style
+/// (tick-sized text on a translucent white box with a grey border).
+pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Drawn {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font((FONT, TICK))
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .draw()?;
+    Ok(())
+}
+
 /// Draw a dashed vertical line at `x` from `y.0` to `y.1`.
 pub(crate) fn draw_vline<DB: DrawingBackend>(
     chart: &mut ChartContext<'_, DB, Xy>,

@@ -7,7 +7,9 @@ use serde::{Deserialize, Serialize};
 use crate::error::ReportError;
 use crate::figures::reproduction::markers;
 use crate::figures::space::{Projection, chart_box, projection_chart, views};
-use crate::plot::{Area, Drawn, FONT, LABEL, TICK, keep_near, padded_range, svg_figure, ticks};
+use crate::plot::{
+    Area, Drawn, FONT, LABEL, TICK, draw_legend, keep_near, padded_range, svg_figure, ticks,
+};
 
 /// What the figure of one `reproduce` run is made from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -241,13 +243,7 @@ fn plan(
         .filter_map(|(t, pts)| pts.last().map(|p| (*t, *p)))
         .collect();
     markers(&mut chart, proj, &path, &[], (xb, yb))?;
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font((FONT, TICK))
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .draw()?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }
 
@@ -300,13 +296,7 @@ fn over_time(area: &Area<'_>, input: &TrajectoryInput, d: &[(f64, f64)]) -> Draw
             .label(label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font((FONT, TICK))
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .draw()?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }
 

@@ -13,7 +13,8 @@ use plotters::prelude::*;
 use super::FigureSpec;
 use crate::input::ReportInput;
 use crate::plot::{
-    CAPTION as CAPTION_PX, Drawn, FONT, LABEL, TICK, fmt_num, padded_range, palette, svg_figure,
+    CAPTION as CAPTION_PX, Drawn, FONT, LABEL, TICK, draw_legend, fmt_num, padded_range, palette,
+    svg_figure,
 };
 
 /// The alignment figure.
@@ -122,13 +123,7 @@ fn panel(
             });
     }
     if diagonal && curves.len() <= 12 {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font((FONT, TICK))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .draw()?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     }
     Ok(())
 }

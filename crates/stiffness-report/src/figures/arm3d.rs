@@ -8,7 +8,8 @@ use super::phase::phase_name;
 use super::space::{Projection, chart_box, flat_axis, projection_chart, views};
 use crate::input::{ArmSnapshot, ReportInput};
 use crate::plot::{
-    Area, Drawn, FONT, TICK, fmt_num, keep_near, padded_range, palette, svg_figure, ticks,
+    Area, Drawn, FONT, TICK, draw_legend, fmt_num, keep_near, padded_range, palette, svg_figure,
+    ticks,
 };
 use crate::validate::snapshot_is_drawable;
 
@@ -222,13 +223,7 @@ fn space(root: &Area<'_>, input: &ReportInput, snaps: &[&ArmSnapshot], all: &[[f
             }
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .label_font((FONT, TICK))
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .draw()?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     Ok(())
 }
 
@@ -299,12 +294,6 @@ fn plane(
             }
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font((FONT, TICK))
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .draw()?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }

@@ -4,7 +4,7 @@ use plotters::prelude::*;
 
 use super::space::{Projection, chart_box, projection_chart, views};
 use crate::input::{DemoMarkers, ReportInput};
-use crate::plot::{Area, Drawn, FONT, TICK, clip_runs, inside, palette, svg_figure};
+use crate::plot::{Area, Drawn, clip_runs, draw_legend, inside, palette, svg_figure};
 
 /// Text under the figure.
 pub(crate) fn caption(input: &ReportInput) -> String {
@@ -107,13 +107,7 @@ fn panel(
         .filter(|p| inside(*p, xb, yb));
     chart.draw_series(bases.map(|p| Circle::new(p, 3, BLACK.filled())))?;
     if legend {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FONT, TICK))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .draw()?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     }
     Ok(())
 }

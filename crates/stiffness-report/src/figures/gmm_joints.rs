@@ -7,7 +7,7 @@ use plotters::prelude::*;
 use crate::colormap::viridis;
 use crate::input::{Ellipse2, ReportInput};
 use crate::plot::{
-    Area, Drawn, FONT, LABEL, TICK, clip_runs, ellipse_points, fmt_num, nearest_index,
+    Area, Drawn, FONT, LABEL, TICK, clip_runs, draw_legend, ellipse_points, fmt_num, nearest_index,
     padded_range, svg_figure, ticks,
 };
 use crate::validate::component_is_drawable;
@@ -156,13 +156,7 @@ fn panel(area: &Area<'_>, input: &ReportInput, j: usize) -> Drawn {
         }
     }
     if j == 0 {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FONT, TICK))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .draw()?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     }
     Ok(())
 }

@@ -7,8 +7,8 @@ use super::proximal::{SPLIT, half_mean_of};
 use super::stiffness::{boundary_note, explore_line};
 use crate::input::ReportInput;
 use crate::plot::{
-    Area, CAPTION as CAPTION_PX, Drawn, FONT, LABEL, TICK, keep_near, padded_range, palette,
-    svg_figure, ticks,
+    Area, CAPTION as CAPTION_PX, Drawn, FONT, LABEL, TICK, draw_legend, keep_near, padded_range,
+    palette, svg_figure, ticks,
 };
 
 /// Text under the figure.
@@ -134,13 +134,7 @@ fn panel(
         }
     }
     if legend && !lines.is_empty() {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font((FONT, TICK))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .draw()?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     }
     Ok(())
 }

@@ -7,8 +7,8 @@ use super::phase::FINAL_PHASE;
 use super::space::{AXIS, Projection, chart_box, flat_axis, projection_chart, views};
 use crate::input::ReportInput;
 use crate::plot::{
-    Area, Drawn, FONT, LABEL, TICK, clip_runs, fmt_num, inside, padded_range, palette, svg_figure,
-    ticks,
+    Area, Drawn, FONT, LABEL, TICK, clip_runs, draw_legend, fmt_num, inside, padded_range, palette,
+    svg_figure, ticks,
 };
 use crate::validate::snapshot_is_drawable;
 
@@ -265,13 +265,7 @@ fn plan(
                 .map(|(k, line)| Text::new(line.clone(), (x, y - step * k as f64), (FONT, LABEL))),
         )?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font((FONT, TICK))
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .draw()?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }
 
