@@ -233,6 +233,7 @@ impl Row {
             "gmr_batch" => {
                 "`stiffness gmr --threads 1 ...`; `python3 bench/peers/gmr_python.py --json`"
             }
+            "gains_at" => "`cargo bench -p stiffness-learn --bench gains_at`",
             "care_n8" | "dare_n8" | "care_n12" | "dare_n12" | "finite_n8" => {
                 "`cargo bench -p riccati --bench riccati`; `python3 bench/peers/riccati_scipy.py`"
             }
@@ -521,6 +522,15 @@ fn prepare(quick: bool) -> Result<Inputs, String> {
     run_cargo(&[
         "bench", "--no-run", "-q", "-p", "riccati", "--bench", "riccati",
     ])?;
+    run_cargo(&[
+        "bench",
+        "--no-run",
+        "-q",
+        "-p",
+        "stiffness-learn",
+        "--bench",
+        "gains_at",
+    ])?;
     let dir = root.join("target/bench-compare");
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let examples = root.join("target/release/examples");
@@ -672,6 +682,12 @@ fn compare(o: &BenchOptions) -> Result<Vec<Value>, String> {
         )
         .with_peer("numpy, vectorised"),
         Row::new(
+            "gains_at",
+            "`Model::gains_at`, one query of Kp, Kv of both systems, 100 x 20 grid (criterion)",
+            "ns",
+            Target::AtMost(1000.0),
+        ),
+        Row::new(
             "care_n8",
             "CARE, double integrator n = 8",
             "us",
@@ -739,6 +755,7 @@ fn compare(o: &BenchOptions) -> Result<Vec<Value>, String> {
         idx("gmr_batch"),
     );
     let (e5c, e6c) = (idx("em_1e5_cpu"), idx("em_1e6_cpu"));
+    let ga = idx("gains_at");
     let learn_rows = [
         (
             idx("learn_planar"),
@@ -856,6 +873,11 @@ fn compare(o: &BenchOptions) -> Result<Vec<Value>, String> {
                 .peer
                 .push(field(&v, "batch_ns_per_query", "gmr_python.py")?);
         }
+        // The gains a controller queries every tick.
+        let est = criterion_run("stiffness-learn", "gains_at", "^gains_at/", quick)?;
+        rows[ga]
+            .ours
+            .push(estimate(&est, "gains_at/gains_at 100x20")?);
         // Riccati.
         let est = criterion_run("riccati", "riccati", riccati_filter, quick)?;
         let peer_est = match &py {
