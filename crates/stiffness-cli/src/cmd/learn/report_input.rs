@@ -5,8 +5,7 @@
 use continuum_kinematics::LinkJoint;
 use serde_json::Value;
 use stiffness_learn::{
-    AlignMethod, JOINT_NAMES, Learned, Model, Recordings, SmootherKind, ValidLearnSettings,
-    normalised_times,
+    AlignMethod, Learned, Model, Recordings, SmootherKind, ValidLearnSettings, normalised_times,
 };
 use stiffness_report::{
     AlignmentInput, ArmSnapshot, Component, Controller, DemoMarkers, DemoTiming, Ellipse2,
@@ -72,8 +71,12 @@ fn round_numbers_in(text: &str) -> String {
         .join(" ")
 }
 
-/// Units of the joint variables, in [`JOINT_NAMES`] order.
+/// Units of the joint variables, in [`stiffness_learn::JOINT_NAMES`] order.
 const UNITS: [&str; 4] = ["rad", "rad", "rad", "m"];
+/// How the figures name the joint variables (the files' columns keep the
+/// lower-case `dl` of [`stiffness_learn::JOINT_NAMES`]; figures and captions
+/// write dL).
+const LABELS: [&str; 4] = ["theta_x", "theta_y", "theta_z", "dL"];
 
 /// Segments of each warp curve drawn in the report.
 const WARP_POINTS: usize = 50;
@@ -230,7 +233,7 @@ pub(crate) fn report_input(
     let std = m.joint_std();
     let joints = (0..4)
         .map(|v| JointVariable {
-            name: JOINT_NAMES[v].into(),
+            name: LABELS[v].into(),
             unit: UNITS[v].into(),
             mean: m.mean().map(|x| x[v]),
             std: std.map(|x| x[v]),
