@@ -63,6 +63,14 @@ pub fn exp_nonpos_simd<S: Simd>(s: S, x: S::V) -> S::V {
     s.keep_from(x, MIN_ARG, v)
 }
 
+/// Whether [`exp_nonpos_simd`] of `x` has a lane that is not exactly 0
+/// (false when every lane is below -708 or NaN): callers skip the work of
+/// the all-zero vectors, which changes no bit of their sums.
+#[inline(always)]
+pub fn exp_nonpos_nonzero<S: Simd>(s: S, x: S::V) -> bool {
+    s.any_from(x, MIN_ARG)
+}
+
 /// [`exp_nonpos_simd`] with the polynomial by Estrin's scheme: four more
 /// operations but a dependency chain of 6 instead of 14, for a few values
 /// whose result is awaited (the responsibilities of one GMR query).

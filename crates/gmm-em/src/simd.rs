@@ -35,6 +35,11 @@ pub trait Simd: Copy {
     fn max(self, a: Self::V, b: Self::V) -> Self::V;
     /// `if x >= bound { v } else { 0 }`, lane by lane (a NaN `x` gives 0).
     fn keep_from(self, x: Self::V, bound: f64, v: Self::V) -> Self::V;
+    /// Whether some lane has `x >= bound` (NaN lanes do not count).
+    #[inline(always)]
+    fn any_from(self, x: Self::V, bound: f64) -> bool {
+        self.max_lane(self.keep_from(x, bound, self.splat(1.0))) > 0.0
+    }
     /// `2ⁿ` from `t = n + 1.5·2⁵²` (an integer n in the low bits of t, as
     /// the rounding trick of the fast `exp` leaves it), for -1022 <= n <= 1023.
     fn pow2_from_shifted(self, t: Self::V) -> Self::V;
@@ -111,6 +116,10 @@ impl Simd for Scalar {
         if x >= bound { v } else { 0.0 }
     }
     #[inline(always)]
+    fn any_from(self, x: f64, bound: f64) -> bool {
+        x >= bound
+    }
+    #[inline(always)]
     fn pow2_from_shifted(self, t: f64) -> f64 {
         let n = t.to_bits().wrapping_sub(SHIFTER_BITS);
         f64::from_bits(n.wrapping_add(1023) << 52)
@@ -180,6 +189,11 @@ mod v3 {
         fn keep_from(self, x: f64x4, bound: f64, v: f64x4) -> f64x4 {
             let zero = self.splat_f64s(0.0);
             self.select_f64x4(self.cmp_ge_f64x4(x, self.splat_f64s(bound)), v, zero)
+        }
+        #[inline(always)]
+        fn any_from(self, x: f64x4, bound: f64) -> bool {
+            let ge = self.cmp_ge_f64x4(x, self.splat_f64s(bound));
+            self.avx._mm256_movemask_pd(pulp::bytemuck::cast(ge)) != 0
         }
         #[inline(always)]
         fn pow2_from_shifted(self, t: f64x4) -> f64x4 {

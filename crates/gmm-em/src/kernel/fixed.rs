@@ -21,7 +21,7 @@
 use std::ops::Range;
 
 use super::{BLOCK, Blocked, Prepared, Stats, packed_len};
-use crate::fastexp::exp_nonpos_simd;
+use crate::fastexp::{exp_nonpos_nonzero, exp_nonpos_simd};
 use crate::simd::Simd;
 
 /// Rows whose sums s_b are multiplied before one `ln`: K¹⁶ < 2¹⁰²⁴ for
@@ -130,14 +130,25 @@ struct Scratch {
     max: Vec<f64>,
     /// Per row: Σ_k exp(lp − max).
     sum: Vec<f64>,
+    /// Per row: 1 / sum.
+    inv: Vec<f64>,
+    /// Per component (K × steps): first the steps (vectors of rows) with a
+    /// responsibility that is not exactly 0, in increasing order, then the
+    /// others.
+    live: Vec<u32>,
+    /// Per component: how many steps of `live` come first.
+    n_live: Vec<usize>,
 }
 
 impl Scratch {
-    fn new(k: usize) -> Self {
+    fn new<S: Simd>(k: usize) -> Self {
         Self {
             lp: vec![0.0; k * BLOCK],
             max: vec![0.0; BLOCK],
             sum: vec![0.0; BLOCK],
+            inv: vec![0.0; BLOCK],
+            live: vec![0; k * steps::<S>()],
+            n_live: vec![0; k],
         }
     }
 }
@@ -188,42 +199,84 @@ fn log_probs<S: Simd, const D: usize>(s: S, p: &Prepared, x: &[S::V], lp: &mut [
 }
 
 /// Turns `sc.lp` into exp(lp − max) (then, with `scale`, into the
-/// responsibilities) and fills `sc.max` and `sc.sum`. Rows whose every log
-/// density is −∞ or undefined (the whitened distance overflowed) get max
-/// −∞ and, with `scale`, responsibility 1 for the first component.
+/// responsibilities) and fills `sc.max`, `sc.sum`, `sc.live` and
+/// `sc.n_live`. Rows whose every log density is −∞ or undefined (the
+/// whitened distance overflowed) get max −∞ and, with `scale`,
+/// responsibility 1 for the first component.
+///
+/// A step (vector of rows) whose every lp − max is below the range of
+/// [`exp_nonpos_simd`] (all its exps are exactly 0; with well-separated
+/// components that is most of them) is set to 0 without the polynomial and
+/// listed after the live steps, so that [`accumulate`] skips it: adding
+/// exact zeros changes no bit of any sum, so the results are those of the
+/// dense loop. The live steps are found without a branch (both lists are
+/// written, the counters move by the test's outcome), so that a random mix
+/// of live and dead steps costs no mispredictions.
 #[inline(always)]
 fn normalise<S: Simd>(s: S, k: usize, sc: &mut Scratch, scale: bool) {
     let n = steps::<S>();
+    let Scratch {
+        lp,
+        max,
+        sum,
+        inv,
+        live,
+        n_live,
+    } = sc;
     {
-        let lp = s.vecs_mut(&mut sc.lp);
-        let maxes = s.vecs_mut(&mut sc.max);
-        let sums = s.vecs_mut(&mut sc.sum);
+        let lp = s.vecs_mut(lp);
+        let maxes = s.vecs_mut(max);
+        let sums = s.vecs_mut(sum);
+        let invs = s.vecs_mut(inv);
         for v in 0..n {
             let mut m = s.splat(f64::NEG_INFINITY);
             for c in 0..k {
                 m = s.max(lp[c * n + v], m);
             }
-            let mut sum = s.splat(0.0);
-            for c in 0..k {
-                let e = exp_nonpos_simd(s, s.sub(lp[c * n + v], m));
-                lp[c * n + v] = e;
-                sum = s.add(sum, e);
+            maxes[v] = m;
+            sums[v] = s.splat(0.0);
+        }
+        let comps = lp.chunks_exact_mut(n).zip(live.chunks_exact_mut(n));
+        for ((row, order), count) in comps.zip(n_live.iter_mut()) {
+            let (mut front, mut back) = (0, n);
+            for (v, (x, &m)) in row.iter_mut().zip(&*maxes).enumerate() {
+                let y = s.sub(*x, m);
+                *x = y;
+                let keep = exp_nonpos_nonzero(s, y);
+                order[front] = v as u32;
+                order[back - 1] = v as u32;
+                front += usize::from(keep);
+                back -= usize::from(!keep);
             }
-            if scale {
-                let inv = s.div(s.splat(1.0), sum);
-                for c in 0..k {
-                    lp[c * n + v] = s.mul(lp[c * n + v], inv);
+            for &v in &order[..front] {
+                let v = v as usize;
+                let e = exp_nonpos_simd(s, row[v]);
+                row[v] = e;
+                sums[v] = s.add(sums[v], e);
+            }
+            for &v in &order[front..] {
+                row[v as usize] = s.splat(0.0);
+            }
+            *count = front;
+        }
+        if scale {
+            for (i, &t) in invs.iter_mut().zip(&*sums) {
+                *i = s.div(s.splat(1.0), t);
+            }
+            let comps = lp.chunks_exact_mut(n).zip(live.chunks_exact(n));
+            for ((row, order), &count) in comps.zip(n_live.iter()) {
+                for &v in &order[..count] {
+                    let v = v as usize;
+                    row[v] = s.mul(row[v], invs[v]);
                 }
             }
-            maxes[v] = m;
-            sums[v] = sum;
         }
     }
     if scale {
-        for (b, &m) in sc.max.iter().enumerate() {
+        for (b, &m) in max.iter().enumerate() {
             if m == f64::NEG_INFINITY {
                 for c in 0..k {
-                    sc.lp[c * BLOCK + b] = if c == 0 { 1.0 } else { 0.0 };
+                    lp[c * BLOCK + b] = if c == 0 { 1.0 } else { 0.0 };
                 }
             }
         }
@@ -245,28 +298,34 @@ fn block_log_lik(sc: &Scratch, rows: usize) -> f64 {
     total
 }
 
-/// Adds the block's statistics to `acc`: responsibilities in `lp`, shift
-/// points `shift`; rows `rows..BLOCK` are padding and get no weight.
+/// Adds the block's statistics to `acc`: responsibilities in `sc.lp`, of
+/// which only the live steps of each component ([`normalise`]) are read;
+/// shift points `shift`; rows `rows..BLOCK` are padding and get no weight.
 #[inline(always)]
 fn accumulate<S: Simd, const D: usize>(
     s: S,
     x: &[S::V],
     rows: usize,
     shift: &[[f64; D]],
-    lp: &mut [f64],
+    sc: &mut Scratch,
     acc: &mut LaneStats<S, D>,
 ) {
     if rows < BLOCK {
-        for c in lp.chunks_exact_mut(BLOCK) {
+        for c in sc.lp.chunks_exact_mut(BLOCK) {
             c[rows..].fill(0.0);
         }
     }
     let n = steps::<S>();
-    let lp = s.vecs(lp);
+    let lp = s.vecs(&sc.lp);
+    let live = sc.live.chunks_exact(n).zip(&sc.n_live);
     let sums = acc.r.iter_mut().zip(&mut acc.s1).zip(&mut acc.s2);
-    for ((resp, sh), ((ar, a1), a2)) in lp.chunks_exact(n).zip(shift).zip(sums) {
+    let comps = lp.chunks_exact(n).zip(live).zip(shift).zip(sums);
+    for (((resp, (order, &count)), sh), ((ar, a1), a2)) in comps {
         let sh: [S::V; D] = s.splat_array(sh);
-        for (v, &r) in resp.iter().enumerate() {
+        for &v in &order[..count] {
+            // (The mask keeps the index provably in range: no bounds checks.)
+            let v = v as usize & (n - 1);
+            let r = resp[v];
             let mut d = [s.splat(0.0); D];
             let mut w = [s.splat(0.0); D];
             unroll8!(i => {
@@ -300,7 +359,7 @@ pub(super) fn stats_chunk<S: Simd, const D: usize>(
     shift: &[f64],
 ) -> Stats {
     let (shift, _) = shift.as_chunks::<D>();
-    let mut sc = Scratch::new(p.k);
+    let mut sc = Scratch::new::<S>(p.k);
     let mut acc = LaneStats::<S, D>::zeros(s, p.k);
     for blk in blocks {
         let (x, rows) = data.block(blk);
@@ -308,7 +367,7 @@ pub(super) fn stats_chunk<S: Simd, const D: usize>(
         log_probs::<S, D>(s, p, x, &mut sc.lp);
         normalise(s, p.k, &mut sc, true);
         acc.log_lik += block_log_lik(&sc, rows);
-        accumulate::<S, D>(s, x, rows, shift, &mut sc.lp, &mut acc);
+        accumulate::<S, D>(s, x, rows, shift, &mut sc, &mut acc);
     }
     acc.into_stats(s)
 }
@@ -323,7 +382,7 @@ pub(super) fn log_lik_chunk<S: Simd, const D: usize>(
     blocks: Range<usize>,
     mut per_row: Option<&mut Vec<f64>>,
 ) -> f64 {
-    let mut sc = Scratch::new(p.k);
+    let mut sc = Scratch::new::<S>(p.k);
     let mut total = 0.0;
     for blk in blocks {
         let (x, rows) = data.block(blk);
@@ -353,7 +412,7 @@ pub(super) fn resp_chunk<S: Simd, const D: usize>(
     blocks: Range<usize>,
     out: &mut Vec<f64>,
 ) {
-    let mut sc = Scratch::new(p.k);
+    let mut sc = Scratch::new::<S>(p.k);
     for blk in blocks {
         let (x, rows) = data.block(blk);
         log_probs::<S, D>(s, p, block_rows::<S, D>(s, x), &mut sc.lp);
