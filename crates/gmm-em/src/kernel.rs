@@ -509,6 +509,77 @@ mod tests {
         }
     }
 
+    /// Components 300 apart: most responsibilities underflow to exactly 0, in
+    /// whole steps where runs of rows come from one component and lane by
+    /// lane where they alternate; the kernels that skip the all-zero steps
+    /// still match the textbook E-step, on every path.
+    #[test]
+    fn separated_components_skip_exact_zeros_and_match() {
+        let n = CHUNK_BLOCKS * BLOCK + 3 * BLOCK + 13;
+        for (k, d) in [(3, 2), (4, 6), (3, 9)] {
+            let base = mixture(k, d);
+            let means: Vec<Vec<f64>> = (0..k)
+                .map(|c| {
+                    (0..d)
+                        .map(|i| if i == 0 { 300.0 * c as f64 } else { 0.5 })
+                        .collect()
+                })
+                .collect();
+            let covs = (0..k).map(|c| base.covariance(c).to_owned()).collect();
+            let m = GaussianMixture::new(vec![1.0 / k as f64; k], means, covs).expect("valid");
+            let x = Mat::from_fn(n, d, |r, i| {
+                let c = if r < n / 2 { (r / 8) % k } else { r % k };
+                let wiggle = ((r * 31 + i * 17) as f64 * 0.013).sin();
+                m.mean(c)[i] + wiggle
+            });
+            let blocked = Blocked::new(x.as_ref()).expect("finite data");
+            let p = Prepared::new(&m);
+            let resp = responsibilities(&p, &blocked, true);
+            let zeros = (0..n)
+                .flat_map(|r| (0..k).map(move |c| (r, c)))
+                .filter(|&(r, c)| resp[(r, c)] == 0.0)
+                .count();
+            assert!(
+                zeros > n * (k - 1) / 2 && zeros < n * k,
+                "k{k} d{d}: {zeros} exact zeros"
+            );
+            let shift: Vec<f64> = p.means.iter().map(|v| v - 0.125).collect();
+            let want = naive_stats(&m, &x, &shift);
+            for seq in [true, false] {
+                check_stats(
+                    &format!("separated k{k} d{d}"),
+                    &e_step_stats(&p, &blocked, &shift, seq),
+                    &want,
+                    n,
+                );
+            }
+            let mut portable = Stats::zeros(k, d);
+            for c in 0..blocked.n_chunks() {
+                portable.add(
+                    &Chunk {
+                        p: &p,
+                        data: &blocked,
+                        blocks: blocked.chunk_blocks(c),
+                        job: StatsJob(&shift),
+                    }
+                    .run(Scalar),
+                );
+            }
+            check_stats(
+                &format!("portable separated k{k} d{d}"),
+                &portable,
+                &want,
+                n,
+            );
+            for r in [0, 9, BLOCK + 3, n / 2 + 1, n - 1] {
+                let row: Vec<f64> = (0..d).map(|i| x[(r, i)]).collect();
+                let (h, _) = naive_row(&m, &row);
+                let got: Vec<f64> = (0..k).map(|c| resp[(r, c)]).collect();
+                close("separated responsibilities", &got, &h, 1.0);
+            }
+        }
+    }
+
     /// A row so far from every component that its distance overflows gets
     /// ln p = -inf and all its responsibility on the first component,
     /// without disturbing the other rows of its block.
