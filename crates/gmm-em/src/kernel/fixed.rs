@@ -322,31 +322,77 @@ fn accumulate<S: Simd, const D: usize>(
     let comps = lp.chunks_exact(n).zip(live).zip(shift).zip(sums);
     for (((resp, (order, &count)), sh), ((ar, a1), a2)) in comps {
         let sh: [S::V; D] = s.splat_array(sh);
-        for &v in &order[..count] {
-            // (The mask keeps the index provably in range: no bounds checks.)
-            let v = v as usize & (n - 1);
-            let r = resp[v];
-            let mut d = [s.splat(0.0); D];
-            let mut w = [s.splat(0.0); D];
-            unroll8!(i => {
-                if i < D {
-                    d[i] = s.sub(x[i * n + v], sh[i]);
-                    w[i] = s.mul(r, d[i]);
-                }
-            });
-            *ar = s.add(*ar, r);
-            unroll8!(i => {
-                if i < D {
-                    a1[i] = s.add(a1[i], w[i]);
-                    unroll8!(j => {
-                        if j <= i {
-                            a2[i][j] = s.fma(w[i], d[j], a2[i][j]);
-                        }
-                    });
+        let (pairs, rest) = order[..count].as_chunks::<2>();
+        for &[a, b] in pairs {
+            add_steps::<S, D, 2>(s, x, resp, &sh, [a, b], (ar, a1, a2));
+        }
+        for &v in rest {
+            add_steps::<S, D, 1>(s, x, resp, &sh, [v], (ar, a1, a2));
+        }
+    }
+}
+
+/// One component's sums: Σ r, Σ r d and the lower triangle of Σ r d dᵀ.
+type Sums<'a, S, const D: usize> = (
+    &'a mut <S as Simd>::V,
+    &'a mut [<S as Simd>::V; D],
+    &'a mut [[<S as Simd>::V; D]; D],
+);
+
+/// Adds the steps `vs` (vectors of rows, in this order) of one component to
+/// its sums. Each sum gets the steps' terms one after another, exactly as a
+/// loop over the steps would add them (the same bits), but is loaded and
+/// stored once for all `P` steps: the 28 sums of D = 6 do not fit in the
+/// registers, and storing them once per step was the loop's bottleneck.
+#[inline(always)]
+fn add_steps<S: Simd, const D: usize, const P: usize>(
+    s: S,
+    x: &[S::V],
+    resp: &[S::V],
+    sh: &[S::V; D],
+    vs: [u32; P],
+    (ar, a1, a2): Sums<'_, S, D>,
+) {
+    let n = steps::<S>();
+    let mut r = [s.splat(0.0); P];
+    let mut d = [[s.splat(0.0); D]; P];
+    for p in 0..P {
+        // (The mask keeps the index provably in range: no bounds checks.)
+        let v = vs[p] as usize & (n - 1);
+        r[p] = resp[v];
+        unroll8!(i => {
+            if i < D {
+                d[p][i] = s.sub(x[i * n + v], sh[i]);
+            }
+        });
+    }
+    let mut t = *ar;
+    for rp in r {
+        t = s.add(t, rp);
+    }
+    *ar = t;
+    unroll8!(i => {
+        if i < D {
+            let mut w = [s.splat(0.0); P];
+            for p in 0..P {
+                w[p] = s.mul(r[p], d[p][i]);
+            }
+            let mut t = a1[i];
+            for wp in w {
+                t = s.add(t, wp);
+            }
+            a1[i] = t;
+            unroll8!(j => {
+                if j <= i {
+                    let mut t = a2[i][j];
+                    for p in 0..P {
+                        t = s.fma(w[p], d[p][j], t);
+                    }
+                    a2[i][j] = t;
                 }
             });
         }
-    }
+    });
 }
 
 /// The sufficient statistics of the blocks `blocks` around `shift` (K x D).
