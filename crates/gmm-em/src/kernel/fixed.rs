@@ -13,7 +13,11 @@
 //!   the sums s_b lie in [1, K], so their product cannot overflow;
 //! * statistics around the shift point c_k: Σ r, Σ r d and Σ r d dᵀ with
 //!   d = x − c_k, accumulated per lane over the whole chunk (lower triangle
-//!   only) and summed over the lanes in a fixed order at the end.
+//!   only) and summed over the lanes in a fixed order at the end;
+//! * steps whose responsibilities for a component are all exactly 0 (most of
+//!   them when the components are well separated) skip the `exp` polynomial
+//!   and the statistics ([`normalise`] lists the live ones): adding exact
+//!   zeros changes no bit, so the results are those of the dense loops.
 //!
 //! The arithmetic of a row does not depend on where the chunks start on a
 //! thread, and chunks are fixed, so results do not depend on the threads.
