@@ -580,6 +580,43 @@ mod tests {
         }
     }
 
+    /// A row whose distance overflows gets all its responsibility on the
+    /// first component in the statistics too, as in the dense loops, even
+    /// where its neighbours have exactly zero responsibility there.
+    #[test]
+    fn overflowing_rows_count_for_the_first_component() {
+        let d = 3;
+        let base = mixture(3, d);
+        let means: Vec<Vec<f64>> = (0..3)
+            .map(|c| {
+                (0..d)
+                    .map(|i| if i == 0 { 300.0 * c as f64 } else { 0.0 })
+                    .collect()
+            })
+            .collect();
+        let covs = (0..3).map(|c| base.covariance(c).to_owned()).collect();
+        let m = GaussianMixture::new(vec![1.0 / 3.0; 3], means, covs).expect("valid");
+        let mut x = Mat::from_fn(70, d, |r, i| m.mean(2)[i] + ((r * 7 + i) as f64).sin());
+        x[(5, 0)] = 1e300;
+        let blocked = Blocked::new(x.as_ref()).expect("finite data");
+        let p = Prepared::new(&m);
+        let resp = responsibilities(&p, &blocked, true);
+        assert_eq!(resp[(4, 0)], 0.0, "the neighbours are dead for component 0");
+        for st in [
+            e_step_stats(&p, &blocked, &p.means, true),
+            Chunk {
+                p: &p,
+                data: &blocked,
+                blocks: blocked.chunk_blocks(0),
+                job: StatsJob(&p.means),
+            }
+            .run(Scalar),
+        ] {
+            assert_eq!(st.r[0], 1.0, "the overflowed row's responsibility");
+            assert!((st.r[2] - 69.0).abs() < 1e-9, "the other rows: {}", st.r[2]);
+        }
+    }
+
     /// A row so far from every component that its distance overflows gets
     /// ln p = -inf and all its responsibility on the first component,
     /// without disturbing the other rows of its block.

@@ -277,12 +277,22 @@ fn normalise<S: Simd>(s: S, k: usize, sc: &mut Scratch, scale: bool) {
         }
     }
     if scale {
+        let mut overflowed = false;
         for (b, &m) in max.iter().enumerate() {
             if m == f64::NEG_INFINITY {
+                overflowed = true;
                 for c in 0..k {
                     lp[c * BLOCK + b] = if c == 0 { 1.0 } else { 0.0 };
                 }
             }
+        }
+        if overflowed {
+            // Those rows belong to the first component, whatever its lists
+            // said: all its steps are live (the others hold exact zeros).
+            for (v, o) in live[..n].iter_mut().enumerate() {
+                *o = v as u32;
+            }
+            n_live[0] = n;
         }
     }
 }
