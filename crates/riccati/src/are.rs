@@ -283,9 +283,11 @@ fn cayley(a: &Dense, g: &Dense, q: &Dense) -> Result<Symplectic, &'static str> {
     if !ok {
         return Err("no usable Cayley shift");
     }
-    // T1 = A_γ⁻ᵀ Q ; Xᵀ = (A_γ⁻¹ G)ᵀ ; W = A_γ + G T1
-    let mut t1 = q.clone();
-    lu.solve_transpose_in_place(&mut t1);
+    // T1 = A_γ⁻ᵀ Q (from T1ᵀ = Qᵀ A_γ⁻¹, Q symmetric) ; Xᵀ = (A_γ⁻¹ G)ᵀ ;
+    // W = A_γ + G T1
+    let mut t1t = q.clone();
+    lu.solve_transpose_rows_in_place(&mut t1t);
+    let t1 = Dense::transpose_of(&t1t);
     let mut xt = g.clone();
     lu.solve_rows_in_place(&mut xt);
     let mut w = ag;
@@ -305,9 +307,8 @@ fn cayley(a: &Dense, g: &Dense, q: &Dense) -> Result<Symplectic, &'static str> {
     luw.solve_rows_in_place(&mut g0);
     g0.scale(2.0 * gamma);
     // H₀ = 2γ T1 W⁻¹ = 2γ (W⁻ᵀ T1ᵀ)ᵀ
-    let mut h0t = Dense::transpose_of(&t1);
-    luw.solve_transpose_in_place(&mut h0t);
-    let mut h0 = Dense::transpose_of(&h0t);
+    let mut h0 = t1;
+    luw.solve_transpose_rows_in_place(&mut h0);
     h0.scale(2.0 * gamma);
     g0.symmetrize();
     h0.symmetrize();
@@ -375,17 +376,17 @@ fn mobius(a: &Dense, g: &Dense, q: &Dense) -> Option<Symplectic> {
     let (t12, t21, t22) = (block(0, 1), block(1, 0), block(1, 1));
     let mut lu22 = Lu::new(n);
     lu22.factor(&t22).filter(|r| *r > 1e-14)?;
-    // E₀ = T₂₂⁻ᵀ
-    let mut e = Dense::identity(n);
-    lu22.solve_transpose_in_place(&mut e);
+    // E₀ = T₂₂⁻ᵀ = (Iᵀ T₂₂⁻¹)ᵀ
+    let mut et = Dense::identity(n);
+    lu22.solve_transpose_rows_in_place(&mut et);
+    let e = Dense::transpose_of(&et);
     // H₀ = −T₂₂⁻¹ T₂₁
     let mut h = t21;
     lu22.solve_in_place(&mut h);
     h.scale(-1.0);
-    // G₀ = −T₁₂ T₂₂⁻¹ = −(T₂₂⁻ᵀ T₁₂ᵀ)ᵀ
-    let mut gt = Dense::transpose_of(&t12);
-    lu22.solve_transpose_in_place(&mut gt);
-    let mut g0 = Dense::transpose_of(&gt);
+    // G₀ = −T₁₂ T₂₂⁻¹
+    let mut g0 = t12;
+    lu22.solve_transpose_rows_in_place(&mut g0);
     g0.scale(-1.0);
     g0.symmetrize();
     h.symmetrize();

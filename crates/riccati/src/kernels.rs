@@ -15,15 +15,67 @@ use std::sync::LazyLock;
 use faer::{Mat, MatMut, MatRef};
 
 /// The widest instruction set of this CPU that the kernels are compiled for
-/// (AVX2 on x86-64 where present, else the portable baseline), detected once.
-/// The kernels never fuse a multiply and an add, so every instruction set
-/// gives bit-identical results.
+/// (AVX2 with FMA on x86-64 where present, else the portable baseline),
+/// detected once.
 static ARCH: LazyLock<pulp::Arch> = LazyLock::new(pulp::Arch::new);
+
+#[cfg(test)]
+thread_local! {
+    /// Tests set this to run every kernel on this thread under pulp's
+    /// portable scalar path (no FMA), to compare it with the dispatched one.
+    pub(crate) static FORCE_PORTABLE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Whether the kernels compiled for `S` fuse multiply and add: on x86-64
+/// pulp's AVX2 level (`V3`, which includes FMA); everywhere else not.
+#[inline(always)]
+fn fuses<S: pulp::Simd>() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::any::TypeId::of::<S>() == std::any::TypeId::of::<pulp::x86::V3>()
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// How a kernel forms `c + a b`: fused (one rounding, an FMA instruction
+/// where the instruction set has it) or separately (two roundings). The
+/// choice is made once per instruction set, so each CPU gives reproducible
+/// results; the two differ by round-off only (see the test
+/// `dispatch_paths_agree` in lib's tests).
+pub(crate) trait MulAdd: Copy {
+    /// `c + a b`.
+    fn mul_add(self, a: f64, b: f64, c: f64) -> f64;
+}
+
+/// `c + a b` with one rounding.
+#[derive(Clone, Copy)]
+pub(crate) struct Fused;
+
+impl MulAdd for Fused {
+    #[inline(always)]
+    fn mul_add(self, a: f64, b: f64, c: f64) -> f64 {
+        a.mul_add(b, c)
+    }
+}
+
+/// `c + a b` with two roundings.
+#[derive(Clone, Copy)]
+pub(crate) struct Separate;
+
+impl MulAdd for Separate {
+    #[inline(always)]
+    fn mul_add(self, a: f64, b: f64, c: f64) -> f64 {
+        c + a * b
+    }
+}
 
 /// Defines `$name`, one non-inlined function per [`Len`] that runs the
 /// always-inlined `$body` compiled for [`ARCH`]'s instruction set (through
 /// pulp's `WithSimd`, whose `with_simd` is inlined into a function with the
-/// target features enabled).
+/// target features enabled), with that set's [`MulAdd`].
 macro_rules! simd_kernel {
     ($(#[$m:meta])* fn $name:ident<$lt:lifetime, L>(len $(, $arg:ident: $ty:ty)*) -> $ret:ty = $body:ident) => {
         $(#[$m])*
@@ -39,16 +91,29 @@ macro_rules! simd_kernel {
                 #[inline(always)]
                 fn with_simd<S: pulp::Simd>(self, _simd: S) -> $ret {
                     let Self { len, $($arg,)* .. } = self;
-                    $body(len $(, $arg)*)
+                    if fuses::<S>() {
+                        $body(len, Fused $(, $arg)*)
+                    } else {
+                        $body(len, Separate $(, $arg)*)
+                    }
                 }
             }
-            ARCH.dispatch(Op { len, $($arg,)* _life: std::marker::PhantomData })
+            let op = Op { len, $($arg,)* _life: std::marker::PhantomData };
+            #[cfg(test)]
+            if FORCE_PORTABLE.get() {
+                return pulp::Simd::vectorize(pulp::Scalar::new(), op);
+            }
+            ARCH.dispatch(op)
         }
     };
 }
 
 /// A column length: fixed at compile time ([`Fixed`]) or at run time ([`Dyn`]).
 pub(crate) trait Len: Copy {
+    /// Whether the length is known at compile time (then whole-column
+    /// updates, which unroll fully, beat shorter run-time ones).
+    const FIXED: bool;
+
     /// The length.
     fn get(self) -> usize;
 
@@ -56,6 +121,7 @@ pub(crate) trait Len: Copy {
     /// (each of this length) and the scalars `b_k`; `c` has this length.
     fn axpy_columns<'b>(
         self,
+        fma: impl MulAdd,
         c: &mut [f64],
         a: &[f64],
         b: impl Iterator<Item = &'b f64>,
@@ -68,6 +134,8 @@ pub(crate) trait Len: Copy {
 pub(crate) struct Fixed<const N: usize>;
 
 impl<const N: usize> Len for Fixed<N> {
+    const FIXED: bool = true;
+
     #[inline(always)]
     fn get(self) -> usize {
         N
@@ -77,6 +145,7 @@ impl<const N: usize> Len for Fixed<N> {
     #[inline(always)]
     fn axpy_columns<'b>(
         self,
+        fma: impl MulAdd,
         c: &mut [f64],
         a: &[f64],
         b: impl Iterator<Item = &'b f64>,
@@ -87,7 +156,7 @@ impl<const N: usize> Len for Fixed<N> {
         for (ak, &bk) in a_cols.iter().zip(b) {
             let f = alpha * bk;
             for (x, y) in acc.iter_mut().zip(ak) {
-                *x += y * f;
+                *x = fma.mul_add(*y, f, *x);
             }
         }
         for (x, y) in c.iter_mut().zip(acc) {
@@ -101,6 +170,8 @@ impl<const N: usize> Len for Fixed<N> {
 pub(crate) struct Dyn(pub(crate) usize);
 
 impl Len for Dyn {
+    const FIXED: bool = false;
+
     #[inline(always)]
     fn get(self) -> usize {
         self.0
@@ -109,6 +180,7 @@ impl Len for Dyn {
     #[inline(always)]
     fn axpy_columns<'b>(
         self,
+        fma: impl MulAdd,
         c: &mut [f64],
         a: &[f64],
         b: impl Iterator<Item = &'b f64>,
@@ -120,7 +192,7 @@ impl Len for Dyn {
         for (ak, &bk) in a.chunks_exact(self.0).zip(b) {
             let f = alpha * bk;
             for (x, y) in c.iter_mut().zip(ak) {
-                *x += y * f;
+                *x = fma.mul_add(*y, f, *x);
             }
         }
     }
@@ -194,6 +266,18 @@ macro_rules! by_len {
             }
             16 => {
                 let $l = Fixed::<16>;
+                $body
+            }
+            18 => {
+                let $l = Fixed::<18>;
+                $body
+            }
+            20 => {
+                let $l = Fixed::<20>;
+                $body
+            }
+            24 => {
+                let $l = Fixed::<24>;
                 $body
             }
             n => {
@@ -429,7 +513,14 @@ fn max_abs_slice(data: &[f64]) -> f64 {
 /// the loops can fail, so the compiler keeps each column of `c` in registers
 /// while it accumulates (a bounds check would force it back to memory).
 #[inline(always)]
-fn gemm_kernel<L: Len>(len: L, c: &mut [f64], a: &[f64], b: &[f64], shape: GemmShape) {
+fn gemm_kernel<L: Len>(
+    len: L,
+    fma: impl MulAdd,
+    c: &mut [f64],
+    a: &[f64],
+    b: &[f64],
+    shape: GemmShape,
+) {
     let r = len.get();
     let GemmShape {
         inner,
@@ -450,11 +541,11 @@ fn gemm_kernel<L: Len>(len: L, c: &mut [f64], a: &[f64], b: &[f64], shape: GemmS
     if b_transposed {
         // b is cols x inner: b[j, k] = b[j + k cols].
         for (j, cj) in c.chunks_exact_mut(r).enumerate() {
-            len.axpy_columns(cj, a, b.iter().skip(j).step_by(cols), alpha);
+            len.axpy_columns(fma, cj, a, b.iter().skip(j).step_by(cols), alpha);
         }
     } else {
         for (cj, bj) in c.chunks_exact_mut(r).zip(b.chunks_exact(inner)) {
-            len.axpy_columns(cj, a, bj.iter(), alpha);
+            len.axpy_columns(fma, cj, a, bj.iter(), alpha);
         }
     }
 }
@@ -521,6 +612,8 @@ pub(crate) struct Lu {
     n: usize,
     lu: Vec<f64>,
     piv: Vec<usize>,
+    /// One column of multipliers (zero above the pivot row).
+    col: Vec<f64>,
 }
 
 impl Lu {
@@ -530,6 +623,7 @@ impl Lu {
             n,
             lu: vec![0.0; n * n],
             piv: vec![0; n],
+            col: vec![0.0; n],
         }
     }
 
@@ -541,7 +635,12 @@ impl Lu {
             return None;
         }
         self.lu.copy_from_slice(&a.data);
-        by_len!(self.n, |l| lu_factor_at(l, &mut self.lu, &mut self.piv))
+        by_len!(self.n, |l| lu_factor_at(
+            l,
+            &mut self.lu,
+            &mut self.piv,
+            &mut self.col
+        ))
     }
 
     /// Natural log of |det| of the last factored matrix.
@@ -576,6 +675,18 @@ impl Lu {
         ));
     }
 
+    /// `xt = (A⁻ᵀ X)ᵀ = Xᵀ A⁻¹` from `xt = Xᵀ` (`xt` has n columns): as
+    /// [`Self::solve_rows_in_place`], for the transposed system.
+    pub(crate) fn solve_transpose_rows_in_place(&self, xt: &mut Dense) {
+        debug_assert_eq!(xt.cols, self.n);
+        by_len!(xt.rows, |l| lu_solve_transpose_rows_at(
+            l,
+            &self.lu,
+            &self.piv,
+            &mut xt.data
+        ));
+    }
+
     /// `rhs = A⁻ᵀ rhs` with the last factored `A` (`rhs` has n rows).
     pub(crate) fn solve_transpose_in_place(&self, rhs: &mut Dense) {
         debug_assert_eq!(rhs.rows, self.n);
@@ -589,7 +700,8 @@ impl Lu {
 }
 
 simd_kernel!(
-    fn lu_factor_at<'a, L>(len, lu: &'a mut [f64], piv: &'a mut [usize]) -> Option<f64> = lu_factor
+    fn lu_factor_at<'a, L>(len, lu: &'a mut [f64], piv: &'a mut [usize], col: &'a mut [f64]) -> Option<f64> =
+        lu_factor
 );
 simd_kernel!(
     fn lu_solve_at<'a, L>(len, lu: &'a [f64], piv: &'a [usize], rhs: &'a mut [f64]) -> () = lu_solve
@@ -602,15 +714,25 @@ simd_kernel!(
     fn lu_solve_rows_at<'a, L>(len, lu: &'a [f64], piv: &'a [usize], xt: &'a mut [f64]) -> () =
         lu_solve_rows
 );
+simd_kernel!(
+    fn lu_solve_transpose_rows_at<'a, L>(len, lu: &'a [f64], piv: &'a [usize], xt: &'a mut [f64]) -> () =
+        lu_solve_transpose_rows
+);
 simd_kernel!(fn chol_factor_at<'a, L>(len, l: &'a mut [f64]) -> bool = chol_factor);
 simd_kernel!(
     fn chol_solve_all_at<'a, L>(len, l: &'a [f64], rhs: &'a mut [f64]) -> () = chol_solve_all
 );
 
 #[inline(always)]
-fn lu_factor<L: Len>(len: L, lu: &mut [f64], piv: &mut [usize]) -> Option<f64> {
+fn lu_factor<L: Len>(
+    len: L,
+    fma: impl MulAdd,
+    lu: &mut [f64],
+    piv: &mut [usize],
+    col: &mut [f64],
+) -> Option<f64> {
     let n = len.get();
-    let (lu, piv) = (&mut lu[..n * n], &mut piv[..n]);
+    let (lu, piv, col) = (&mut lu[..n * n], &mut piv[..n], &mut col[..n]);
     let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
     for k in 0..n {
         let (mut p, mut best) = (k, -1.0);
@@ -638,10 +760,22 @@ fn lu_factor<L: Len>(len: L, lu: &mut [f64], piv: &mut [usize]) -> Option<f64> {
         lo = lo.min(best);
         hi = hi.max(best);
         let lcol = &lcol[k + 1..];
-        for rcol in right.chunks_exact_mut(n) {
-            let f = rcol[k];
-            for (x, l) in rcol[k + 1..].iter_mut().zip(lcol) {
-                *x -= l * f;
+        if L::FIXED {
+            // Whole columns against multipliers that are zero in rows <= k
+            // (those rows stay exactly as they are: x - 0 f = x).
+            let (upper, lower) = col.split_at_mut(k + 1);
+            upper.fill(0.0);
+            lower.copy_from_slice(lcol);
+            for rcol in right.chunks_exact_mut(n) {
+                let f = rcol[k];
+                axpy(len, fma, rcol, col, -f);
+            }
+        } else {
+            for rcol in right.chunks_exact_mut(n) {
+                let f = rcol[k];
+                for (x, l) in rcol[k + 1..].iter_mut().zip(lcol) {
+                    *x = fma.mul_add(-l, f, *x);
+                }
             }
         }
     }
@@ -649,7 +783,7 @@ fn lu_factor<L: Len>(len: L, lu: &mut [f64], piv: &mut [usize]) -> Option<f64> {
 }
 
 #[inline(always)]
-fn lu_solve<L: Len>(len: L, lu: &[f64], piv: &[usize], rhs: &mut [f64]) {
+fn lu_solve<L: Len>(len: L, fma: impl MulAdd, lu: &[f64], piv: &[usize], rhs: &mut [f64]) {
     let n = len.get();
     if n == 0 {
         return;
@@ -663,15 +797,15 @@ fn lu_solve<L: Len>(len: L, lu: &[f64], piv: &[usize], rhs: &mut [f64]) {
             let xk = x[k];
             let lcol = &lu[k * n + k + 1..(k + 1) * n];
             for (xi, l) in x[k + 1..].iter_mut().zip(lcol) {
-                *xi -= l * xk;
+                *xi = fma.mul_add(-l, xk, *xi);
             }
         }
         for k in (0..n).rev() {
-            x[k] /= lu[k + k * n];
+            x[k] *= 1.0 / lu[k + k * n];
             let xk = x[k];
             let ucol = &lu[k * n..k * n + k];
             for (xi, u) in x[..k].iter_mut().zip(ucol) {
-                *xi -= u * xk;
+                *xi = fma.mul_add(-u, xk, *xi);
             }
         }
     }
@@ -679,7 +813,7 @@ fn lu_solve<L: Len>(len: L, lu: &[f64], piv: &[usize], rhs: &mut [f64]) {
 
 /// `xt` holds `Xᵀ` (p x n, p = `len`): column i is row i of X.
 #[inline(always)]
-fn lu_solve_rows<L: Len>(len: L, lu: &[f64], piv: &[usize], xt: &mut [f64]) {
+fn lu_solve_rows<L: Len>(len: L, fma: impl MulAdd, lu: &[f64], piv: &[usize], xt: &mut [f64]) {
     let p = len.get();
     let n = piv.len();
     if p == 0 || n == 0 {
@@ -699,35 +833,90 @@ fn lu_solve_rows<L: Len>(len: L, lu: &[f64], piv: &[usize], xt: &mut [f64]) {
         let rk = &head[k * p..];
         let lcol = &lu[k * n + k + 1..(k + 1) * n];
         for (ri, &l) in tail.chunks_exact_mut(p).zip(lcol) {
-            axpy(len, ri, rk, -l);
+            axpy(len, fma, ri, rk, -l);
         }
     }
     // Backward, upper: row_k /= U[k, k]; row_i -= U[i, k] row_k for i < k.
     for k in (0..n).rev() {
         let (head, tail) = xt.split_at_mut(k * p);
         let rk = &mut tail[..p];
-        let d = lu[k + k * n];
+        let inv = 1.0 / lu[k + k * n];
         for x in rk.iter_mut() {
-            *x /= d;
+            *x *= inv;
         }
         let ucol = &lu[k * n..k * n + k];
         for (ri, &u) in head.chunks_exact_mut(p).zip(ucol) {
-            axpy(len, ri, rk, -u);
+            axpy(len, fma, ri, rk, -u);
+        }
+    }
+}
+
+/// `xt` holds `Xᵀ` (p x n, p = `len`) and becomes `(A⁻ᵀ X)ᵀ = Xᵀ A⁻¹`:
+/// `Aᵀ = Uᵀ Lᵀ P`, each substitution step one update of whole columns of `xt`.
+#[inline(always)]
+fn lu_solve_transpose_rows<L: Len>(
+    len: L,
+    fma: impl MulAdd,
+    lu: &[f64],
+    piv: &[usize],
+    xt: &mut [f64],
+) {
+    let p = len.get();
+    let n = piv.len();
+    if p == 0 || n == 0 {
+        return;
+    }
+    let lu = &lu[..n * n];
+    let xt = &mut xt[..n * p];
+    // Forward, Uᵀ lower: row_k /= U[k, k]; row_j -= U[k, j] row_k for j > k.
+    for k in 0..n {
+        let (head, tail) = xt.split_at_mut((k + 1) * p);
+        let rk = &mut head[k * p..];
+        let inv = 1.0 / lu[k + k * n];
+        for x in rk.iter_mut() {
+            *x *= inv;
+        }
+        let urow = lu[(k + 1) * n..].iter().skip(k).step_by(n);
+        for (rj, &u) in tail.chunks_exact_mut(p).zip(urow) {
+            axpy(len, fma, rj, rk, -u);
+        }
+    }
+    // Backward, Lᵀ unit upper: row_j -= L[k, j] row_k for j < k.
+    for k in (0..n).rev() {
+        let (head, tail) = xt.split_at_mut(k * p);
+        let rk = &tail[..p];
+        let lrow = lu.iter().skip(k).step_by(n);
+        for (rj, &l) in head.chunks_exact_mut(p).zip(lrow) {
+            axpy(len, fma, rj, rk, -l);
+        }
+    }
+    // Pᵀ: the row interchanges in reverse order.
+    for k in (0..n).rev() {
+        let pk = piv[k];
+        if pk != k {
+            let (lo, hi) = xt.split_at_mut(pk * p);
+            lo[k * p..(k + 1) * p].swap_with_slice(&mut hi[..p]);
         }
     }
 }
 
 /// `y += alpha x` over `len` entries.
 #[inline(always)]
-fn axpy<L: Len>(len: L, y: &mut [f64], x: &[f64], alpha: f64) {
+fn axpy<L: Len>(len: L, fma: impl MulAdd, y: &mut [f64], x: &[f64], alpha: f64) {
     let n = len.get();
     for (yi, xi) in y[..n].iter_mut().zip(&x[..n]) {
-        *yi += xi * alpha;
+        *yi = fma.mul_add(*xi, alpha, *yi);
     }
 }
 
 #[inline(always)]
-fn lu_solve_transpose<L: Len>(len: L, lu: &[f64], piv: &[usize], rhs: &mut [f64]) {
+fn lu_solve_transpose<L: Len>(
+    len: L,
+    fma: impl MulAdd,
+    lu: &[f64],
+    piv: &[usize],
+    rhs: &mut [f64],
+) {
     let n = len.get();
     if n == 0 {
         return;
@@ -737,19 +926,27 @@ fn lu_solve_transpose<L: Len>(len: L, lu: &[f64], piv: &[usize], rhs: &mut [f64]
         // Uᵀ y = b
         for k in 0..n {
             let ucol = &lu[k * n..k * n + k];
-            let s: f64 = x[..k].iter().zip(ucol).map(|(xi, u)| u * xi).sum();
+            let s = dot(fma, &x[..k], ucol);
             x[k] = (x[k] - s) / lu[k + k * n];
         }
         // Lᵀ z = y
         for k in (0..n).rev() {
             let lcol = &lu[k * n + k + 1..(k + 1) * n];
-            let s: f64 = x[k + 1..].iter().zip(lcol).map(|(xi, l)| l * xi).sum();
+            let s = dot(fma, &x[k + 1..], lcol);
             x[k] -= s;
         }
         for k in (0..n).rev() {
             x.swap(k, piv[k]);
         }
     }
+}
+
+/// `Σ x_i y_i`, summed in order.
+#[inline(always)]
+fn dot(fma: impl MulAdd, x: &[f64], y: &[f64]) -> f64 {
+    x.iter()
+        .zip(y)
+        .fold(0.0, |s, (xi, yi)| fma.mul_add(*yi, *xi, s))
 }
 
 /// Reusable Cholesky factorisation `A = L Lᵀ` of a symmetric positive
@@ -827,7 +1024,7 @@ impl Chol {
 }
 
 #[inline(always)]
-fn chol_factor<L: Len>(len: L, l: &mut [f64]) -> bool {
+fn chol_factor<L: Len>(len: L, fma: impl MulAdd, l: &mut [f64]) -> bool {
     let n = len.get();
     let l = &mut l[..n * n];
     // Left-looking, column by column.
@@ -838,7 +1035,7 @@ fn chol_factor<L: Len>(len: L, l: &mut [f64]) -> bool {
             let f = kcol[j];
             if f != 0.0 {
                 for (x, y) in lj[j..].iter_mut().zip(&kcol[j..]) {
-                    *x -= y * f;
+                    *x = fma.mul_add(-y, f, *x);
                 }
             }
         }
@@ -856,30 +1053,30 @@ fn chol_factor<L: Len>(len: L, l: &mut [f64]) -> bool {
 
 /// [`chol_solve`] on each column of `rhs` (n rows).
 #[inline(always)]
-fn chol_solve_all<L: Len>(len: L, l: &[f64], rhs: &mut [f64]) {
+fn chol_solve_all<L: Len>(len: L, fma: impl MulAdd, l: &[f64], rhs: &mut [f64]) {
     let n = len.get();
     if n == 0 {
         return;
     }
     for x in rhs.chunks_exact_mut(n) {
-        chol_solve(len, l, x);
+        chol_solve(len, fma, l, x);
     }
 }
 
 #[inline(always)]
-fn chol_solve<L: Len>(len: L, l: &[f64], x: &mut [f64]) {
+fn chol_solve<L: Len>(len: L, fma: impl MulAdd, l: &[f64], x: &mut [f64]) {
     let n = len.get();
     let (l, x) = (&l[..n * n], &mut x[..n]);
     for k in 0..n {
         x[k] /= l[k + k * n];
         let xk = x[k];
         for (xi, lik) in x[k + 1..].iter_mut().zip(&l[k * n + k + 1..(k + 1) * n]) {
-            *xi -= lik * xk;
+            *xi = fma.mul_add(-lik, xk, *xi);
         }
     }
     for k in (0..n).rev() {
         let lcol = &l[k * n + k + 1..(k + 1) * n];
-        let s: f64 = x[k + 1..].iter().zip(lcol).map(|(xi, lik)| lik * xi).sum();
+        let s = dot(fma, &x[k + 1..], lcol);
         x[k] = (x[k] - s) / l[k + k * n];
     }
 }
@@ -952,7 +1149,7 @@ mod tests {
 
     #[test]
     fn lu_solves_and_detects_singular() {
-        for n in [3usize, 8, 12, 19] {
+        for n in [3usize, 8, 12, 19, 24] {
             let a = Mat::<f64>::from_fn(n, n, |i, j| {
                 if i == j {
                     4.0 + i as f64
@@ -972,6 +1169,9 @@ mod tests {
             let mut y = dense(&b);
             lu.solve_transpose_in_place(&mut y);
             assert!((a.transpose() * y.to_mat() - &b).norm_max() < 1e-12);
+            let mut yt = Dense::transpose_of(&dense(&b));
+            lu.solve_transpose_rows_in_place(&mut yt);
+            assert!((Dense::transpose_of(&yt).to_mat() - y.to_mat()).norm_max() < 1e-12);
             let det = a.determinant().abs().ln();
             assert!((lu.log_abs_det() - det).abs() < 1e-10);
         }
@@ -999,6 +1199,72 @@ mod tests {
         let bad = mat![[1.0, 2.0], [2.0, 1.0]];
         assert!(!c.factor(bad.as_ref()));
         assert!(c.factor_shifted(mat![[0.0, 0.0], [0.0, 1.0]].as_ref(), 1e-10));
+    }
+
+    /// Runs `f` with every kernel on the portable path (separate multiply and
+    /// add), then on the dispatched one (fused where the CPU has FMA).
+    fn on_both_paths<T>(f: impl Fn() -> T) -> (T, T) {
+        FORCE_PORTABLE.set(true);
+        let portable = f();
+        FORCE_PORTABLE.set(false);
+        (portable, f())
+    }
+
+    fn rel_diff(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> f64 {
+        (a - b).norm_max() / a.norm_max().max(f64::MIN_POSITIVE)
+    }
+
+    #[test]
+    fn dispatch_paths_agree() {
+        use crate::double_integrator::{continuous, discrete};
+        for d in [2usize, 4, 6] {
+            let q = Mat::<f64>::from_fn(2 * d, 2 * d, |i, j| {
+                if i == j {
+                    2.0 + i as f64 * 0.1
+                } else if i < d && j < d {
+                    0.3
+                } else {
+                    0.0
+                }
+            });
+            let r = Mat::<f64>::identity(d, d) * 0.01;
+            let (a, b) = continuous(d);
+            let (c0, c1) = on_both_paths(|| {
+                crate::solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap()
+            });
+            assert!(
+                rel_diff(c0.p.as_ref(), c1.p.as_ref()) < 1e-12,
+                "CARE d = {d}"
+            );
+            assert!(
+                rel_diff(c0.k.as_ref(), c1.k.as_ref()) < 1e-12,
+                "CARE d = {d}"
+            );
+            let (ad, bd) = discrete(d, 0.01).unwrap();
+            let (d0, d1) = on_both_paths(|| {
+                crate::solve_dare(ad.as_ref(), bd.as_ref(), q.as_ref(), r.as_ref()).unwrap()
+            });
+            assert!(
+                rel_diff(d0.p.as_ref(), d1.p.as_ref()) < 1e-12,
+                "DARE d = {d}"
+            );
+            assert!(
+                rel_diff(d0.k.as_ref(), d1.k.as_ref()) < 1e-12,
+                "DARE d = {d}"
+            );
+            let qs: Vec<Mat<f64>> = (0..300)
+                .map(|t| &q * (1.0 + (t as f64 * 0.1).sin() * 0.5))
+                .collect();
+            let (f0, f1) = on_both_paths(|| {
+                crate::finite_discrete(ad.as_ref(), bd.as_ref(), r.as_ref(), &qs, None).unwrap()
+            });
+            for (p0, p1) in f0.p_seq().zip(f1.p_seq()) {
+                assert!(rel_diff(p0, p1) < 1e-12, "finite d = {d}");
+            }
+            for (k0, k1) in f0.k_seq().zip(f1.k_seq()) {
+                assert!(rel_diff(k0, k1) < 1e-12, "finite d = {d}");
+            }
+        }
     }
 
     #[test]
