@@ -12,6 +12,7 @@
 
 use faer::{Mat, MatMut, MatRef};
 
+use crate::finite_fixed::{self, Recursion};
 use crate::kernels::{Chol, Dense, mm, mm_add, symmetrize};
 use crate::{RiccatiError, validate};
 
@@ -146,6 +147,11 @@ fn validate_all(
     Ok((n, m))
 }
 
+/// The recursion's failure: `R + BᵀPB` not positive definite.
+fn indefinite() -> RiccatiError {
+    RiccatiError::no_solution("R + BᵀPB lost positive definiteness in the recursion")
+}
+
 /// Workspace of one step of the discrete recursion (no allocation per step).
 pub(crate) struct DiscreteStep {
     a: Dense,
@@ -209,9 +215,7 @@ impl DiscreteStep {
         mm_add(&mut self.s, &self.btp, &self.b, 1.0);
         mm(&mut self.k, &self.btp, &self.a);
         if !self.chol.factor(self.s.as_ref()) {
-            return Err(RiccatiError::no_solution(
-                "R + BᵀPB lost positive definiteness in the recursion",
-            ));
+            return Err(indefinite());
         }
         self.chol.solve_dense(&mut self.k);
         self.acl.copy_from(&self.a);
@@ -248,6 +252,24 @@ pub fn finite_discrete(
     }
     // Filled backwards (P_T first), each output matrix written once, in place.
     let mut sol = FiniteSolution::zeros(n, m, t_len + 1, t_len);
+    let fixed = finite_fixed::run(
+        n,
+        m,
+        Recursion {
+            a,
+            b,
+            r,
+            terminal: ws.p_next.as_ref(),
+            q: q_seq,
+            p_out: &mut sol.p,
+            k_out: &mut sol.k,
+        },
+    );
+    match fixed {
+        Some(true) => return Ok(sol),
+        Some(false) => return Err(indefinite()),
+        None => {}
+    }
     if let Some(dst) = sol.p_mut(t_len) {
         ws.p_next.write_to(dst);
     }

@@ -108,6 +108,38 @@ macro_rules! simd_kernel {
     };
 }
 
+/// A computation that runs whole under one dispatch (see [`run_dispatched`]):
+/// `run` must be `#[inline(always)]` so that it is compiled for the
+/// dispatched instruction set.
+pub(crate) trait FmaOp {
+    /// The result.
+    type Output;
+    /// Runs with the instruction set's [`MulAdd`].
+    fn run<F: MulAdd>(self, fma: F) -> Self::Output;
+}
+
+/// Runs `op` compiled for [`ARCH`]'s instruction set, with its [`MulAdd`]:
+/// one dispatch for a whole loop of small kernels.
+pub(crate) fn run_dispatched<O: FmaOp>(op: O) -> O::Output {
+    struct Wrap<O>(O);
+    impl<O: FmaOp> pulp::WithSimd for Wrap<O> {
+        type Output = O::Output;
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, _simd: S) -> O::Output {
+            if fuses::<S>() {
+                self.0.run(Fused)
+            } else {
+                self.0.run(Separate)
+            }
+        }
+    }
+    #[cfg(test)]
+    if FORCE_PORTABLE.get() {
+        return pulp::Simd::vectorize(pulp::Scalar::new(), Wrap(op));
+    }
+    ARCH.dispatch(Wrap(op))
+}
+
 /// A column length: fixed at compile time ([`Fixed`]) or at run time ([`Dyn`]).
 pub(crate) trait Len: Copy {
     /// Whether the length is known at compile time (then whole-column

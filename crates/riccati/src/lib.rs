@@ -19,6 +19,7 @@ mod diagnose;
 pub mod double_integrator;
 mod error;
 mod finite;
+mod finite_fixed;
 mod kernels;
 mod lyapunov;
 mod sda;
