@@ -16,7 +16,7 @@
 //! so `E_k` behaves like `S^(2^k)` with `S` the (transformed) closed loop, and
 //! `H_k` converges quadratically once `S^(2^k)` is small.
 
-use crate::kernels::{Dense, Lu, mm, mm_nt, mm_nt_add};
+use crate::kernels::{Ctx, CtxOp, Dense, Len, Lu, MulAdd, run_at_order};
 
 /// Doubling steps before giving up; with quadratic convergence 64 steps reach
 /// `ρ(S)^(2^64)`: failing that, the closed loop touches the stability boundary.
@@ -59,59 +59,73 @@ pub(crate) struct Symplectic {
     pub(crate) h: Dense,
 }
 
-/// Runs SDA from `(E_0, G_0, H_0)`; returns `(X, iterations)`.
+/// Runs SDA from `(E_0, G_0, H_0)`; returns `(X, iterations)`. The whole
+/// loop runs under one dispatch with the kernels of order n.
 pub(crate) fn doubling(start: Symplectic) -> Result<(Dense, usize), SdaFailure> {
-    let Symplectic {
-        mut e,
-        mut g,
-        mut h,
-    } = start;
-    let n = e.rows();
-    let e_scale = e.max_abs().max(1.0);
-    let mut w = Dense::zeros(n, n);
-    let mut y1t = Dense::zeros(n, n);
-    let mut y2t = Dense::zeros(n, n);
-    let mut et = Dense::zeros(n, n);
-    let mut t = Dense::zeros(n, n);
-    let mut dh = Dense::zeros(n, n);
-    let mut lu = Lu::new(n);
-    let mut last_change = f64::INFINITY;
-    for k in 1..=MAX_DOUBLING {
-        mm(&mut w, &g, &h);
-        w.add_diag(1.0);
-        if lu.factor(&w).is_none() {
-            return Err(SdaFailure::Singular);
+    let n = start.e.rows();
+    run_at_order(n, Doubling(start))
+}
+
+/// The doubling loop as one dispatched computation.
+struct Doubling(Symplectic);
+
+impl CtxOp for Doubling {
+    type Output = Result<(Dense, usize), SdaFailure>;
+
+    #[inline(always)]
+    fn run<L: Len, F: MulAdd>(self, ctx: Ctx<L, F>) -> Self::Output {
+        let Symplectic {
+            mut e,
+            mut g,
+            mut h,
+        } = self.0;
+        let n = e.rows();
+        let e_scale = e.max_abs().max(1.0);
+        let mut w = Dense::zeros(n, n);
+        let mut y1t = Dense::zeros(n, n);
+        let mut y2t = Dense::zeros(n, n);
+        let mut et = Dense::zeros(n, n);
+        let mut t = Dense::zeros(n, n);
+        let mut dh = Dense::zeros(n, n);
+        let mut lu = Lu::new(n);
+        let mut last_change = f64::INFINITY;
+        for k in 1..=MAX_DOUBLING {
+            ctx.mm(&mut w, &g, &h);
+            w.add_diag(1.0);
+            if ctx.lu_factor(&mut lu, &w).is_none() {
+                return Err(SdaFailure::Singular);
+            }
+            // Y1ᵀ = (W⁻¹ E)ᵀ, Y2ᵀ = (W⁻¹ G)ᵀ (G is symmetric)
+            et.set_transpose(&e);
+            y1t.copy_from(&et);
+            y2t.copy_from(&g);
+            ctx.lu_solve_rows(&lu, &mut y1t);
+            ctx.lu_solve_rows(&lu, &mut y2t);
+            // H += Eᵀ H Y1
+            ctx.mm_nt(&mut t, &h, &y1t);
+            ctx.mm(&mut dh, &et, &t);
+            h.add_scaled(&dh, 1.0);
+            // G += E Y2 Eᵀ
+            ctx.mm_nt(&mut t, &e, &y2t);
+            ctx.mm_nt_add(&mut g, &t, &e, 1.0);
+            // E = E Y1
+            ctx.mm_nt(&mut t, &e, &y1t);
+            std::mem::swap(&mut e, &mut t);
+            h.symmetrize();
+            g.symmetrize();
+            let (hn, en) = (h.max_abs(), e.max_abs());
+            if !(hn.is_finite() && en.is_finite() && g.all_finite()) {
+                return Err(SdaFailure::Diverged);
+            }
+            let change = dh.max_abs() / hn.max(f64::MIN_POSITIVE);
+            let settled = change <= H_TOL
+                || change == 0.0
+                || (change <= H_TOL_EARLY && change < 1e-3 * last_change);
+            if settled && en <= 1e-4 * e_scale {
+                return Ok((h, k));
+            }
+            last_change = change;
         }
-        // Y1ᵀ = (W⁻¹ E)ᵀ, Y2ᵀ = (W⁻¹ G)ᵀ (G is symmetric)
-        et.set_transpose(&e);
-        y1t.copy_from(&et);
-        y2t.copy_from(&g);
-        lu.solve_rows_in_place(&mut y1t);
-        lu.solve_rows_in_place(&mut y2t);
-        // H += Eᵀ H Y1
-        mm_nt(&mut t, &h, &y1t);
-        mm(&mut dh, &et, &t);
-        h.add_scaled(&dh, 1.0);
-        // G += E Y2 Eᵀ
-        mm_nt(&mut t, &e, &y2t);
-        mm_nt_add(&mut g, &t, &e, 1.0);
-        // E = E Y1
-        mm_nt(&mut t, &e, &y1t);
-        std::mem::swap(&mut e, &mut t);
-        h.symmetrize();
-        g.symmetrize();
-        let (hn, en) = (h.max_abs(), e.max_abs());
-        if !(hn.is_finite() && en.is_finite() && g.all_finite()) {
-            return Err(SdaFailure::Diverged);
-        }
-        let change = dh.max_abs() / hn.max(f64::MIN_POSITIVE);
-        let settled = change <= H_TOL
-            || change == 0.0
-            || (change <= H_TOL_EARLY && change < 1e-3 * last_change);
-        if settled && en <= 1e-4 * e_scale {
-            return Ok((h, k));
-        }
-        last_change = change;
+        Err(SdaFailure::NoConvergence)
     }
-    Err(SdaFailure::NoConvergence)
 }
