@@ -140,6 +140,82 @@ pub(crate) fn run_dispatched<O: FmaOp>(op: O) -> O::Output {
     ARCH.dispatch(Wrap(op))
 }
 
+/// The kernels at one order `len` and one instruction set's [`MulAdd`], for
+/// loops that run whole under one dispatch ([`run_at_order`]): each call is
+/// inlined, with every length known at compile time for the fixed orders.
+#[derive(Clone, Copy)]
+pub(crate) struct Ctx<L, F> {
+    len: L,
+    fma: F,
+}
+
+impl<L: Len, F: MulAdd> Ctx<L, F> {
+    /// [`mm`] (`c` has `len` rows).
+    #[inline(always)]
+    pub(crate) fn mm(self, c: &mut Dense, a: &Dense, b: &Dense) {
+        self.gemm(c, a, b, false, 1.0, false);
+    }
+
+    /// `c = a * bᵀ` (`c` has `len` rows).
+    #[inline(always)]
+    pub(crate) fn mm_nt(self, c: &mut Dense, a: &Dense, b: &Dense) {
+        self.gemm(c, a, b, true, 1.0, false);
+    }
+
+    /// `c += alpha * a * bᵀ` (`c` has `len` rows).
+    #[inline(always)]
+    pub(crate) fn mm_nt_add(self, c: &mut Dense, a: &Dense, b: &Dense, alpha: f64) {
+        self.gemm(c, a, b, true, alpha, true);
+    }
+
+    #[inline(always)]
+    fn gemm(
+        self,
+        c: &mut Dense,
+        a: &Dense,
+        b: &Dense,
+        b_transposed: bool,
+        alpha: f64,
+        accumulate: bool,
+    ) {
+        debug_assert_eq!(c.rows, self.len.get());
+        let shape = GemmShape {
+            inner: a.cols,
+            cols: c.cols,
+            b_transposed,
+            alpha,
+            accumulate,
+        };
+        gemm_kernel(self.len, self.fma, &mut c.data, &a.data, &b.data, shape);
+    }
+
+    /// [`Lu::factor`] (`a` is `len x len`).
+    #[inline(always)]
+    pub(crate) fn lu_factor(self, lu: &mut Lu, a: &Dense) -> Option<f64> {
+        if a.rows != lu.n || a.cols != lu.n || lu.n != self.len.get() {
+            return None;
+        }
+        lu.lu.copy_from_slice(&a.data);
+        lu_factor(self.len, self.fma, &mut lu.lu, &mut lu.piv, &mut lu.col)
+    }
+
+    /// [`Lu::solve_rows_in_place`] (`xt` has `len` rows).
+    #[inline(always)]
+    pub(crate) fn lu_solve_rows(self, lu: &Lu, xt: &mut Dense) {
+        debug_assert_eq!((xt.rows, xt.cols), (self.len.get(), lu.n));
+        lu_solve_rows(self.len, self.fma, &lu.lu, &lu.piv, &mut xt.data);
+    }
+}
+
+/// A computation over [`Ctx`]'s kernels (see [`run_at_order`]); `run` must
+/// be `#[inline(always)]`.
+pub(crate) trait CtxOp {
+    /// The result.
+    type Output;
+    /// Runs with the kernels of one order and instruction set.
+    fn run<L: Len, F: MulAdd>(self, ctx: Ctx<L, F>) -> Self::Output;
+}
+
 /// A column length: fixed at compile time ([`Fixed`]) or at run time ([`Dyn`]).
 pub(crate) trait Len: Copy {
     /// Whether the length is known at compile time (then whole-column
@@ -318,6 +394,20 @@ macro_rules! by_len {
             }
         }
     };
+}
+
+/// Runs `op` once under [`ARCH`]'s dispatch with the kernels of order `n`
+/// (a [`Fixed`] length for the orders of `by_len!`).
+pub(crate) fn run_at_order<O: CtxOp>(n: usize, op: O) -> O::Output {
+    struct AtOrder<L, O>(L, O);
+    impl<L: Len, O: CtxOp> FmaOp for AtOrder<L, O> {
+        type Output = O::Output;
+        #[inline(always)]
+        fn run<F: MulAdd>(self, fma: F) -> O::Output {
+            self.1.run(Ctx { len: self.0, fma })
+        }
+    }
+    by_len!(n, |l| run_dispatched(AtOrder(l, op)))
 }
 
 /// A dense matrix stored column by column in one contiguous buffer: the
@@ -627,14 +717,14 @@ pub(crate) fn mm_add(c: &mut Dense, a: &Dense, b: &Dense, alpha: f64) {
     gemm(c, a, b, false, alpha, true);
 }
 
-/// `c = a * bᵀ`.
-#[inline]
+/// `c = a * bᵀ` (tests; the solvers use [`Ctx::mm_nt`], the same kernel).
+#[cfg(test)]
 pub(crate) fn mm_nt(c: &mut Dense, a: &Dense, b: &Dense) {
     gemm(c, a, b, true, 1.0, false);
 }
 
-/// `c += alpha * a * bᵀ`.
-#[inline]
+/// `c += alpha * a * bᵀ` (tests; see [`Ctx::mm_nt_add`]).
+#[cfg(test)]
 pub(crate) fn mm_nt_add(c: &mut Dense, a: &Dense, b: &Dense, alpha: f64) {
     gemm(c, a, b, true, alpha, true);
 }
