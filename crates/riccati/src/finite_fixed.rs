@@ -163,6 +163,10 @@ fn store<const R: usize, const C: usize>(m: &Cols<R, C>, dst: &mut [f64]) {
 
 /// `(M + Mᵀ) / 2` in place.
 #[inline(always)]
+#[expect(
+    clippy::needless_range_loop,
+    reason = "entries (i, j) and (j, i) of one matrix"
+)]
 fn symmetrize<const N: usize>(p: &mut Cols<N, N>) {
     for j in 0..N {
         for i in (j + 1)..N {

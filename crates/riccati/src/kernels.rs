@@ -8,7 +8,11 @@
 //! know the column length at compile time for the common orders (1…16, and
 //! 18, 20, 24 for the 2n x 2n pencils; see `by_len!`), so each column update is a few unrolled vector instructions;
 //! other orders take the same code with a run-time length. Nothing here
-//! allocates after construction. The measurements are in docs/performance.md.
+//! allocates after construction. Loops of many small kernels (the doubling)
+//! run whole under one dispatch through [`Ctx`] / [`run_at_order`]. On the
+//! AVX2 path multiply and add are fused (FMA), on the portable path not: each
+//! CPU gives reproducible results, and the two paths agree within round-off
+//! (test `dispatch_paths_agree`). The measurements are in docs/performance.md.
 
 use std::sync::LazyLock;
 
