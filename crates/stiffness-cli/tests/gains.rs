@@ -160,7 +160,9 @@ fn gains_of_a_json_model_are_the_physical_gains() {
     let (i, j) = (20, 5);
     let z = model.along_t().kp().at(i, j);
     let want = z[(0, 3)] * sc[2] / sc[5];
-    assert_eq!(kp_t[((i * ns + j) * 4) * 4 + 3], want);
+    let got = kp_t[((i * ns + j) * 4) * 4 + 3];
+    // The library scales by the ratio sc[2] / sc[5]: equal up to round-off.
+    assert!((got - want).abs() <= 1e-13 * want.abs(), "{got} vs {want}");
 
     // gains.csv: the same numbers, long format.
     let csv = std::fs::read_to_string(out.join("gains.csv")).unwrap();
@@ -179,13 +181,13 @@ fn gains_of_a_json_model_are_the_physical_gains() {
                 && r[5] == "3"
         })
         .unwrap();
-    assert_eq!(row[6].parse::<f64>().unwrap(), want);
+    assert_eq!(row[6].parse::<f64>().unwrap(), got);
 
     // The library's interpolation agrees at a grid point.
     let q = model
         .gains_at(model.grid_t()[i], model.grid_s()[j])
         .unwrap();
-    assert_eq!(q.kp_t[(0, 3)], want);
+    assert_eq!(q.kp_t[(0, 3)], got);
 
     // reproduce reads the JSON model too, by content (even under another name).
     std::fs::copy(learned.join("model.json"), dir.join("m.bin")).unwrap();
