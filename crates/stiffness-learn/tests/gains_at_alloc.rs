@@ -4,7 +4,7 @@
 //! [0, 1]^2, grid points and the corners included.
 #![allow(clippy::unwrap_used)]
 
-use stiffness_learn::{GmmSettings, GridSettings, LearnSettings, learn, synthetic};
+mod common;
 
 #[global_allocator]
 static ALLOC: dhat::Alloc = dhat::Alloc;
@@ -12,31 +12,7 @@ static ALLOC: dhat::Alloc = dhat::Alloc;
 #[test]
 fn gains_at_makes_no_allocation() {
     // Learned before the profiler starts: only the queries are counted.
-    let demos = synthetic::generate(&synthetic::SyntheticConfig {
-        demos: 4,
-        markers: 5,
-        rate_hz: 20.0,
-        ..Default::default()
-    })
-    .unwrap();
-    let settings = LearnSettings {
-        links: 6,
-        grid: GridSettings {
-            grid_t: 30,
-            ..GridSettings::default()
-        },
-        gmm: GmmSettings {
-            components: 6,
-            ..GmmSettings::default()
-        },
-        ..LearnSettings::default()
-    }
-    .check()
-    .unwrap();
-    let model = learn(&demos.recordings, &settings, &mut |_| {})
-        .unwrap()
-        .model()
-        .clone();
+    let model = common::small_model();
     let mut queries: Vec<(f64, f64)> = (0..=40)
         .flat_map(|a| (0..=40).map(move |b| (f64::from(a) / 40.0, f64::from(b) / 40.0)))
         .collect();

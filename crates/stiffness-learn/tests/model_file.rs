@@ -11,36 +11,12 @@ use stiffness_learn::{
     PhysicalGains, learn, synthetic,
 };
 
+mod common;
+
 /// One small learned model, shared by the tests.
 fn model() -> &'static Model {
     static MODEL: OnceLock<Model> = OnceLock::new();
-    MODEL.get_or_init(|| {
-        let demos = synthetic::generate(&synthetic::SyntheticConfig {
-            demos: 4,
-            markers: 5,
-            rate_hz: 20.0,
-            ..Default::default()
-        })
-        .unwrap();
-        let settings = LearnSettings {
-            links: 6,
-            grid: GridSettings {
-                grid_t: 30,
-                ..GridSettings::default()
-            },
-            gmm: GmmSettings {
-                components: 6,
-                ..GmmSettings::default()
-            },
-            ..LearnSettings::default()
-        }
-        .check()
-        .unwrap();
-        learn(&demos.recordings, &settings, &mut |_| {})
-            .unwrap()
-            .model()
-            .clone()
-    })
+    MODEL.get_or_init(common::small_model)
 }
 
 fn json_value(m: &Model) -> serde_json::Value {
