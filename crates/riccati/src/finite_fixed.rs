@@ -7,7 +7,7 @@
 
 use faer::{Mat, MatRef};
 
-use crate::kernels::{FmaOp, MulAdd, run_dispatched};
+use crate::kernels::{self, FmaOp, MulAdd, run_dispatched};
 
 /// Column-major `R x C` matrix: `m[j][i]` is entry `(i, j)`.
 type Cols<const R: usize, const C: usize> = [[f64; R]; C];
@@ -53,54 +53,6 @@ fn mul_add_to<const R: usize, const K: usize, const C: usize>(
         for (x, y) in cj.iter_mut().zip(acc) {
             *x += y;
         }
-    }
-}
-
-/// Cholesky factor (lower, in place) of an `M x M` matrix; `false` when it
-/// is not numerically positive definite.
-#[inline(always)]
-fn chol<const M: usize>(fma: impl MulAdd, l: &mut Cols<M, M>) -> bool {
-    for j in 0..M {
-        let (done, rest) = l.split_at_mut(j);
-        let Some(lj) = rest.first_mut() else {
-            return false;
-        };
-        for kcol in done.iter() {
-            let f = kcol[j];
-            if f != 0.0 {
-                for (x, y) in lj[j..].iter_mut().zip(&kcol[j..]) {
-                    *x = fma.mul_add(-y, f, *x);
-                }
-            }
-        }
-        let d = lj[j];
-        if !(d.is_finite() && d > 0.0) {
-            return false;
-        }
-        let inv = 1.0 / d.sqrt();
-        for x in &mut lj[j..] {
-            *x *= inv;
-        }
-    }
-    true
-}
-
-/// `x = (L Lᵀ)⁻¹ x` for one column.
-#[inline(always)]
-fn chol_solve<const M: usize>(fma: impl MulAdd, l: &Cols<M, M>, x: &mut [f64; M]) {
-    for k in 0..M {
-        x[k] /= l[k][k];
-        let xk = x[k];
-        for (xi, lik) in x[k + 1..].iter_mut().zip(&l[k][k + 1..]) {
-            *xi = fma.mul_add(-lik, xk, *xi);
-        }
-    }
-    for k in (0..M).rev() {
-        let s = x[k + 1..]
-            .iter()
-            .zip(&l[k][k + 1..])
-            .fold(0.0, |s, (xi, lik)| fma.mul_add(*lik, *xi, s));
-        x[k] = (x[k] - s) / l[k][k];
     }
 }
 
@@ -219,11 +171,11 @@ impl<const N: usize, const M: usize> FmaOp for Fixed<'_, N, M> {
             let mut s = r;
             mul_add_to(fma, &mut s, &btp, &b, 1.0);
             let mut k: Cols<M, N> = mul(fma, &btp, &a);
-            if !chol(fma, &mut s) {
+            if !kernels::chol_factor(kernels::Fixed::<M>, fma, s.as_flattened_mut()) {
                 return false;
             }
             for col in &mut k {
-                chol_solve(fma, &s, col);
+                kernels::chol_solve(kernels::Fixed::<M>, fma, s.as_flattened(), col);
             }
             // P = Q + AᵀP'(A − BK), symmetrised
             let mut acl = a;

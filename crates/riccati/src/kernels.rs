@@ -1150,7 +1150,7 @@ impl Chol {
 }
 
 #[inline(always)]
-fn chol_factor<L: Len>(len: L, fma: impl MulAdd, l: &mut [f64]) -> bool {
+pub(crate) fn chol_factor<L: Len>(len: L, fma: impl MulAdd, l: &mut [f64]) -> bool {
     let n = len.get();
     let l = &mut l[..n * n];
     // Left-looking, column by column.
@@ -1190,7 +1190,7 @@ fn chol_solve_all<L: Len>(len: L, fma: impl MulAdd, l: &[f64], rhs: &mut [f64]) 
 }
 
 #[inline(always)]
-fn chol_solve<L: Len>(len: L, fma: impl MulAdd, l: &[f64], x: &mut [f64]) {
+pub(crate) fn chol_solve<L: Len>(len: L, fma: impl MulAdd, l: &[f64], x: &mut [f64]) {
     let n = len.get();
     let (l, x) = (&l[..n * n], &mut x[..n]);
     for k in 0..n {
