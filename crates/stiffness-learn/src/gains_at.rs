@@ -38,7 +38,7 @@ pub struct PhysicalGains {
 
 /// The interval of `axis` (increasing, non-empty) holding `x` and the weight
 /// of its upper end, in [0, 1]; a one-point axis gives (0, 0).
-fn bracket(axis: &[f64], x: f64) -> (usize, f64) {
+pub(crate) fn bracket(axis: &[f64], x: f64) -> (usize, f64) {
     let n = axis.len();
     if n < 2 {
         return (0, 0.0);
@@ -52,7 +52,7 @@ fn bracket(axis: &[f64], x: f64) -> (usize, f64) {
 }
 
 /// Checks a query coordinate.
-fn check_unit(name: &str, x: f64) -> Result<(), LearnError> {
+pub(crate) fn check_unit(name: &str, x: f64) -> Result<(), LearnError> {
     if x.is_finite() && (0.0..=1.0).contains(&x) {
         Ok(())
     } else {

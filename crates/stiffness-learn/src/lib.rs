@@ -42,7 +42,9 @@
 //!    read back by content and validated field by field ([`Model::from_bytes`]).
 //!    [`Model::gains_at`] gives Kp and Kv of both systems at any (t, s) in
 //!    physical units, `Kp = D Kp_z D^-1` with `D` the joint variables' scales
-//!    ([`PhysicalGains`]), for a controller to call every tick.
+//!    ([`PhysicalGains`]), for a controller to call every tick;
+//!    [`Model::mean_at`] the mean joint variables it tracks and their time
+//!    derivative ([`MeanState`]).
 //! 7. **Reproduction** ([`reproduce()`], [`reproduce_static`], [`static_pose`]):
 //!    eq. (5) drives every link from the mean initial shape;
 //!    [`reproduction_metrics`] compares the resulting markers with the demos'
@@ -102,6 +104,7 @@ mod error;
 mod gains;
 mod gains_at;
 mod kinematics;
+mod mean_at;
 mod metrics;
 mod model;
 mod model_format;
@@ -122,6 +125,7 @@ pub use encode::{COLUMNS, Standardisation, effective_components};
 pub use error::{LearnError, Stage};
 pub use gains::{GainField, contrast, matrix_scalar, window_mean};
 pub use gains_at::PhysicalGains;
+pub use mean_at::MeanState;
 pub use metrics::{FINAL_PHASE_START, ReproductionMetrics, reproduction_metrics};
 pub use model::{BasePose, MODEL_FORMAT, MODEL_VERSION, Model};
 pub use model_format::ModelFormat;

@@ -1,4 +1,4 @@
-//! `Model::gains_at` does not allocate: a 1 kHz controller calls it every
+//! `Model::gains_at` and `Model::mean_at` do not allocate: a 1 kHz controller calls it every
 //! tick. This test binary (one test, as dhat's heap testing requires) counts
 //! every heap allocation made while the gains are queried at many (t, s) in
 //! [0, 1]^2, grid points and the corners included.
@@ -10,7 +10,7 @@ mod common;
 static ALLOC: dhat::Alloc = dhat::Alloc;
 
 #[test]
-fn gains_at_makes_no_allocation() {
+fn gains_at_and_mean_at_make_no_allocation() {
     // Learned before the profiler starts: only the queries are counted.
     let model = common::small_model();
     let mut queries: Vec<(f64, f64)> = (0..=40)
@@ -23,6 +23,8 @@ fn gains_at_makes_no_allocation() {
     for &(t, s) in &queries {
         let g = model.gains_at(t, s).unwrap();
         sum += g.kp_t[(0, 0)] + g.kv_t[(1, 1)] + g.kp_s[(2, 2)] + g.kv_s[(3, 3)];
+        let m = model.mean_at(t, s).unwrap();
+        sum += m.q[0] * 0.0 + m.dq_dt[1] * 0.0;
     }
     let during = dhat::HeapStats::get().total_blocks;
     // The counter itself works: one allocation is seen.
@@ -35,7 +37,7 @@ fn gains_at_makes_no_allocation() {
     assert_eq!(
         during,
         0,
-        "{during} allocations in {} calls of gains_at",
+        "{during} allocations in {} calls of gains_at and mean_at",
         queries.len()
     );
     assert_eq!(after_one, 1, "the allocation counter missed a Vec");
