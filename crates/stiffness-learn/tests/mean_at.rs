@@ -8,11 +8,11 @@ mod common;
 fn mean_at_matches_the_grid_and_its_differences() {
     let model = common::small_model();
     let (gt, gs) = (model.grid_t(), model.grid_s());
-    let (nt, ns) = (gt.len(), gs.len());
+    let nt = gt.len();
     let mean = model.mean();
-    for i in 0..nt {
-        for j in 0..ns {
-            let m = model.mean_at(gt[i], gs[j]).unwrap();
+    for (i, &t) in gt.iter().enumerate() {
+        for (j, &s) in gs.iter().enumerate() {
+            let m = model.mean_at(t, s).unwrap();
             assert_eq!(
                 m.q,
                 *mean.get(i, j).unwrap(),
