@@ -90,6 +90,9 @@ pub enum KinematicsError {
     /// The base direction cannot be estimated (the start tangents cancel out).
     #[error("cannot estimate the base direction: the arm's start tangents cancel out")]
     DegenerateBase,
+    /// A given base frame is unusable.
+    #[error("bad base frame: {0}")]
+    BadBaseAxes(String),
     /// The marker curve could not be fitted (singular spline system).
     #[error("the spline through the markers is singular (markers too close together)")]
     SingularCurve,

@@ -33,6 +33,6 @@ pub use error::KinematicsError;
 pub use euler::{LinkJoint, euler_from_rotation, rotation_from_euler};
 pub use extract::{JointExtractor, SampleJoints};
 pub use recordings::{
-    Demo, RecordingJoints, Recordings, base_curve, estimate_base, estimate_base_and_rest_length,
-    estimate_rest_length, extract_recordings,
+    Demo, RecordingJoints, Recordings, base_curve, base_from_axes, estimate_base,
+    estimate_base_and_rest_length, estimate_rest_length, extract_recordings, extract_recordings_in,
 };

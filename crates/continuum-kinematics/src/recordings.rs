@@ -1,7 +1,7 @@
 //! Recorded demonstrations and the quantities estimated from all of them:
 //! the arm's rest length and its base frame.
 
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use crate::euler::minimal_rotation_from_x;
 use rayon::prelude::*;
@@ -140,11 +140,29 @@ pub fn estimate_rest_length(rec: &Recordings) -> Result<f64, KinematicsError> {
     Ok(estimate_base_and_rest_length(rec)?.1)
 }
 
-/// The base frame: origin at the mean position of marker 0 over all samples,
-/// x axis along the mean unit start tangent of the samples' curves
-/// ([`base_curve`] from that origin), and y, z axes turned from the world's
-/// by the rotation of least angle that maps the world x axis onto it (so a
-/// base pointing along +x gives the identity rotation).
+/// The base frame, wholly from the recordings (docs/continuum-kinematics.md,
+/// "Base frame"):
+///
+/// * origin: the mean position of marker 0 over all samples;
+/// * x axis: the mean unit start tangent of the samples' curves
+///   ([`base_curve`] from that origin), the arm's direction;
+/// * y axis (the roll): the principal direction of the markers' motion
+///   across the arm: markers 1.. M-1, each taken relative to its own mean
+///   position over all samples, projected on the plane normal to x; y is the
+///   eigenvector of the largest eigenvalue of their scatter matrix;
+/// * sign of y: towards the side where the markers sit on average (the
+///   mean over all samples and markers 1.. of the position relative to the
+///   origin, projected on y, is positive); when that mean is zero to 1e-9
+///   of the mean marker distance, the side of the positive third moment of
+///   the motion along y; z = x cross y.
+///
+/// Every step commutes with a rigid motion of the recordings, so the frame
+/// moves with them and the joint variables in it do not change (to
+/// rounding). Recordings without any motion across the arm (scatter zero
+/// to 1e-20 of the squared marker distances) take the roll from the mean
+/// offset of the markers, and a straight arm that never moves sideways
+/// the roll of least rotation from the lab x axis (a plane of motion does
+/// not exist then).
 ///
 /// This assumes a clamped base (marker 0 and the base direction fixed);
 /// for a moving base it gives the average. Errors: no sample, bad markers,
@@ -159,7 +177,7 @@ pub fn estimate_base_and_rest_length(
 ) -> Result<(Isometry3<f64>, f64), KinematicsError> {
     let origin = rec.mean_base_position()?;
     let curves = rec.base_curves(&origin)?;
-    Ok((base_of(&origin, &curves)?, rest_length_of(&curves)?))
+    Ok((base_of(rec, &origin, &curves)?, rest_length_of(&curves)?))
 }
 
 fn rest_length_of(curves: &[MarkerCurve]) -> Result<f64, KinematicsError> {
@@ -168,6 +186,7 @@ fn rest_length_of(curves: &[MarkerCurve]) -> Result<f64, KinematicsError> {
 }
 
 fn base_of(
+    rec: &Recordings,
     origin: &Point3<f64>,
     curves: &[MarkerCurve],
 ) -> Result<Isometry3<f64>, KinematicsError> {
@@ -182,7 +201,104 @@ fn base_of(
     if norm.is_nan() || norm <= 1e-6 {
         return Err(KinematicsError::DegenerateBase);
     }
-    let rot = minimal_rotation_from_x(&(dir / norm));
+    let x = dir / norm;
+    let rot = match roll_axis(rec, origin, &x) {
+        Some(y) => Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, x.cross(&y)])),
+        None => minimal_rotation_from_x(&x),
+    };
+    Ok(Isometry3::from_parts(
+        Translation3::from(origin.coords),
+        UnitQuaternion::from_rotation_matrix(&rot),
+    ))
+}
+
+/// The y axis of the base frame ([`estimate_base`]): a unit vector normal to
+/// `x`, or `None` when the recordings show no offset at all across `x`.
+fn roll_axis(rec: &Recordings, origin: &Point3<f64>, x: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let m = rec.n_markers;
+    let n = rec.n_samples();
+    if m < 2 || n == 0 {
+        return None;
+    }
+    let across = |p: &Point3<f64>| {
+        let v = p - origin;
+        v - x * x.dot(&v)
+    };
+    // Each marker's mean offset across the arm, over all samples.
+    let mut means = vec![Vector3::zeros(); m];
+    let mut dist2 = 0.0;
+    for (_, _, ms) in rec.samples() {
+        for (mean, p) in means.iter_mut().zip(ms).skip(1) {
+            *mean += across(p);
+            dist2 += (p - origin).norm_squared();
+        }
+    }
+    means.iter_mut().for_each(|v| *v /= n as f64);
+    let mut scatter = Matrix3::zeros();
+    for (_, _, ms) in rec.samples() {
+        for (mean, p) in means.iter().zip(ms).skip(1) {
+            let d = across(p) - mean;
+            scatter += d * d.transpose();
+        }
+    }
+    let count = (n * (m - 1)) as f64;
+    let mean_offset = means.iter().skip(1).sum::<Vector3<f64>>() / (m - 1) as f64;
+    let scale = (dist2 / count).sqrt();
+    let unit_across = |v: Vector3<f64>| {
+        let w = v - x * x.dot(&v);
+        let norm = w.norm();
+        (norm.is_finite() && norm > 0.0).then(|| w / norm)
+    };
+    let eig = nalgebra::SymmetricEigen::new(scatter);
+    let top = eig.eigenvalues.imax();
+    let y = if eig.eigenvalues[top] > 1e-20 * dist2 {
+        unit_across(eig.eigenvectors.column(top).into_owned())?
+    } else {
+        return unit_across(mean_offset).filter(|_| mean_offset.norm() > 1e-9 * scale);
+    };
+    let side = mean_offset.dot(&y);
+    let sign = if side.abs() > 1e-9 * scale {
+        side
+    } else {
+        let mut third = 0.0;
+        for (_, _, ms) in rec.samples() {
+            for (mean, p) in means.iter().zip(ms).skip(1) {
+                third += (across(p) - mean).dot(&y).powi(3);
+            }
+        }
+        third
+    };
+    Some(if sign < 0.0 { -y } else { y })
+}
+
+/// A base frame given by the user: origin `origin`, x axis along `x_dir`
+/// (the arm's direction at the base), y axis along the part of `y_dir`
+/// normal to it (Gram-Schmidt), z = x cross y.
+///
+/// Errors: [`KinematicsError::BadBaseAxes`] for a non-finite entry, a zero
+/// `x_dir`, or a `y_dir` parallel to it (within 1e-6 rad).
+pub fn base_from_axes(
+    origin: &Point3<f64>,
+    x_dir: &Vector3<f64>,
+    y_dir: &Vector3<f64>,
+) -> Result<Isometry3<f64>, KinematicsError> {
+    let bad = |reason: &str| Err(KinematicsError::BadBaseAxes(reason.to_string()));
+    let finite = |v: &[f64]| v.iter().all(|c| c.is_finite());
+    if !(finite(origin.coords.as_slice()) && finite(x_dir.as_slice()) && finite(y_dir.as_slice())) {
+        return bad("an entry is not finite");
+    }
+    let xn = x_dir.norm();
+    if !(xn > 0.0 && xn.is_finite()) {
+        return bad("the x axis is zero");
+    }
+    let x = x_dir / xn;
+    let yn = y_dir.norm();
+    let w = y_dir - x * x.dot(y_dir);
+    if !(yn > 0.0 && yn.is_finite()) || w.norm() <= 1e-6 * yn {
+        return bad("the y direction is zero or parallel to the x axis");
+    }
+    let y = w.normalize();
+    let rot = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, x.cross(&y)]));
     Ok(Isometry3::from_parts(
         Translation3::from(origin.coords),
         UnitQuaternion::from_rotation_matrix(&rot),
@@ -211,15 +327,35 @@ pub fn extract_recordings(
     n_links: usize,
     rest_length: Option<f64>,
 ) -> Result<RecordingJoints, KinematicsError> {
+    extract_recordings_in(rec, n_links, rest_length, None)
+}
+
+/// [`extract_recordings`] in a given base frame (`Some`, e.g. from
+/// [`base_from_axes`]; its origin replaces marker 0) or the estimated one
+/// (`None`).
+///
+/// Errors: as [`extract_recordings`].
+pub fn extract_recordings_in(
+    rec: &Recordings,
+    n_links: usize,
+    rest_length: Option<f64>,
+    base: Option<Isometry3<f64>>,
+) -> Result<RecordingJoints, KinematicsError> {
     if n_links == 0 {
         return Err(KinematicsError::NoLinks);
     }
     if let Some(l) = rest_length {
         Chain::new(n_links, l, Isometry3::identity())?;
     }
-    let origin = rec.mean_base_position()?;
+    let origin = match &base {
+        Some(b) => Point3::from(b.translation.vector),
+        None => rec.mean_base_position()?,
+    };
     let curves = rec.base_curves(&origin)?;
-    let base = base_of(&origin, &curves)?;
+    let base = match base {
+        Some(b) => b,
+        None => base_of(rec, &origin, &curves)?,
+    };
     let l0 = match rest_length {
         Some(l) => l,
         None => rest_length_of(&curves)?,

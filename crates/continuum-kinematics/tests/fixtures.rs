@@ -55,11 +55,20 @@ fn check(name: &str, links: usize) {
         "{name}: base at {}",
         base.translation.vector
     );
+    // The arm points along +x; the roll follows the markers' motion: for
+    // the planar set (x-y plane, the target at +y) y is +y.
+    let x = base.rotation * nalgebra::Vector3::x();
     assert!(
-        base.rotation.angle() < 0.05,
-        "{name}: base turned by {}",
-        base.rotation.angle()
+        x.x > 0.0 && x.angle(&nalgebra::Vector3::x()) < 0.05,
+        "{name}: base x axis {x}"
     );
+    if name == "planar" {
+        assert!(
+            base.rotation.angle() < 0.05,
+            "{name}: base turned by {}",
+            base.rotation.angle()
+        );
+    }
     assert!(
         (out.chain.rest_length() - 0.4).abs() < 0.004,
         "{name}: L0 {}",

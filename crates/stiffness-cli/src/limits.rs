@@ -328,6 +328,19 @@ pub const LEARN_ALIGN_BAND: Limit = limit(
     "Sakoe-Chiba band of --align dtw, a fraction of the length",
 );
 
+/// `learn --n-init`.
+pub const LEARN_N_INIT: Limit = limit(
+    "--n-init",
+    Bounds::int(1, 100),
+    "each start is a whole EM run plus the GMR and gains of its contrast: the GMM stage's time grows with N",
+);
+/// `learn --boundary-band`.
+pub const LEARN_BOUNDARY_BAND: Limit = limit(
+    "--boundary-band",
+    Bounds::closed(0.0, 0.5),
+    "fraction of t and s mirrored at each border before EM; the EM rows grow by up to 4 F",
+);
+
 // demo
 /// `demo --n-demos`.
 pub const DEMO_N_DEMOS: Limit = limit(
@@ -434,6 +447,8 @@ pub const TABLE: &[(&str, &[Limit])] = &[
             LEARN_TOL,
             LEARN_REG,
             LEARN_ALIGN_BAND,
+            LEARN_N_INIT,
+            LEARN_BOUNDARY_BAND,
         ],
     ),
     (
@@ -459,6 +474,8 @@ pub const TABLE: &[(&str, &[Limit])] = &[
             LEARN_TOL,
             LEARN_REG,
             LEARN_ALIGN_BAND,
+            LEARN_N_INIT,
+            LEARN_BOUNDARY_BAND,
         ],
     ),
 ];

@@ -1,13 +1,14 @@
 //! Stage 3 with K from the data: every K of a range fitted on the
 //! standardised training rows (gmm-em's `select_components`, warm starts
-//! from K + 1 down), the lowest BIC wins.
+//! from K + 1 down), the lowest BIC wins; the restarts of `n_init` are
+//! run for the chosen K only.
 //!
 //! BIC = -2 N ℓ̄ + p ln N with p = K - 1 + K d + K d (d + 1) / 2 (d = 6), as
 //! `gmm fit --components auto` and scikit-learn's `GaussianMixture.bic`.
 
 use serde::{Deserialize, Serialize};
 
-use crate::encode::{self, COLUMNS, Encoded, Row, Standardisation};
+use crate::encode::{self, COLUMNS, EmStart, Encoded, Row};
 use crate::error::Stage;
 use crate::{GmmSettings, LearnError};
 
@@ -72,12 +73,11 @@ pub struct ComponentSelection {
 
 /// Standardises the rows and fits every K of `range`, keeping the lowest BIC.
 pub(crate) fn encode_selected(
-    mut rows: Vec<Row>,
+    rows: Vec<Row>,
     range: ComponentRange,
     gmm: &GmmSettings,
 ) -> Result<(Encoded, ComponentSelection), LearnError> {
-    let std = Standardisation::from_rows(&rows);
-    std.apply(&mut rows);
+    let (std, rows) = encode::prepared(rows, gmm);
     let x = faer::Mat::from_fn(rows.len(), COLUMNS.len(), |i, j| rows[i][j]);
     let sel = gmm_em::Selection {
         range: range.min..=range.max,
@@ -101,14 +101,15 @@ pub(crate) fn encode_selected(
         chosen: r.chosen,
         range,
     };
-    let enc = Encoded {
-        std,
-        gmm: r.fit.model,
-        iterations: r.fit.iterations,
-        converged: r.fit.converged,
-        avg_log_likelihood: r.fit.avg_log_likelihood,
-        history: r.fit.history,
-    };
+    let first = (
+        EmStart {
+            init: "bic",
+            seed: None,
+            ..EmStart::of(&r.fit)
+        },
+        r.fit,
+    );
+    let enc = encode::with_restarts(std, x.as_ref(), r.chosen, gmm, first)?;
     Ok((enc, selection))
 }
 

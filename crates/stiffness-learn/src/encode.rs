@@ -1,6 +1,7 @@
 //! Stage 3: rows [t, s, theta_x, theta_y, theta_z, dL] of all demos on the
 //! training grid, standardised column by column, encoded by a GMM (EM, by
-//! default from the deterministic time-based initialisation).
+//! default from the deterministic time-based initialisation, plus
+//! `n_init - 1` k-means++ restarts; the highest log-likelihood is kept).
 
 use serde::{Deserialize, Serialize};
 
@@ -80,7 +81,8 @@ pub fn effective_components(requested: usize, rows: usize, grid_t: usize) -> usi
     requested.min(rows / 60).min(grid_t / 2).max(1)
 }
 
-/// Result of stage 3.
+/// Result of stage 3: the kept start's mixture and how EM ran for it, and
+/// every start ([`GmmSettings::n_init`]).
 pub(crate) struct Encoded {
     pub std: Standardisation,
     pub gmm: gmm_em::GaussianMixture,
@@ -89,6 +91,151 @@ pub(crate) struct Encoded {
     pub avg_log_likelihood: f64,
     /// Average log-likelihood at each iteration's E-step.
     pub history: Vec<f64>,
+    /// Every EM start, in the order run (the kept one included).
+    pub starts: Vec<StartRun>,
+    /// Index of the kept start in `starts`.
+    pub kept: usize,
+}
+
+/// One EM start: how it began and ended, and its mixture.
+pub(crate) struct StartRun {
+    pub start: EmStart,
+    pub gmm: gmm_em::GaussianMixture,
+}
+
+/// One EM start of stage 3 as the summary reports it (`em_starts`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EmStart {
+    /// `time` (the deterministic start of [`GmmInit::Time`]), `kmeans`
+    /// (k-means++ from `seed`, then k-means) or `bic` (the fit of the
+    /// chosen K in the choice of K, warm-started from K + 1).
+    pub init: &'static str,
+    /// The seed of a k-means++ start (`None`, left out of the summary, for
+    /// a deterministic one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// Average log-likelihood of the training rows (standardised columns)
+    /// under the start's final model.
+    pub avg_log_likelihood: f64,
+    /// EM iterations.
+    pub iterations: usize,
+    /// Whether EM met its tolerance.
+    pub converged: bool,
+    /// The distal contrast of kp_t_norm the start's model gives
+    /// (`kp_t_contrast_distal` of the summary had it been kept; left out
+    /// when undefined).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kp_t_contrast_distal: Option<f64>,
+    /// Whether this start's model was kept (the highest log-likelihood;
+    /// the first of equals).
+    pub kept: bool,
+}
+
+/// The seed of the `i`-th k-means++ restart (`i` >= 1): `seed + i`
+/// (wrapping), so every start is reproducible on its own.
+pub fn restart_seed(seed: u64, i: usize) -> u64 {
+    seed.wrapping_add(i as u64)
+}
+
+fn gmm_error(rows: usize, k: usize) -> impl FnOnce(gmm_em::GmmError) -> LearnError {
+    move |source| LearnError::Gmm {
+        stage: Stage::Gmm,
+        context: format!("{rows} rows, {k} components"),
+        source,
+    }
+}
+
+/// Adds the restarts of `gmm.n_init` (starts 1.. n_init - 1: k-means++ from
+/// [`restart_seed`]) to a first fit, and keeps the start of the highest
+/// average log-likelihood, as scikit-learn's `n_init`.
+pub(crate) fn with_restarts(
+    std: Standardisation,
+    x: faer::MatRef<'_, f64>,
+    k: usize,
+    gmm: &GmmSettings,
+    first: (EmStart, gmm_em::FitResult),
+) -> Result<Encoded, LearnError> {
+    let mut fits = vec![first];
+    for i in 1..gmm.n_init.max(1) {
+        let seed = restart_seed(gmm.seed, i);
+        let cfg = gmm_em::EmConfig {
+            init: gmm_em::Init::KMeans,
+            n_init: 1,
+            seed,
+            ..em_config(k, gmm)
+        };
+        let fit = gmm_em::fit(x, &cfg).map_err(gmm_error(x.nrows(), k))?;
+        fits.push((
+            EmStart {
+                init: "kmeans",
+                seed: Some(seed),
+                ..EmStart::of(&fit)
+            },
+            fit,
+        ));
+    }
+    let mut kept = 0;
+    for (i, (_, f)) in fits.iter().enumerate() {
+        if f.avg_log_likelihood > fits[kept].1.avg_log_likelihood {
+            kept = i;
+        }
+    }
+    let mut starts = Vec::with_capacity(fits.len());
+    let mut best = None;
+    for (i, (mut start, fit)) in fits.into_iter().enumerate() {
+        start.kept = i == kept;
+        if i == kept {
+            best = Some((
+                fit.iterations,
+                fit.converged,
+                fit.avg_log_likelihood,
+                fit.history,
+            ));
+        }
+        starts.push(StartRun {
+            start,
+            gmm: fit.model,
+        });
+    }
+    let (iterations, converged, avg_log_likelihood, history) =
+        best.unwrap_or((0, false, f64::NAN, Vec::new()));
+    Ok(Encoded {
+        std,
+        gmm: starts[kept].gmm.clone(),
+        iterations,
+        converged,
+        avg_log_likelihood,
+        history,
+        starts,
+        kept,
+    })
+}
+
+impl EmStart {
+    /// The start of `fit`, not yet labelled (init `time`, no seed, no contrast).
+    pub(crate) fn of(fit: &gmm_em::FitResult) -> Self {
+        Self {
+            init: "time",
+            seed: None,
+            avg_log_likelihood: fit.avg_log_likelihood,
+            iterations: fit.iterations,
+            converged: fit.converged,
+            kp_t_contrast_distal: None,
+            kept: false,
+        }
+    }
+
+    /// The label of the first start under `gmm`'s initialisation.
+    pub(crate) fn first(fit: &gmm_em::FitResult, gmm: &GmmSettings) -> Self {
+        match gmm.init {
+            GmmInit::Time => Self::of(fit),
+            GmmInit::KMeans => Self {
+                init: "kmeans",
+                seed: Some(gmm.seed),
+                ..Self::of(fit)
+            },
+        }
+    }
 }
 
 /// EM settings of the mixture with `k` components.
@@ -107,30 +254,64 @@ pub(crate) fn em_config(k: usize, gmm: &GmmSettings) -> gmm_em::EmConfig {
     }
 }
 
+/// The training rows with their mirror images across the borders of the
+/// (t, s) square added ([`GmmSettings::boundary_band`]): every row within
+/// `band` of t = 0 is repeated at -t, within `band` of t = 1 at 2 - t, and
+/// the same along s (corners both ways). The joint variables are kept: an
+/// even extension, so the mixture sees data on both sides of every border
+/// and its components there are not pulled inwards (which inflates the GMR
+/// covariance at the borders and softens the stiffness where the
+/// demonstrations hold still). Rows exactly on a border are not repeated.
+/// `band <= 0` returns the rows unchanged.
+pub(crate) fn with_reflections(mut rows: Vec<Row>, band: f64) -> Vec<Row> {
+    if band <= 0.0 {
+        return rows;
+    }
+    let mirror = |v: f64| -> Option<f64> {
+        if v > 0.0 && v <= band {
+            Some(-v)
+        } else if v < 1.0 && v >= 1.0 - band {
+            Some(2.0 - v)
+        } else {
+            None
+        }
+    };
+    let n = rows.len();
+    for i in 0..n {
+        let r = rows[i];
+        let (mt, ms) = (mirror(r[0]), mirror(r[1]));
+        if let Some(t) = mt {
+            rows.push([t, r[1], r[2], r[3], r[4], r[5]]);
+        }
+        if let Some(s) = ms {
+            rows.push([r[0], s, r[2], r[3], r[4], r[5]]);
+        }
+        if let (Some(t), Some(s)) = (mt, ms) {
+            rows.push([t, s, r[2], r[3], r[4], r[5]]);
+        }
+    }
+    rows
+}
+
+/// The standardisation of the training rows (before any reflection) and
+/// the standardised rows the mixture is fitted to (with the reflections of
+/// [`GmmSettings::boundary_band`]).
+pub(crate) fn prepared(rows: Vec<Row>, gmm: &GmmSettings) -> (Standardisation, Vec<Row>) {
+    let std = Standardisation::from_rows(&rows);
+    let mut rows = with_reflections(rows, gmm.boundary_band);
+    std.apply(&mut rows);
+    (std, rows)
+}
+
 /// Standardises the rows and fits the mixture with `k` components (the
 /// caller caps it with [`effective_components`]).
-pub(crate) fn encode(
-    mut rows: Vec<Row>,
-    k: usize,
-    gmm: &GmmSettings,
-) -> Result<Encoded, LearnError> {
-    let std = Standardisation::from_rows(&rows);
-    std.apply(&mut rows);
+pub(crate) fn encode(rows: Vec<Row>, k: usize, gmm: &GmmSettings) -> Result<Encoded, LearnError> {
+    let (std, rows) = prepared(rows, gmm);
     let x = faer::Mat::from_fn(rows.len(), COLUMNS.len(), |i, j| rows[i][j]);
     let cfg = em_config(k, gmm);
-    let fit = gmm_em::fit(x.as_ref(), &cfg).map_err(|source| LearnError::Gmm {
-        stage: Stage::Gmm,
-        context: format!("{} rows, {k} components", rows.len()),
-        source,
-    })?;
-    Ok(Encoded {
-        std,
-        gmm: fit.model,
-        iterations: fit.iterations,
-        converged: fit.converged,
-        avg_log_likelihood: fit.avg_log_likelihood,
-        history: fit.history,
-    })
+    let fit = gmm_em::fit(x.as_ref(), &cfg).map_err(gmm_error(rows.len(), k))?;
+    let first = (EmStart::first(&fit, gmm), fit);
+    with_restarts(std, x.as_ref(), k, gmm, first)
 }
 
 #[cfg(test)]
@@ -156,6 +337,25 @@ mod tests {
             assert!(m.abs() < 1e-12 && (v - 1.0).abs() < 1e-12);
         }
         assert!(data.iter().all(|r| r[1] == 0.0 && r[5] == 0.0));
+    }
+
+    #[test]
+    fn reflections_mirror_the_border_rows_only() {
+        let rows: Vec<Row> = vec![
+            [0.0, 0.5, 1.0, 2.0, 3.0, 4.0],
+            [0.05, 0.5, 1.0, 2.0, 3.0, 4.0],
+            [0.5, 0.5, 1.0, 2.0, 3.0, 4.0],
+            [0.97, 0.98, 1.0, 2.0, 3.0, 4.0],
+        ];
+        assert_eq!(with_reflections(rows.clone(), 0.0), rows);
+        let r = with_reflections(rows.clone(), 0.1);
+        assert_eq!(&r[..4], &rows[..]);
+        let added: Vec<[f64; 2]> = r[4..].iter().map(|x| [x[0], x[1]]).collect();
+        assert_eq!(
+            added,
+            vec![[-0.05, 0.5], [1.03, 0.98], [0.97, 1.02], [1.03, 1.02]]
+        );
+        assert!(r.iter().all(|x| x[2..] == [1.0, 2.0, 3.0, 4.0]));
     }
 
     #[test]

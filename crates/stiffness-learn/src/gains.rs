@@ -175,6 +175,34 @@ pub fn matrix_scalar(m: &Matrix4<f64>, kind: NormKind) -> f64 {
     }
 }
 
+/// The variability of a GMR covariance `cov` (standardised joint
+/// variables) that the scalar `kind` of the stiffness follows, as a
+/// standard deviation (standardised units): Kp grows with Q = Σ̂⁻¹, so
+///
+/// * `spectral`, `max-eig`: the square root of the *smallest* eigenvalue
+///   of Σ̂ (the stiffest direction sets the largest singular value);
+/// * `trace`: the harmonic mean of the eigenvalues, `sqrt(4 / Σ 1/λ_i)`
+///   (the trace of Q);
+/// * `det`: the geometric mean of the standard deviations, `(Π λ_i)^(1/8)`.
+///
+/// Eigenvalues are floored at 0; never NaN for a finite `cov`.
+pub fn variability(cov: &Matrix4<f64>, kind: NormKind) -> f64 {
+    let sym = (cov + cov.transpose()) * 0.5;
+    let ev = sym.symmetric_eigenvalues().map(|l| l.max(0.0));
+    match kind {
+        NormKind::Spectral | NormKind::MaxEig => ev.min().sqrt(),
+        NormKind::Trace => {
+            let inv: f64 = ev.iter().map(|&l| 1.0 / l).sum();
+            if inv.is_finite() && inv > 0.0 {
+                (4.0 / inv).sqrt()
+            } else {
+                0.0
+            }
+        }
+        NormKind::DetRoot => ev.iter().product::<f64>().powf(0.125),
+    }
+}
+
 /// Mean of `values` over the window `t in [t0, t1]`, `s in [s0, s1]` of the
 /// grid with axes `grid_t`, `grid_s` (ends included, with 1e-12 slack);
 /// `None` when the window holds no grid point.

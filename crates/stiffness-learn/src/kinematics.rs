@@ -6,7 +6,7 @@ use continuum_kinematics::{ArmShape, Chain, JointExtractor, KinematicsError, Lin
 use nalgebra::{Isometry3, Point3, Vector4};
 
 use crate::error::Stage;
-use crate::{LearnError, Recordings};
+use crate::{BaseFrame, LearnError, Recordings};
 
 /// One link's joint variables: theta_x, theta_y, theta_z (rad), dL (m).
 pub(crate) type Joint = Vector4<f64>;
@@ -52,9 +52,13 @@ pub(crate) fn estimate_rest_length(rec: &Recordings) -> Result<f64, LearnError> 
         .map_err(kin_error(Stage::JointVariables, "rest length"))
 }
 
-/// Base pose estimated from the recordings.
-pub(crate) fn estimate_base(rec: &Recordings) -> Result<Isometry3<f64>, LearnError> {
-    continuum_kinematics::estimate_base(rec).map_err(kin_error(Stage::JointVariables, "base pose"))
+/// The base pose: `frame`'s when given, else estimated from the recordings.
+pub(crate) fn base_pose(rec: &Recordings, frame: &BaseFrame) -> Result<Isometry3<f64>, LearnError> {
+    match frame.given()? {
+        Some(b) => Ok(b),
+        None => continuum_kinematics::estimate_base(rec)
+            .map_err(kin_error(Stage::JointVariables, "base pose")),
+    }
 }
 
 /// Joint variables from markers for one chain.

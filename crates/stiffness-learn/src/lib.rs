@@ -16,7 +16,9 @@
 //! 1. **Joint variables.** Each demo's time is rescaled to t in [0, 1]
 //!    ([`normalised_times`]); every sample's markers become the joint variables
 //!    (theta_x, theta_y, theta_z, dL) of an N-link chain, with the rest length
-//!    and base estimated from the data unless given.
+//!    and base estimated from the data unless given ([`BaseFrame`]: the base
+//!    frame's direction and roll both come from the recordings, so a rigid
+//!    motion of the recordings changes no joint variable and no stiffness).
 //! 2. **Surfaces.** Per demo, a smooth surface over (t, s) for each joint
 //!    variable ([`SmootherKind`]: P-splines with GCV by default, or the paper's
 //!    degree-7 polynomial), sampled on the regular grid. `fit_rmse` rebuilds
@@ -121,9 +123,9 @@ mod warnings;
 pub use align::{AlignMethod, AlignSettings, Alignment, DemoWarp, NEAR_FRACTION};
 pub use components::{ComponentRange, ComponentSelection, DEFAULT_COMPONENT_RANGE};
 pub use continuum_kinematics::{Demo, Recordings};
-pub use encode::{COLUMNS, Standardisation, effective_components};
+pub use encode::{COLUMNS, EmStart, Standardisation, effective_components, restart_seed};
 pub use error::{LearnError, Stage};
-pub use gains::{GainField, contrast, matrix_scalar, window_mean};
+pub use gains::{GainField, contrast, matrix_scalar, variability, window_mean};
 pub use gains_at::PhysicalGains;
 pub use mean_at::MeanState;
 pub use metrics::{FINAL_PHASE_START, ReproductionMetrics, reproduction_metrics};
@@ -140,8 +142,9 @@ pub use reproduce::{
 };
 pub use riccati::double_integrator::{Horizon, Terminal};
 pub use settings::{
-    DEFAULT_EXPLORE_END, GmmInit, GmmSettings, GridSettings, LearnSettings, LqrSettings,
-    MAX_DEGREE, NormKind, PSplineSettings, PolynomialSettings, SmootherKind, ValidLearnSettings,
+    BaseFrame, DEFAULT_BOUNDARY_BAND, DEFAULT_EXPLORE_END, DEFAULT_N_INIT, GmmInit, GmmSettings,
+    GridSettings, LearnSettings, LqrSettings, MAX_DEGREE, MAX_N_INIT, NormKind, PSplineSettings,
+    PolynomialSettings, SmootherKind, ValidLearnSettings,
 };
 pub use table::stiffness_table;
 pub use time_align::Warp;

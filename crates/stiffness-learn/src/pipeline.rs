@@ -16,7 +16,9 @@ use crate::model::{Model, ModelParts};
 use crate::prepare;
 use crate::reproduce::{self, Perturbation, Trajectory};
 use crate::warnings::{self, LearnWarning};
-use crate::{LearnError, Recordings, ValidLearnSettings, encode, kinematics, regress, smooth};
+use crate::{
+    EmStart, LearnError, Recordings, ValidLearnSettings, encode, kinematics, regress, smooth,
+};
 
 /// Wall-clock seconds of each stage.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
@@ -74,6 +76,9 @@ pub struct LearnStats {
     pub gmm_avg_log_likelihood: f64,
     /// Rows the GMM was trained on.
     pub gmm_rows: usize,
+    /// Every EM start (`n_init` of them; the kept one marked), with its
+    /// log-likelihood and the distal contrast its model gives.
+    pub em_starts: Vec<EmStart>,
     /// Stage timings.
     pub stage_seconds: StageSeconds,
     /// Total computation time (s).
@@ -270,7 +275,7 @@ pub fn learn(
         rest_length,
         settings.rest_length.is_none(),
     ));
-    let base = kinematics::estimate_base(rec)?;
+    let base = kinematics::base_pose(rec, &settings.base_frame)?;
     let chain = Chain::new(n, rest_length, base)
         .map_err(kinematics::kin_error(Stage::JointVariables, "the chain"))?;
     let demos = prepare::extract_all(rec, &chain)?;
@@ -327,12 +332,15 @@ pub fn learn(
     };
     let k = enc.gmm.n_components();
     st.gmm = clock.elapsed().as_secs_f64();
-    warnings.extend(warnings::components_warning(
-        settings.gmm.components,
-        k,
-        n_rows,
-        nt,
-    ));
+    // With --components auto the range warning above says what was capped.
+    if settings.gmm.auto.is_none() {
+        warnings.extend(warnings::components_warning(
+            settings.gmm.components,
+            k,
+            n_rows,
+            nt,
+        ));
+    }
     warnings.extend(warnings::em_warning(
         enc.converged,
         enc.iterations,
@@ -361,6 +369,23 @@ pub fn learn(
     let along_t = gains::along_t(&reg.cov, dt, &settings.lqr)?;
     let along_s = gains::along_s(&reg.cov, ds, &settings.lqr)?;
     st.gains = clock.elapsed().as_secs_f64();
+    let ee = settings.explore_end();
+    let distal = |kp_t: &Grid<f64>| contrast(kp_t, &grid_t, &grid_s, ee, (0.5, 1.0));
+    // The other starts' contrasts (GMR and gains along t of each; counted
+    // in the GMM stage's time).
+    let clock = Instant::now();
+    let mut em_starts = Vec::with_capacity(enc.starts.len());
+    for (i, run) in enc.starts.iter().enumerate() {
+        let mut start = run.start.clone();
+        start.kp_t_contrast_distal = if i == enc.kept {
+            distal(&along_t.kp_scalar(settings.norm))
+        } else {
+            let r = regress::regress(&run.gmm, &enc.std, &grid_t, &grid_s)?;
+            distal(&gains::along_t(&r.cov, dt, &settings.lqr)?.kp_scalar(settings.norm))
+        };
+        em_starts.push(start);
+    }
+    st.gmm += clock.elapsed().as_secs_f64();
 
     let (c, sc) = (enc.std.centre(), enc.std.scale());
     let mean_phys = reg
@@ -392,7 +417,6 @@ pub fn learn(
     let norm = settings.norm;
     let kp_t_norm = model.along_t().kp_scalar(norm);
     let kp_s_norm = model.along_s().kp_scalar(norm);
-    let ee = settings.explore_end();
     let stats = LearnStats {
         demos: rec.demos.len(),
         markers: rec.n_markers,
@@ -400,7 +424,7 @@ pub fn learn(
         components: k,
         fit_rmse,
         reproduction: metrics,
-        kp_t_contrast_distal: contrast(&kp_t_norm, &grid_t, &grid_s, ee, (0.5, 1.0)),
+        kp_t_contrast_distal: distal(&kp_t_norm),
         kp_t_contrast_proximal: contrast(&kp_t_norm, &grid_t, &grid_s, ee, (0.0, 0.5 - 1e-9)),
         kp_s_contrast_distal: contrast(&kp_s_norm, &grid_t, &grid_s, ee, (0.5, 1.0)),
         rest_length,
@@ -409,6 +433,7 @@ pub fn learn(
         gmm_converged: enc.converged,
         gmm_avg_log_likelihood: enc.avg_log_likelihood,
         gmm_rows: n_rows,
+        em_starts,
         stage_seconds: st,
         learn_seconds: start.elapsed().as_secs_f64(),
         warnings,

@@ -29,7 +29,8 @@ pub(crate) struct DemoJoints {
 /// Checks the recordings before any work: at least one demo, at least three
 /// markers, every sample with all markers, finite coordinates, strictly
 /// increasing times, at least `min_samples` samples (and [`MIN_SAMPLES`]).
-/// Returns the warnings (a single demonstration).
+/// Returns the warnings (a single demonstration; marker 0 moving more than
+/// the highest marker).
 pub(crate) fn check_recordings(
     rec: &Recordings,
     min_samples: usize,
@@ -100,6 +101,7 @@ pub(crate) fn check_recordings(
     if rec.demos.len() == 1 {
         warnings.push(LearnWarning::SingleDemonstration);
     }
+    warnings.extend(LearnWarning::base_motion(rec));
     Ok(warnings)
 }
 

@@ -106,14 +106,40 @@ pub struct GmmSettings {
     pub tol: f64,
     /// Covariance regulariser in standardised units (default 1e-4).
     pub reg: f64,
-    /// Seed of a non-deterministic initialisation (default 0).
+    /// Seed of the k-means++ starts (default 0).
     pub seed: u64,
     /// How EM starts (default [`GmmInit::Time`]).
     pub init: GmmInit,
+    /// EM starts (default [`DEFAULT_N_INIT`]): the first from `init`, the
+    /// others k-means++ from `seed + i` ([`restart_seed`](crate::restart_seed));
+    /// the highest final average log-likelihood is kept, as scikit-learn's
+    /// `n_init`. Absent in older model files, read as 1.
+    #[serde(default = "one")]
+    pub n_init: usize,
+    /// Reflection band at the borders of the (t, s) square (default
+    /// [`DEFAULT_BOUNDARY_BAND`]; 0 = none): the training rows within it of
+    /// t = 0, t = 1, s = 0 or s = 1 are mirrored across that border before
+    /// EM, so the mixture is estimated as well at the borders as inside
+    /// (docs/results.md, "Borders"). Absent in older model files, read as 0.
+    #[serde(default)]
+    pub boundary_band: f64,
     /// Choose K by BIC over this range instead of using `components`
     /// (default `None`; [`ComponentRange::default`] is 5-40).
     #[serde(default)]
     pub auto: Option<ComponentRange>,
+}
+
+/// Default EM starts of `learn` (docs/results.md, "EM restarts").
+pub const DEFAULT_N_INIT: usize = 1;
+
+/// Default reflection band of [`GmmSettings::boundary_band`].
+pub const DEFAULT_BOUNDARY_BAND: f64 = 0.0;
+
+/// Most EM starts.
+pub const MAX_N_INIT: usize = 100;
+
+fn one() -> usize {
+    1
 }
 
 impl Default for GmmSettings {
@@ -125,6 +151,8 @@ impl Default for GmmSettings {
             reg: 1e-4,
             seed: 0,
             init: GmmInit::Time,
+            n_init: DEFAULT_N_INIT,
+            boundary_band: DEFAULT_BOUNDARY_BAND,
             auto: None,
         }
     }
@@ -232,6 +260,120 @@ impl FromStr for NormKind {
     }
 }
 
+/// Where the chain's base frame comes from (docs/continuum-kinematics.md,
+/// "Base frame").
+///
+/// Text form (for [`FromStr`] and [`Display`](fmt::Display)): `auto`, or
+/// nine comma-separated numbers `OX,OY,OZ,XX,XY,XZ,YX,YY,YZ`: the origin
+/// (metres, in the recordings' frame), the arm's direction at the base (x
+/// axis) and a direction whose part normal to it is the y axis.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum BaseFrame {
+    /// Wholly from the recordings
+    /// ([`continuum_kinematics::estimate_base`]): the origin at marker 0's
+    /// mean, x along the mean start tangent, the roll from the principal
+    /// direction of the markers' motion across the arm. A rigid motion of
+    /// the recordings moves the frame with them.
+    #[default]
+    Auto,
+    /// Given by the user ([`continuum_kinematics::base_from_axes`]).
+    Given {
+        /// Origin, metres.
+        origin: [f64; 3],
+        /// The arm's direction at the base (need not be unit).
+        x_axis: [f64; 3],
+        /// A direction not parallel to `x_axis`; its normal part is y.
+        y_axis: [f64; 3],
+    },
+}
+
+impl BaseFrame {
+    /// The frame of a [`BaseFrame::Given`] (`None` for [`BaseFrame::Auto`]).
+    ///
+    /// # Errors
+    /// [`LearnError::InvalidSetting`] (`base-frame`) for non-finite numbers,
+    /// a zero x axis or a y direction parallel to it.
+    pub fn given(&self) -> Result<Option<nalgebra::Isometry3<f64>>, LearnError> {
+        match self {
+            Self::Auto => Ok(None),
+            Self::Given {
+                origin,
+                x_axis,
+                y_axis,
+            } => continuum_kinematics::base_from_axes(
+                &nalgebra::Point3::from(*origin),
+                &nalgebra::Vector3::from(*x_axis),
+                &nalgebra::Vector3::from(*y_axis),
+            )
+            .map(Some)
+            .map_err(|e| LearnError::InvalidSetting {
+                setting: "base-frame",
+                reason: e.to_string(),
+            }),
+        }
+    }
+}
+
+impl fmt::Display for BaseFrame {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Auto => f.write_str("auto"),
+            Self::Given {
+                origin,
+                x_axis,
+                y_axis,
+            } => {
+                let v: Vec<String> = origin
+                    .iter()
+                    .chain(x_axis)
+                    .chain(y_axis)
+                    .map(f64::to_string)
+                    .collect();
+                f.write_str(&v.join(","))
+            }
+        }
+    }
+}
+
+impl FromStr for BaseFrame {
+    type Err = LearnError;
+
+    fn from_str(text: &str) -> Result<Self, LearnError> {
+        let bad = |reason: String| LearnError::InvalidSetting {
+            setting: "base-frame",
+            reason,
+        };
+        if text.trim() == "auto" {
+            return Ok(Self::Auto);
+        }
+        let v: Vec<f64> = text
+            .split(',')
+            .map(|x| {
+                x.trim().parse::<f64>().map_err(|_| {
+                    bad(format!(
+                        "'{}' is not a number (expected auto or OX,OY,OZ,XX,XY,XZ,YX,YY,YZ)",
+                        x.trim()
+                    ))
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        if v.len() != 9 {
+            return Err(bad(format!(
+                "expected auto or 9 numbers OX,OY,OZ,XX,XY,XZ,YX,YY,YZ, got {} in '{text}'",
+                v.len()
+            )));
+        }
+        let frame = Self::Given {
+            origin: [v[0], v[1], v[2]],
+            x_axis: [v[3], v[4], v[5]],
+            y_axis: [v[6], v[7], v[8]],
+        };
+        frame.given()?;
+        Ok(frame)
+    }
+}
+
 /// Everything the pipeline needs besides the recordings, unchecked: build it
 /// (from [`Default`] and struct update syntax), then [`LearnSettings::check`]
 /// it once into the [`ValidLearnSettings`] that [`learn`](crate::learn) takes.
@@ -258,6 +400,10 @@ pub struct LearnSettings {
     /// files, read as none).
     #[serde(default)]
     pub align: AlignSettings,
+    /// The chain's base frame (default from the recordings; absent in older
+    /// model files, read as auto).
+    #[serde(default)]
+    pub base_frame: BaseFrame,
 }
 
 impl Default for LearnSettings {
@@ -272,6 +418,7 @@ impl Default for LearnSettings {
             norm: NormKind::default(),
             explore_end: None,
             align: AlignSettings::default(),
+            base_frame: BaseFrame::default(),
         }
     }
 }
@@ -302,6 +449,18 @@ impl LearnSettings {
         }
         if g.max_iter == 0 {
             return bad("max-iter", "must be at least 1".into());
+        }
+        if g.n_init == 0 || g.n_init > MAX_N_INIT {
+            return bad(
+                "n-init",
+                format!("must lie in 1..={MAX_N_INIT} (got {})", g.n_init),
+            );
+        }
+        if !(g.boundary_band.is_finite() && (0.0..=0.5).contains(&g.boundary_band)) {
+            return bad(
+                "boundary-band",
+                format!("must lie in [0, 0.5] (got {})", g.boundary_band),
+            );
         }
         if !(g.tol.is_finite() && g.tol >= 0.0) {
             return bad("tol", format!("must be a number >= 0 (got {})", g.tol));
@@ -336,6 +495,7 @@ impl LearnSettings {
             r.check()?;
         }
         self.align.check()?;
+        self.base_frame.given()?;
         match self.smoother {
             SmootherKind::PSpline(p) => {
                 if p.segments_t == 0 || p.segments_s == 0 {

@@ -80,6 +80,16 @@ pub enum LearnWarning {
     /// GMM components with a near-zero variance along some direction
     /// (never empty).
     DegenerateComponents(Vec<DegenerateComponent>),
+    /// Marker 0, taken as the clamped base, moves more than the highest
+    /// marker: the markers are probably numbered from the tip.
+    BaseMovesMoreThanTip {
+        /// RMS distance of marker 0 from its mean position over all samples (m).
+        base_rms: f64,
+        /// The same for the highest marker (m).
+        tip_rms: f64,
+        /// The highest marker's id (M - 1).
+        tip_marker: usize,
+    },
 }
 
 /// A GMM component whose covariance is almost singular ([`DEGENERATE_FACTOR`]).
@@ -223,6 +233,19 @@ impl fmt::Display for LearnWarning {
                 REST_LENGTH_RANGE.0,
                 REST_LENGTH_RANGE.1
             ),
+            Self::BaseMovesMoreThanTip {
+                base_rms,
+                tip_rms,
+                tip_marker,
+            } => write!(
+                f,
+                "marker 0 moves more than the highest marker {tip_marker}: {:.1} mm against \
+                 {:.1} mm RMS about their mean positions; marker 0 is taken as the clamped \
+                 base (DEMOS.csv numbers the markers from 0 at the base to M-1 at the tip): are \
+                 the markers numbered from the tip?",
+                base_rms * 1e3,
+                tip_rms * 1e3
+            ),
             Self::DegenerateComponents(list) => {
                 const SHOWN: usize = 4;
                 let reg = list.first().map_or(0.0, |d| d.reg);
@@ -255,6 +278,37 @@ impl fmt::Display for LearnWarning {
                 )
             }
         }
+    }
+}
+
+impl LearnWarning {
+    /// The base-motion warning of the recordings, if marker 0 moves more
+    /// (RMS distance from its mean position over all samples of all demos)
+    /// than the highest marker.
+    pub(crate) fn base_motion(rec: &crate::Recordings) -> Option<Self> {
+        let m = rec.n_markers;
+        if m < 2 {
+            return None;
+        }
+        let spread = |k: usize| {
+            let pts: Vec<_> = rec.samples().filter_map(|(_, _, ms)| ms.get(k)).collect();
+            let n = pts.len().max(1) as f64;
+            let mean = pts
+                .iter()
+                .fold(nalgebra::Vector3::zeros(), |a, p| a + p.coords)
+                / n;
+            (pts.iter()
+                .map(|p| (p.coords - mean).norm_squared())
+                .sum::<f64>()
+                / n)
+                .sqrt()
+        };
+        let (base_rms, tip_rms) = (spread(0), spread(m - 1));
+        (base_rms > tip_rms).then_some(Self::BaseMovesMoreThanTip {
+            base_rms,
+            tip_rms,
+            tip_marker: m - 1,
+        })
     }
 }
 

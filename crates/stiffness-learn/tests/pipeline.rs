@@ -1,11 +1,13 @@
 //! End-to-end tests of the pipeline on the synthetic scenario and the planar fixture.
 #![allow(clippy::unwrap_used)]
 
-use std::path::Path;
+#[path = "common/fixture.rs"]
+mod fixture;
 
+use fixture::fixture;
 use nalgebra::Point3;
 use stiffness_learn::{
-    Demo, GmmSettings, GridSettings, Horizon, LearnSettings, LqrSettings, Model, Perturbation,
+    GmmSettings, GridSettings, Horizon, LearnSettings, LqrSettings, Model, Perturbation,
     PolynomialSettings, Recordings, SmootherKind, Terminal, ValidLearnSettings, learn, reproduce,
     reproduce_static, synthetic,
 };
@@ -27,43 +29,6 @@ fn small() -> LearnSettings {
 
 fn small_settings() -> ValidLearnSettings {
     small().check().unwrap()
-}
-
-/// DEMOS.csv without the CLI: columns demo,time,marker,x,y,z, sorted.
-fn read_fixture(path: &Path) -> Recordings {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut demos: Vec<Demo> = Vec::new();
-    let mut n_markers = 0;
-    for line in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
-        let v: Vec<f64> = line.split(',').map(|x| x.trim().parse().unwrap()).collect();
-        let (id, time, m) = (v[0] as i64, v[1], v[2] as usize);
-        n_markers = n_markers.max(m + 1);
-        if demos.last().is_none_or(|d| d.id != id) {
-            demos.push(Demo {
-                id,
-                times: vec![],
-                markers: vec![],
-            });
-        }
-        let d = demos.last_mut().unwrap();
-        if d.times.last() != Some(&time) {
-            d.times.push(time);
-            d.markers.push(vec![]);
-        }
-        d.markers
-            .last_mut()
-            .unwrap()
-            .push(Point3::new(v[3], v[4], v[5]));
-    }
-    Recordings { demos, n_markers }
-}
-
-fn fixture(name: &str) -> Recordings {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures/arm")
-        .join(name)
-        .join("DEMOS.csv");
-    read_fixture(&p)
 }
 
 #[test]

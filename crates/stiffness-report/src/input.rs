@@ -161,9 +161,10 @@ pub struct ReportInput {
     /// Warnings of the run (e.g. learn's `warnings`), shown in a box at the top of the page.
     #[serde(default)]
     pub warnings: Vec<String>,
-    /// The GMR variability over the grid that sets the stiffness: the square root of
-    /// the largest eigenvalue of the GMR covariance, in standardised units; drawn beside
-    /// the stiffness maps when given.
+    /// The GMR variability over the grid that sets the stiffness, in standardised
+    /// units: the measure the stiffness norm follows (for the spectral norm the square
+    /// root of the smallest eigenvalue of the GMR covariance; `stiffness.csv`'s
+    /// `variability`); drawn once beside the stiffness maps when given.
     #[serde(default)]
     pub variability: Option<Grid<f64>>,
     /// The GMM components in all dimensions (physical units), for the view in

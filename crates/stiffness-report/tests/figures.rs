@@ -129,8 +129,8 @@ fn the_new_figures_say_what_they_show() {
     ] {
         assert!(arms.contains(phase), "arm_stiffness lacks {phase}");
     }
-    // The variability beside each stiffness map.
-    assert_eq!(file("stiffness_maps").matches("GMR variability").count(), 2);
+    // The variability once, beside the stiffness maps.
+    assert_eq!(file("stiffness_maps").matches("GMR variability").count(), 1);
     // The degenerate component is marked.
     assert!(file("joint_surfaces").contains("degenerate"));
     // Reproduction: markers and the final-phase error.

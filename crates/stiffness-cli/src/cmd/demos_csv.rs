@@ -231,6 +231,8 @@ fn build_demo(
     let mut markers = Vec::new();
     let (mut total, mut incomplete) = (0usize, 0usize);
     let mut example: Option<(f64, usize)> = None;
+    // How many samples miss each marker (to name a hidden one).
+    let mut missed = vec![0usize; n_markers];
     let mut i = 0;
     while i < rows.len() {
         let t = rows[i].time;
@@ -250,6 +252,13 @@ fn build_demo(
             markers.push(pts);
         } else {
             incomplete += 1;
+            let mut present = sample.iter().map(|r| r.marker).peekable();
+            for (m, count) in missed.iter_mut().enumerate() {
+                if present.next_if_eq(&m).is_some() {
+                    continue;
+                }
+                *count += 1;
+            }
             if example.is_none() {
                 let miss = (0..n_markers)
                     .find(|m| sample.get(*m).is_none_or(|r| r.marker != *m))
@@ -260,8 +269,26 @@ fn build_demo(
         i = end;
     }
     if 2 * incomplete > total {
+        let worst: Vec<(usize, usize)> = missed
+            .iter()
+            .copied()
+            .enumerate()
+            .filter(|&(_, c)| 2 * c > total)
+            .collect();
+        let named = if worst.is_empty() {
+            String::new()
+        } else {
+            let list = |f: &dyn Fn(&(usize, usize)) -> String| {
+                worst.iter().map(f).collect::<Vec<_>>().join(", ")
+            };
+            format!(
+                ": {} missing; --drop-markers {} or --drop-demos {id} goes on without it",
+                list(&|(m, c)| format!("marker {m} in {c} samples")),
+                list(&|(m, _)| m.to_string()),
+            )
+        };
         return Err(CliError::input(format!(
-            "{src}: demo {id}: {incomplete} of {total} samples miss markers (more than half)"
+            "{src}: demo {id}: {incomplete} of {total} samples miss markers (more than half){named}"
         )));
     }
     if markers.len() < 2 {
@@ -351,6 +378,26 @@ mod tests {
         assert_eq!(
             rec.demos[1].markers[1][3],
             Point3::new(0.30000000000000004, 0.09, 0.0)
+        );
+    }
+
+    #[test]
+    fn a_hidden_marker_is_named_in_the_error() {
+        let mut text = String::from("demo,time,marker,x,y,z\n");
+        for t in 0..5 {
+            text.push_str(&rows(7, t as f64, 4, 0.0));
+        }
+        for t in 0..6 {
+            text.push_str(&format!(
+                "8,{t},0,0,0,0\n8,{t},1,0.1,0,0\n8,{t},3,0.3,0,0\n"
+            ));
+        }
+        let e = err(&text);
+        assert!(
+            e.contains("demo 8: 6 of 6 samples miss markers")
+                && e.contains("marker 2 in 6 samples missing")
+                && e.contains("--drop-markers 2 or --drop-demos 8"),
+            "{e}"
         );
     }
 

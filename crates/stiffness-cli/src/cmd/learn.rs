@@ -6,6 +6,7 @@
 //! report's input (module `report_input`), writes every file atomically and prints
 //! the one JSON summary.
 
+mod drop;
 mod report_input;
 
 use std::io::IsTerminal;
@@ -15,10 +16,10 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use serde_json::{Value, json};
 use stiffness_learn::{
-    AlignMethod, AlignSettings, ComponentRange, ComponentSelection, GmmSettings, GridSettings,
-    Horizon, LearnSettings, Learned, LqrSettings, ModelFormat, NormKind, PSplineSettings,
-    Perturbation, PolynomialSettings, Recordings, SmootherKind, Terminal, ValidLearnSettings,
-    synthetic,
+    AlignMethod, AlignSettings, BaseFrame, ComponentRange, ComponentSelection, GmmSettings,
+    GridSettings, Horizon, LearnSettings, Learned, LqrSettings, ModelFormat, NormKind,
+    PSplineSettings, Perturbation, PolynomialSettings, Recordings, SmootherKind, Terminal,
+    ValidLearnSettings, synthetic,
 };
 
 use crate::CliError;
@@ -126,6 +127,22 @@ pub struct MethodOptions {
     /// Encoding of the learned model: cbor (model.cbor) or json (model.json).
     #[arg(long, default_value_t = ModelFormat::default(), value_name = "FORMAT")]
     pub model_format: ModelFormat,
+    /// EM starts: the deterministic time-based start, then N - 1 k-means++
+    /// starts from --seed + 1, --seed + 2, ...; the highest log-likelihood is
+    /// kept (the summary's em_starts lists every start). Range: 1 to 100.
+    #[arg(long, default_value_t = GmmSettings::default().n_init, value_name = "N")]
+    pub n_init: usize,
+    /// Reflection band at the borders of (t, s): training rows within F of
+    /// t = 0, t = 1, s = 0 or s = 1 are mirrored across that border before EM
+    /// (0 = none). Range: 0 to 0.5.
+    #[arg(long, default_value_t = GmmSettings::default().boundary_band, value_name = "F")]
+    pub boundary_band: f64,
+    /// Base frame of the chain: auto (from the recordings: origin at marker
+    /// 0, x along the arm's mean start direction, y along the principal
+    /// direction of the markers' motion across it), or OX,OY,OZ,XX,XY,XZ,YX,YY,YZ
+    /// (origin in metres, the arm's direction, a y direction).
+    #[arg(long, default_value_t = BaseFrame::default(), value_name = "auto|9 NUMBERS")]
+    pub base_frame: BaseFrame,
 }
 
 /// Arguments of `stiffness learn`.
@@ -141,6 +158,13 @@ pub struct LearnArgs {
     /// Range: 0 to 18446744073709551615.
     #[arg(long, default_value_t = GmmSettings::default().seed, value_name = "S")]
     pub seed: u64,
+    /// Markers to leave out, comma-separated ids (e.g. one hidden through a
+    /// demo); the others are renumbered in order. Marker 0, the base, stays.
+    #[arg(long, default_value = "", value_name = "IDS")]
+    pub drop_markers: String,
+    /// Demos to leave out, comma-separated ids.
+    #[arg(long, default_value = "", value_name = "IDS")]
+    pub drop_demos: String,
     /// Options of the method.
     #[command(flatten)]
     pub method: MethodOptions,
@@ -242,6 +266,8 @@ fn settings_from(m: &MethodOptions, seed: u64) -> Result<LearnSettings, CliError
             reg: m.reg,
             seed,
             auto,
+            n_init: m.n_init,
+            boundary_band: m.boundary_band,
             ..GmmSettings::default()
         },
         lqr: LqrSettings {
@@ -260,6 +286,7 @@ fn settings_from(m: &MethodOptions, seed: u64) -> Result<LearnSettings, CliError
             method: m.align,
             band: m.align_band,
         },
+        base_frame: m.base_frame,
     })
 }
 
@@ -454,6 +481,10 @@ fn summary_of(l: &Learned, settings: &ValidLearnSettings, warnings: &[String]) -
         "gmm_iterations": s.gmm_iterations,
         "gmm_converged": s.gmm_converged,
         "gmm_avg_log_likelihood": s.gmm_avg_log_likelihood,
+        "n_init": settings.gmm.n_init,
+        "boundary_band": settings.gmm.boundary_band,
+        "em_starts": s.em_starts,
+        "base_frame": settings.base_frame.to_string(),
         "stage_seconds": s.stage_seconds,
         "learn_seconds": s.learn_seconds,
         "warnings": warnings,
@@ -483,7 +514,10 @@ pub fn learn(args: &LearnArgs) -> Result<(), CliError> {
         .map_err(learn_error)?;
     // Reader warnings wait until the whole input is validated, so that for bad
     // input the `error:` line is the first line on standard error.
+    let drop_markers = drop::parse_ids(&args.drop_markers, "drop-markers")?;
+    let drop_demos = drop::parse_ids(&args.drop_demos, "drop-demos")?;
     let table = crate::table::read_table(&args.demos)?;
+    let table = drop::drop_rows(table, &drop_markers, &drop_demos)?;
     let (rec, reader_warnings) = parse_demos(&table)?;
     learn_limits::check_learn_data(&args.method, &rec, &table.source)?;
     let checked = stiffness_learn::check_recordings(&rec, &settings).map_err(learn_error)?;
@@ -499,7 +533,7 @@ pub fn learn(args: &LearnArgs) -> Result<(), CliError> {
         Vec::new(),
         &args.method,
         warnings,
-        json!({}),
+        json!({"dropped_markers": drop_markers, "dropped_demos": drop_demos}),
     )
 }
 

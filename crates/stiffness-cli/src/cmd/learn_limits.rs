@@ -29,6 +29,8 @@ pub fn check_method(m: &MethodOptions) -> Result<(), CliError> {
     limits::LEARN_LINKS.check_int(m.links)?;
     m.components()?;
     limits::LEARN_ALIGN_BAND.check_real(m.align_band)?;
+    limits::LEARN_N_INIT.check_int(m.n_init)?;
+    limits::LEARN_BOUNDARY_BAND.check_real(m.boundary_band)?;
     if let Some(d) = m.degree {
         limits::LEARN_DEGREE.check_int(d)?;
     }

@@ -16,11 +16,12 @@ pub(crate) fn caption(input: &ReportInput) -> String {
     );
     if input.variability.is_some() {
         c.push_str(
-            "Left column: the variability of the demonstrations as GMR reads it, the square root of \
-the largest eigenvalue of the GMR covariance in standardised units (each joint variable divided by \
-its spread over the demonstrations); it is the same map in both rows. Right column: the stiffness \
-that follows from it. Read each row across: where the left map is bright (the demonstrations \
-varied) the right map is dark (compliant), and the other way round. ",
+            "Left: the variability of the demonstrations as GMR reads it, in standardised units \
+(each joint variable divided by its spread over the demonstrations): the measure the stiffness \
+norm follows; for the spectral norm the square root of the smallest eigenvalue of the GMR \
+covariance (the least varying direction sets the largest stiffness). Middle and right: the \
+stiffness that follows from it. Where the left map is bright (the demonstrations varied) the \
+others are dark (compliant), and the other way round. ",
         );
     }
     c.push_str(
@@ -89,12 +90,12 @@ pub(crate) fn maps_coincide(input: &ReportInput) -> bool {
 /// Ratio of largest to smallest value above which the maps use a log colour scale.
 const LOG_RATIO: f64 = 100.0;
 
-/// Draw the figure.
+/// Draw the figure: the variability once (left, when given), then the two
+/// stiffness maps.
 pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
-    let rows = 2u32;
     let with_var = input.variability.is_some();
-    let height = if with_var { 470 * rows } else { 470 };
-    svg_figure((1160, height), |root| {
+    let width = if with_var { 1740 } else { 1160 };
+    svg_figure((width, 470), |root| {
         let unit_s = if input.kp_s_unit.trim().is_empty() {
             "unit not given".to_string()
         } else {
@@ -113,41 +114,33 @@ pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
                 bar_s.as_str(),
             ),
         ];
-        let cells: Vec<_> = if with_var {
-            root.split_evenly((2, 2))
-        } else {
-            root.split_evenly((1, 2))
-        };
-        for (r, (title, grid, bar)) in maps.into_iter().enumerate() {
-            let (var_area, kp_area) = if with_var {
-                (cells.get(2 * r), cells.get(2 * r + 1))
-            } else {
-                (None, cells.get(r))
+        let cells = root.split_evenly((1, if with_var { 3 } else { 2 }));
+        let mut next = cells.iter();
+        if let Some(var) = &input.variability
+            && let Some(area) = next.next()
+        {
+            let spec = HeatSpec {
+                title: "GMR variability (standardised)",
+                values: var,
+                scale: ColorScale::auto(var.iter().filter(|v| v.is_finite()), LOG_RATIO),
+                bar_label: "variability the norm follows",
+                seconds: Some(input.duration_s),
             };
-            if let (Some(area), Some(var)) = (var_area, &input.variability) {
-                let spec = HeatSpec {
-                    title: "GMR variability (standardised)",
-                    values: var,
-                    scale: ColorScale::auto(var.iter().filter(|v| v.is_finite()), LOG_RATIO),
-                    bar_label: "sqrt of largest eigenvalue",
-                    seconds: Some(input.duration_s),
-                };
-                heatmap_panel(area, input, &spec, |chart| {
-                    explore_line(chart, input, WHITE)
-                })?;
-            }
-            if let Some(area) = kp_area {
-                let spec = HeatSpec {
-                    title,
-                    values: grid,
-                    scale: ColorScale::auto(grid.iter(), LOG_RATIO),
-                    bar_label: bar,
-                    seconds: Some(input.duration_s),
-                };
-                heatmap_panel(area, input, &spec, |chart| {
-                    explore_line(chart, input, WHITE)
-                })?;
-            }
+            heatmap_panel(area, input, &spec, |chart| {
+                explore_line(chart, input, WHITE)
+            })?;
+        }
+        for ((title, grid, bar), area) in maps.into_iter().zip(next) {
+            let spec = HeatSpec {
+                title,
+                values: grid,
+                scale: ColorScale::auto(grid.iter(), LOG_RATIO),
+                bar_label: bar,
+                seconds: Some(input.duration_s),
+            };
+            heatmap_panel(area, input, &spec, |chart| {
+                explore_line(chart, input, WHITE)
+            })?;
         }
         Ok(())
     })

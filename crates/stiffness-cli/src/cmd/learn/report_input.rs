@@ -343,7 +343,7 @@ pub(crate) fn report_input(
         warnings,
         variability: Some(
             m.cov()
-                .map(|c| c.symmetric_eigenvalues().max().max(0.0).sqrt()),
+                .map(|c| stiffness_learn::variability(c, settings.norm)),
         ),
         gmm: components_of(m),
         kp_t_diag: diag(m.along_t().kp()),
