@@ -57,7 +57,7 @@ fn every_summary_key_and_csv_column_is_documented() {
 
     let csv = std::fs::read_to_string(out.join("stiffness.csv")).expect("stiffness.csv");
     let header: Vec<&str> = csv.lines().next().expect("header").split(',').collect();
-    assert_eq!(header.len(), 22);
+    assert_eq!(header.len(), 23);
     let missing: Vec<&&str> = header.iter().filter(|c| !named(&doc, c)).collect();
     assert!(
         missing.is_empty(),

@@ -276,20 +276,20 @@ pub(crate) fn with_reflections(mut rows: Vec<Row>, band: f64) -> Vec<Row> {
             None
         }
     };
-    let n = rows.len();
-    for i in 0..n {
-        let r = rows[i];
+    let mut extra = Vec::new();
+    for r in &rows {
         let (mt, ms) = (mirror(r[0]), mirror(r[1]));
         if let Some(t) = mt {
-            rows.push([t, r[1], r[2], r[3], r[4], r[5]]);
+            extra.push([t, r[1], r[2], r[3], r[4], r[5]]);
         }
         if let Some(s) = ms {
-            rows.push([r[0], s, r[2], r[3], r[4], r[5]]);
+            extra.push([r[0], s, r[2], r[3], r[4], r[5]]);
         }
         if let (Some(t), Some(s)) = (mt, ms) {
-            rows.push([t, s, r[2], r[3], r[4], r[5]]);
+            extra.push([t, s, r[2], r[3], r[4], r[5]]);
         }
     }
+    rows.extend(extra);
     rows
 }
 

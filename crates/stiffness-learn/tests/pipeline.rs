@@ -8,7 +8,7 @@ use fixture::fixture;
 use nalgebra::Point3;
 use stiffness_learn::{
     GmmSettings, GridSettings, Horizon, LearnSettings, LqrSettings, Model, Perturbation,
-    PolynomialSettings, Recordings, SmootherKind, Terminal, ValidLearnSettings, learn, reproduce,
+    PolynomialSettings, SmootherKind, Terminal, ValidLearnSettings, learn, reproduce,
     reproduce_static, synthetic,
 };
 
