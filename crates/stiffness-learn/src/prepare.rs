@@ -216,6 +216,33 @@ mod tests {
     }
 
     #[test]
+    fn markers_numbered_from_the_tip_are_a_warning() {
+        // base still, tip swinging
+        let mut d = demo(1, 10, 4);
+        for (k, m) in d.markers.iter_mut().enumerate() {
+            m[3].y = 0.05 * (k as f64).sin();
+        }
+        let rec = Recordings {
+            demos: vec![d.clone(), Demo { id: 2, ..d.clone() }],
+            n_markers: 4,
+        };
+        assert_eq!(check_recordings(&rec, 4).unwrap(), vec![]);
+        let mut flipped = rec.clone();
+        for d in &mut flipped.demos {
+            d.markers.iter_mut().for_each(|m| m.reverse());
+        }
+        let w = check_recordings(&flipped, 4).unwrap();
+        assert!(
+            matches!(
+                w.as_slice(),
+                [LearnWarning::BaseMovesMoreThanTip { tip_marker: 3, .. }]
+            ),
+            "{w:?}"
+        );
+        assert!(w[0].to_string().contains("numbered from the tip"));
+    }
+
+    #[test]
     fn bad_recordings_are_errors_naming_the_demo() {
         let mut d = demo(7, 10, 3);
         d.markers[3].pop();
