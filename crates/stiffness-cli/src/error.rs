@@ -45,3 +45,12 @@ impl fmt::Display for CliError {
 }
 
 impl std::error::Error for CliError {}
+
+impl From<stiffness_io::Error> for CliError {
+    fn from(e: stiffness_io::Error) -> Self {
+        match e {
+            stiffness_io::Error::Input(m) => Self::Input(m),
+            stiffness_io::Error::Other(m) => Self::Other(m),
+        }
+    }
+}

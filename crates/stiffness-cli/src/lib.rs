@@ -10,28 +10,28 @@
 //! thin shell around [`main_entry`]; the parsers are public so that tests and
 //! the fuzz harness (`cargo xtask fuzz`) can call them in-process.
 //!
-//! Files are written whole or not at all: single files through a temporary
-//! name and a rename ([`output::write_atomic`]), output folders through a
-//! temporary folder moved into place with a manifest ([`outdir`]); an
-//! interrupted run (SIGINT, SIGTERM) removes what it had started ([`cleanup`]).
+//! The file formats and the output mechanisms are the `stiffness-io` crate's:
+//! files are written whole or not at all (single files through a temporary
+//! name and a rename, output folders through a temporary folder moved into
+//! place with a manifest), and an interrupted run (SIGINT, SIGTERM) removes
+//! what it had started.
 //!
 //! ```
-//! use stiffness_cli::table::parse_table;
+//! use clap::Parser;
+//! use stiffness_cli::Cli;
 //!
-//! let t = parse_table(b"t,s\n0,0.5\n1,1\n", "D.csv").unwrap();
-//! assert_eq!((t.rows, t.cols), (2, 2));
-//! let bad = parse_table(b"t,s\n0,nan\n", "D.csv").unwrap_err();
-//! assert!(bad.to_string().contains("line 2, column 's'"));
+//! let cli = Cli::try_parse_from(["stiffness", "--threads", "1", "gains", "--model", "m.cbor", "--out", "g"]).unwrap();
+//! assert_eq!(cli.threads, Some(1));
 //! ```
 
-pub mod cleanup;
 pub mod cmd;
 pub mod error;
 pub mod limits;
 pub mod memory;
-pub mod outdir;
-pub mod output;
-pub mod table;
+
+// The file formats and output mechanisms live in stiffness-io.
+mod output;
+use stiffness_io::{cleanup, outdir, table};
 
 use std::process::ExitCode;
 

@@ -17,133 +17,16 @@
 //! assert!(e.to_string().starts_with("--links 100000"));
 //! ```
 
+use stiffness_learn::ranges;
+
 use crate::CliError;
 
-/// A valid range.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Bounds {
-    /// Integers `min..=max`.
-    Int {
-        /// Smallest value.
-        min: u64,
-        /// Largest value.
-        max: u64,
-    },
-    /// Finite real numbers between `min` and `max`.
-    Real {
-        /// Lower end.
-        min: f64,
-        /// Whether `min` itself is excluded.
-        min_excluded: bool,
-        /// Upper end.
-        max: f64,
-        /// Whether `max` itself is excluded.
-        max_excluded: bool,
-    },
-}
+/// A valid range: stiffness-learn's, so that a learn setting's range is one
+/// constant for the option, its `--help` and the library's checks.
+pub use stiffness_learn::ranges::Bounds;
 
-impl Bounds {
-    /// Integers `min..=max`.
-    pub const fn int(min: u64, max: u64) -> Self {
-        Self::Int { min, max }
-    }
-
-    /// Reals in `[min, max]`.
-    pub const fn closed(min: f64, max: f64) -> Self {
-        Self::Real {
-            min,
-            min_excluded: false,
-            max,
-            max_excluded: false,
-        }
-    }
-
-    /// Reals in `(min, max]`.
-    pub const fn above(min: f64, max: f64) -> Self {
-        Self::Real {
-            min,
-            min_excluded: true,
-            max,
-            max_excluded: false,
-        }
-    }
-
-    /// Reals in `(min, max)`.
-    pub const fn open(min: f64, max: f64) -> Self {
-        Self::Real {
-            min,
-            min_excluded: true,
-            max,
-            max_excluded: true,
-        }
-    }
-
-    /// The range as written in `--help` and docs/limits.md: `1 to 1000`,
-    /// `0 to 1e10`, `> 0 and <= 1e6`, `> 0 and < 0.8`.
-    pub fn text(&self) -> String {
-        match *self {
-            Self::Int { min, max } => format!("{min} to {max}"),
-            Self::Real {
-                min,
-                min_excluded,
-                max,
-                max_excluded,
-            } => match (min_excluded, max_excluded) {
-                (false, false) => format!("{} to {}", num(min), num(max)),
-                (true, false) => format!("> {} and <= {}", num(min), num(max)),
-                (false, true) => format!(">= {} and < {}", num(min), num(max)),
-                (true, true) => format!("> {} and < {}", num(min), num(max)),
-            },
-        }
-    }
-
-    fn contains_int(&self, v: u64) -> bool {
-        match *self {
-            Self::Int { min, max } => (min..=max).contains(&v),
-            Self::Real { .. } => self.contains_real(v as f64),
-        }
-    }
-
-    fn contains_real(&self, v: f64) -> bool {
-        match *self {
-            Self::Int { min, max } => {
-                v.is_finite() && v.fract() == 0.0 && v >= min as f64 && v <= max as f64
-            }
-            Self::Real {
-                min,
-                min_excluded,
-                max,
-                max_excluded,
-            } => {
-                v.is_finite()
-                    && if min_excluded { v > min } else { v >= min }
-                    && if max_excluded { v < max } else { v <= max }
-            }
-        }
-    }
-}
-
-/// A number as written in messages: plainly, or in exponent form (`1e308`,
-/// `4.4e160`, `1e-300`) when that is much shorter.
-pub fn show(v: f64) -> String {
-    let plain = format!("{v}");
-    let exp = format!("{v:e}");
-    if plain.len() > exp.len() + 4 {
-        exp
-    } else {
-        plain
-    }
-}
-
-/// A number as written in ranges: integers plainly, powers of ten as `1e6`.
-fn num(v: f64) -> String {
-    let lg = v.abs().log10();
-    if v != 0.0 && lg.fract() == 0.0 && lg.abs() >= 4.0 {
-        format!("{}1e{}", if v < 0.0 { "-" } else { "" }, lg as i64)
-    } else {
-        format!("{v}")
-    }
-}
+/// A number as written in messages (the shorter of plain and exponent form).
+pub use stiffness_io::show::show;
 
 /// The documented range of one option.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -252,7 +135,7 @@ pub const JOINTS_LINKS: Limit = limit(
 /// recorded arm's length and at least a tenth of it).
 pub const REST_LENGTH: Limit = limit(
     "--rest-length",
-    Bounds::above(0.0, 1000.0),
+    ranges::REST_LENGTH,
     "metres; also within a factor 10 of the recorded arm's length",
 );
 
@@ -260,71 +143,67 @@ pub const REST_LENGTH: Limit = limit(
 /// `learn --links`.
 pub const LEARN_LINKS: Limit = limit(
     "--links",
-    Bounds::int(3, 1000),
+    ranges::LINKS,
     "the stiffness contrasts need links on both halves of the arm and the arm-index system three grid points",
 );
 /// `learn --components`.
 pub const LEARN_COMPONENTS: Limit = limit(
     "--components",
-    Bounds::int(1, 1000),
+    ranges::COMPONENTS,
     "capped by the data as documented in docs/cli.md",
 );
 /// `learn --degree`.
 pub const LEARN_DEGREE: Limit = limit(
     "--degree",
-    Bounds::int(1, 15),
+    ranges::DEGREE,
     "degree of the polynomial smoother; also below --links",
 );
 /// `learn --segments-t`.
 pub const LEARN_SEGMENTS_T: Limit = limit(
     "--segments-t",
-    Bounds::int(1, 1000),
+    ranges::SEGMENTS_T,
     "P-spline segments along t; also fewer than each demo's samples",
 );
 /// `learn --segments-s`.
 pub const LEARN_SEGMENTS_S: Limit = limit(
     "--segments-s",
-    Bounds::int(1, 1000),
+    ranges::SEGMENTS_S,
     "P-spline segments along s",
 );
 /// `learn --r`.
 pub const LEARN_R: Limit = limit(
     "--r",
-    Bounds::closed(1e-12, 1e6),
+    ranges::R,
     "control weight in standardised units; the gains scale as 1/sqrt(r)",
 );
 /// `learn --grid-t`.
 pub const LEARN_GRID_T: Limit = limit(
     "--grid-t",
-    Bounds::int(2, 100_000),
+    ranges::GRID_T,
     "memory grows with grid-t x links",
 );
 /// `learn --train-s`.
-pub const LEARN_TRAIN_S: Limit = limit(
-    "--train-s",
-    Bounds::int(1, 1000),
-    "at most the links are used",
-);
+pub const LEARN_TRAIN_S: Limit = limit("--train-s", ranges::TRAIN_S, "at most the links are used");
 /// `learn --explore-end`.
 pub const LEARN_EXPLORE_END: Limit = limit(
     "--explore-end",
-    Bounds::open(0.0, 0.8),
+    ranges::EXPLORE_END,
     "must end before the final window t >= 0.8",
 );
 /// `learn --max-iter`.
-pub const LEARN_MAX_ITER: Limit = limit("--max-iter", Bounds::int(1, 10_000), "EM iterations");
+pub const LEARN_MAX_ITER: Limit = limit("--max-iter", ranges::MAX_ITER, "EM iterations");
 /// `learn --tol`.
-pub const LEARN_TOL: Limit = limit("--tol", Bounds::closed(0.0, 1e10), "EM tolerance");
+pub const LEARN_TOL: Limit = limit("--tol", ranges::TOL, "EM tolerance");
 /// `learn --reg`.
 pub const LEARN_REG: Limit = limit(
     "--reg",
-    Bounds::closed(1e-8, 1e6),
+    ranges::REG,
     "EM regulariser in standardised units; below 1e-8 a collapsing component's covariance is not positive definite in double precision",
 );
 /// `learn --align-band`.
 pub const LEARN_ALIGN_BAND: Limit = limit(
     "--align-band",
-    Bounds::above(0.0, 1.0),
+    ranges::ALIGN_BAND,
     "Sakoe-Chiba band of --align dtw, a fraction of the length",
 );
 

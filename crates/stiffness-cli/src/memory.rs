@@ -162,6 +162,18 @@ pub fn check_input_file(option: &str, path: &Path, factor: f64) -> Result<(), Cl
     )
 }
 
+/// The largest input file a reader may read with `factor` bytes of memory
+/// per byte of file under the limit in force (what [`check_input_file`]
+/// allows; the readers of stiffness-io take it).
+pub fn input_limit(factor: f64) -> u64 {
+    let room = (limit().bytes as f64 - BASE).max(0.0) / factor;
+    if room >= u64::MAX as f64 {
+        u64::MAX
+    } else {
+        room as u64
+    }
+}
+
 /// Bytes of memory per byte of a CSV table file: the text, and its parsed
 /// numbers (8 bytes each, at most one per two bytes of text) with a copy as
 /// a matrix; typical files (numbers of 6-20 characters) need less.

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use stiffness_cli::outdir::verify;
+use stiffness_io::outdir::verify;
 
 fn bin() -> &'static str {
     env!("CARGO_BIN_EXE_stiffness")

@@ -10,40 +10,13 @@ use std::path::Path;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use stiffness_learn::{Demo, LearnSettings, Point3, Recordings, learn};
-
-/// The rows `demo, time, marker, x, y, z` of a DEMOS.csv file as recordings:
-/// one demo per id (in order of appearance), one sample per time, markers in
-/// order.
-fn read_demos(path: &Path) -> Result<Recordings, Box<dyn std::error::Error>> {
-    let mut reader = csv::Reader::from_path(path)?;
-    let mut demos: Vec<Demo> = Vec::new();
-    let mut n_markers = 0;
-    for record in reader.deserialize() {
-        let (id, time, marker, x, y, z): (i64, f64, usize, f64, f64, f64) = record?;
-        n_markers = n_markers.max(marker + 1);
-        if demos.last().is_none_or(|d| d.id != id) {
-            demos.push(Demo {
-                id,
-                times: Vec::new(),
-                markers: Vec::new(),
-            });
-        }
-        let Some(d) = demos.last_mut() else { continue };
-        if d.times.last() != Some(&time) {
-            d.times.push(time);
-            d.markers.push(Vec::new());
-        }
-        if let Some(sample) = d.markers.last_mut() {
-            sample.push(Point3::new(x, y, z));
-        }
-    }
-    Ok(Recordings { demos, n_markers })
-}
+use stiffness_learn::{LearnSettings, learn};
 
 fn bench_learn(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/arm/planar/DEMOS.csv");
-    let rec = read_demos(&path).expect("the planar fixture is readable");
+    let rec = stiffness_io::demos::read_path(&path, u64::MAX)
+        .expect("the planar fixture is readable")
+        .recordings;
     let settings = LearnSettings::default()
         .check()
         .expect("the default settings are valid");

@@ -1,57 +1,25 @@
 //! Learns the stiffness of a continuum arm from recordings given as rows
 //! `demo, time, marker, x, y, z` (what a DEMOS.csv file holds; here the rows
-//! come from the synthetic reaching task) and prints the stiffness contrast
-//! between the final phase and the exploration.
+//! come from the synthetic reaching task, through stiffness-io's writer and
+//! reader) and prints the stiffness contrast between the final phase and the
+//! exploration.
 //!
 //! `cargo run --release -p stiffness-learn --example learn_from_demos`
 // An example reports on standard output.
 #![allow(clippy::print_stdout)]
 
-use stiffness_learn::{Demo, LearnSettings, Point3, Recordings, learn, synthetic, window_mean};
-
-/// Rows `[demo, time, marker, x, y, z]` into recordings: one demo per id (in
-/// order of appearance), one sample per time, markers in order.
-fn recordings_from_rows(rows: &[[f64; 6]]) -> Recordings {
-    let mut demos: Vec<Demo> = Vec::new();
-    let mut n_markers = 0;
-    for &[id, time, marker, x, y, z] in rows {
-        n_markers = n_markers.max(marker as usize + 1);
-        if demos.last().is_none_or(|d| d.id != id as i64) {
-            demos.push(Demo {
-                id: id as i64,
-                times: Vec::new(),
-                markers: Vec::new(),
-            });
-        }
-        let Some(d) = demos.last_mut() else { continue };
-        if d.times.last() != Some(&time) {
-            d.times.push(time);
-            d.markers.push(Vec::new());
-        }
-        if let Some(sample) = d.markers.last_mut() {
-            sample.push(Point3::new(x, y, z));
-        }
-    }
-    Recordings { demos, n_markers }
-}
+use stiffness_learn::{LearnSettings, learn, synthetic, window_mean};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    // Six synthetic demonstrations of the reaching task, as DEMOS.csv rows.
+    // Six synthetic demonstrations of the reaching task, as a DEMOS.csv file
+    // would hold them (written and read back by stiffness-io).
     let syn = synthetic::generate(&synthetic::SyntheticConfig {
         demos: 6,
         rate_hz: 25.0,
         ..Default::default()
     })?;
-    let mut rows = Vec::new();
-    for d in &syn.recordings.demos {
-        for (t, sample) in d.times.iter().zip(&d.markers) {
-            for (m, p) in sample.iter().enumerate() {
-                rows.push([d.id as f64, *t, m as f64, p.x, p.y, p.z]);
-            }
-        }
-    }
-
-    let recordings = recordings_from_rows(&rows);
+    let text = stiffness_io::demos::to_csv(&syn.recordings)?;
+    let recordings = stiffness_io::demos::parse_bytes(text.as_bytes(), "DEMOS.csv")?.recordings;
     let settings = LearnSettings::default().check()?; // 20 links, P-splines, K = 25, ...
     let learned = learn(&recordings, &settings, &mut |stage| {
         eprintln!("{stage} ...")

@@ -7,12 +7,13 @@ use ts_grid::Grid;
 
 use super::Model;
 use crate::LearnError;
+use crate::model_format::show;
 
 /// How far the base quaternion's norm may be from 1.
 pub(crate) const QUATERNION_TOLERANCE: f64 = 1e-6;
 
-/// Relative tolerance of the grid axes and steps against the values `learn`
-/// computes from the sizes.
+/// Relative tolerance of the steps against the values `learn` computes from
+/// the grid and the duration.
 const AXIS_TOLERANCE: f64 = 1e-9;
 
 /// Relative tolerance of a symmetric matrix's asymmetry.
@@ -133,8 +134,9 @@ impl Model {
             check_matrices(&format!("{name} kv"), field.kv(), grid, false)?;
             if !close(field.step(), step) {
                 return bad(format!(
-                    "{name} step is {}, expected {step} from the grid and duration",
-                    field.step()
+                    "{name} step is {}, expected {} from the grid and duration",
+                    show(field.step()),
+                    show(step)
                 ));
             }
             if !field.is_consistent(shape) {
@@ -146,6 +148,9 @@ impl Model {
 
     /// Counts, lengths, the base pose, the standardisation and the mixture.
     fn check_scalars(&self) -> Result<(), LearnError> {
+        // The stored settings hold the ranges the options have.
+        crate::ranges::check_settings(&self.settings)
+            .map_err(|e| LearnError::ModelFile(e.to_string()))?;
         if self.links == 0 {
             return bad("links must be at least 1".into());
         }
@@ -161,13 +166,13 @@ impl Model {
         if !(self.rest_length.is_finite() && self.rest_length > 0.0) {
             return bad(format!(
                 "rest_length must be a positive number of metres (got {})",
-                self.rest_length
+                show(self.rest_length)
             ));
         }
         if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
             return bad(format!(
                 "duration_s must be a positive number of seconds (got {})",
-                self.duration_s
+                show(self.duration_s)
             ));
         }
         if !self.base.translation.iter().all(|v| v.is_finite()) {
@@ -177,8 +182,12 @@ impl Model {
         let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !(norm.is_finite() && (norm - 1.0).abs() <= QUATERNION_TOLERANCE) {
             return bad(format!(
-                "base rotation [{}, {}, {}, {}] is not a unit quaternion (norm {norm}, must be 1 within {QUATERNION_TOLERANCE})",
-                q[0], q[1], q[2], q[3]
+                "base rotation [{}, {}, {}, {}] is not a unit quaternion (norm {}, must be 1 within {QUATERNION_TOLERANCE})",
+                show(q[0]),
+                show(q[1]),
+                show(q[2]),
+                show(q[3]),
+                show(norm)
             ));
         }
         if self.markers == 0 || self.marker_fractions.len() != self.markers {
@@ -217,11 +226,14 @@ impl Model {
                 self.settings.grid.grid_t
             ));
         }
+        // Exactly the values learn computes (i / (n - 1)): a NaN or an
+        // infinity is never equal to them.
         for (i, &t) in self.grid_t.iter().enumerate() {
             let want = i as f64 / (nt - 1) as f64;
-            if !close(t, want) {
+            if t != want {
                 return bad(format!(
-                    "grid_t[{i}] is {t}, expected {want} (evenly from 0 to 1)"
+                    "grid_t[{i}] is {}, expected {want} (evenly from 0 to 1)",
+                    show(t)
                 ));
             }
         }
@@ -234,9 +246,10 @@ impl Model {
         }
         for (j, &s) in self.grid_s.iter().enumerate() {
             let want = continuum_kinematics::link_s(j, self.links);
-            if !close(s, want) {
+            if s != want {
                 return bad(format!(
-                    "grid_s[{j}] is {s}, expected {want} (the links' arm index)"
+                    "grid_s[{j}] is {}, expected {want} (the links' arm index)",
+                    show(s)
                 ));
             }
         }

@@ -11,7 +11,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use serde::de::DeserializeOwned;
+use serde::de::{self, DeserializeOwned, DeserializeSeed, Deserializer, Visitor};
 
 use crate::LearnError;
 
@@ -82,6 +82,19 @@ impl FromStr for ModelFormat {
     }
 }
 
+/// A number as written in messages: the shorter of its plain and exponent
+/// forms, both of which read back to the same `f64` (`0.5`, `1e308` rather
+/// than three hundred digits).
+pub fn show(v: f64) -> String {
+    let plain = format!("{v}");
+    let exp = format!("{v:e}");
+    if plain.len() > exp.len() + 4 {
+        exp
+    } else {
+        plain
+    }
+}
+
 /// The start of every reading error: the file is not a model at all.
 pub(crate) const NOT_A_MODEL: &str = "not a stiffness model file";
 
@@ -89,10 +102,152 @@ fn bad(message: String) -> LearnError {
     LearnError::ModelFile(message)
 }
 
-/// A model file's contents as a generic tree, before it becomes a model.
-pub(crate) enum Tree {
-    Cbor(ciborium::Value),
-    Json(serde_json::Value),
+/// A model file's contents as a generic tree, before it becomes a model:
+/// the same tree for both encodings ([`Checked`] builds it), so that both
+/// are read by one set of rules.
+pub(crate) struct Tree(serde_json::Value);
+
+/// Where a value sits in the tree, for messages: `grid_t[1]`,
+/// `settings.gmm.components`. Built on the stack while decoding, written out
+/// only for an error.
+#[derive(Clone, Copy)]
+enum Place<'a> {
+    Root,
+    Key(&'a Place<'a>, &'a str),
+    Index(&'a Place<'a>, usize),
+}
+
+impl fmt::Display for Place<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Place::Root => f.write_str("the top level"),
+            Place::Key(Place::Root, k) => f.write_str(k),
+            Place::Key(p, k) => write!(f, "{p}.{k}"),
+            Place::Index(p, i) => write!(f, "{p}[{i}]"),
+        }
+    }
+}
+
+/// Decodes any value of either encoding into the tree, refusing what no
+/// model holds, with the place named: a key that appears twice in a map, a
+/// number that is NaN or infinite, an integer beyond 64 bits, a map key
+/// that is not text, a byte string. Integers stay integers (a float field
+/// accepts them as exact values, in both encodings alike).
+struct Checked<'a>(Place<'a>);
+
+/// The whole tree of a file ([`Checked`] from the top level).
+struct Root(serde_json::Value);
+
+impl<'de> de::Deserialize<'de> for Root {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Checked(Place::Root).deserialize(d).map(Root)
+    }
+}
+
+impl<'de> DeserializeSeed<'de> for Checked<'_> {
+    type Value = serde_json::Value;
+
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+        d.deserialize_any(self)
+    }
+}
+
+impl<'de> Visitor<'de> for Checked<'_> {
+    type Value = serde_json::Value;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "a value of a model file at {}", self.0)
+    }
+
+    fn visit_bool<E: de::Error>(self, v: bool) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+
+    fn visit_i128<E: de::Error>(self, v: i128) -> Result<Self::Value, E> {
+        match (i64::try_from(v), u64::try_from(v)) {
+            (Ok(i), _) => Ok(i.into()),
+            (_, Ok(u)) => Ok(u.into()),
+            _ => Err(E::custom(format!(
+                "{}: the integer {v} is beyond 64 bits",
+                self.0
+            ))),
+        }
+    }
+
+    fn visit_u128<E: de::Error>(self, v: u128) -> Result<Self::Value, E> {
+        match u64::try_from(v) {
+            Ok(u) => Ok(u.into()),
+            Err(_) => Err(E::custom(format!(
+                "{}: the integer {v} is beyond 64 bits",
+                self.0
+            ))),
+        }
+    }
+
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
+        serde_json::Number::from_f64(v)
+            .map(serde_json::Value::Number)
+            .ok_or_else(|| E::custom(format!("{}: {v} where a finite number is needed", self.0)))
+    }
+
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+
+    fn visit_string<E: de::Error>(self, v: String) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+
+    fn visit_bytes<E: de::Error>(self, _: &[u8]) -> Result<Self::Value, E> {
+        Err(E::custom(format!(
+            "{}: a byte string, which no model field holds",
+            self.0
+        )))
+    }
+
+    fn visit_unit<E: de::Error>(self) -> Result<Self::Value, E> {
+        Ok(serde_json::Value::Null)
+    }
+
+    fn visit_none<E: de::Error>(self) -> Result<Self::Value, E> {
+        Ok(serde_json::Value::Null)
+    }
+
+    fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+        d.deserialize_any(self)
+    }
+
+    fn visit_seq<A: de::SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+        // Not trusting the size hint: a crafted length must not allocate.
+        let mut out = Vec::new();
+        while let Some(v) = seq.next_element_seed(Checked(Place::Index(&self.0, out.len())))? {
+            out.push(v);
+        }
+        Ok(serde_json::Value::Array(out))
+    }
+
+    fn visit_map<A: de::MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+        let mut out = serde_json::Map::new();
+        while let Some(key) = map.next_key::<String>()? {
+            let value = map.next_value_seed(Checked(Place::Key(&self.0, &key)))?;
+            if out.contains_key(&key) {
+                return Err(de::Error::custom(format!(
+                    "{}: the key appears twice",
+                    Place::Key(&self.0, &key)
+                )));
+            }
+            out.insert(key, value);
+        }
+        Ok(serde_json::Value::Object(out))
+    }
 }
 
 /// What a CBOR value is, in words.
@@ -146,7 +301,7 @@ pub(crate) fn read_tree(bytes: &[u8]) -> Result<Tree, LearnError> {
     match ModelFormat::sniff(bytes) {
         Some(ModelFormat::Cbor) => {
             let mut rest = bytes;
-            let v: ciborium::Value = ciborium::from_reader(&mut rest)
+            let Root(v) = ciborium::from_reader(&mut rest)
                 .map_err(|e| bad(format!("{NOT_A_MODEL}: CBOR: {}", cbor_error(&e))))?;
             if !rest.is_empty() {
                 return Err(bad(format!(
@@ -155,13 +310,13 @@ pub(crate) fn read_tree(bytes: &[u8]) -> Result<Tree, LearnError> {
                     bytes.len() - rest.len()
                 )));
             }
-            Ok(Tree::Cbor(v))
+            Ok(Tree(v))
         }
         Some(ModelFormat::Json) => {
             let text = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
-            let v: serde_json::Value = serde_json::from_slice(text)
+            let Root(v) = serde_json::from_slice(text)
                 .map_err(|e| bad(format!("{NOT_A_MODEL}: JSON: {e}")))?;
-            Ok(Tree::Json(v))
+            Ok(Tree(v))
         }
         None if bytes.is_empty() => Err(bad(format!("{NOT_A_MODEL}: the file is empty"))),
         None => {
@@ -196,17 +351,8 @@ enum Field<'a> {
 
 impl Tree {
     fn field(&self, name: &str) -> Option<Field<'_>> {
-        match self {
-            Tree::Cbor(ciborium::Value::Map(entries)) => entries
-                .iter()
-                .find(|(k, _)| k.as_text() == Some(name))
-                .map(|(_, v)| match v {
-                    ciborium::Value::Text(t) => Field::Text(t),
-                    ciborium::Value::Integer(i) => u64::try_from(*i)
-                        .map_or(Field::Other("a negative integer"), Field::Unsigned),
-                    other => Field::Other(cbor_kind(other)),
-                }),
-            Tree::Json(serde_json::Value::Object(map)) => map.get(name).map(|v| match v {
+        match &self.0 {
+            serde_json::Value::Object(map) => map.get(name).map(|v| match v {
                 serde_json::Value::String(t) => Field::Text(t),
                 serde_json::Value::Number(n) => n.as_u64().map_or(
                     Field::Other("a number that is not a whole count"),
@@ -221,10 +367,7 @@ impl Tree {
     /// Checks that the top level is a map with `format` equal to `format` and
     /// a `version` number; returns the version.
     pub(crate) fn header(&self, format: &str) -> Result<u64, LearnError> {
-        let kind = match self {
-            Tree::Cbor(v) => cbor_kind(v),
-            Tree::Json(v) => json_kind(v),
-        };
+        let kind = json_kind(&self.0);
         if kind != "a map" {
             return Err(bad(format!(
                 "{NOT_A_MODEL}: expected a map of fields, found {kind}"
@@ -270,17 +413,19 @@ impl Tree {
         }
     }
 
-    /// The tree as a value of type `T`; errors name what did not fit.
+    /// The tree as a value of type `T`: exact lengths (a fixed-size array
+    /// refuses extra elements), integers accepted in float fields; errors
+    /// name the field that did not fit.
     pub(crate) fn into_value<T: DeserializeOwned>(self) -> Result<T, LearnError> {
-        match self {
-            Tree::Cbor(v) => v.deserialized().map_err(|e| {
-                let ciborium::value::Error::Custom(m) = e;
-                bad(format!("malformed contents: {m}"))
-            }),
-            Tree::Json(v) => {
-                serde_json::from_value(v).map_err(|e| bad(format!("malformed contents: {e}")))
+        serde_path_to_error::deserialize(self.0).map_err(|e| {
+            let place = e.path().to_string();
+            let inner = e.into_inner();
+            if place.is_empty() || place == "." {
+                bad(format!("malformed contents: {inner}"))
+            } else {
+                bad(format!("malformed contents: {place}: {inner}"))
             }
-        }
+        })
     }
 }
 

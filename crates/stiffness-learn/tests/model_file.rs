@@ -215,7 +215,7 @@ fn non_finite_numbers_in_cbor_are_refused_by_field() {
     rows[8] = ciborium::Value::Array(vec![ciborium::Value::Float(f64::NAN); 4]);
     let e = read_cbor(&v).unwrap_err();
     assert!(
-        e.contains("mean holds a non-finite number at t index 1, s index 2"),
+        e.contains("mean.values[8][0]: NaN where a finite number is needed"),
         "{e}"
     );
     let mut v = cbor_value(m);
@@ -379,5 +379,178 @@ fn non_finite_queries_are_errors() {
         let e = m.gains_at(x, 0.5).unwrap_err().to_string();
         assert!(e.contains("must lie in [0, 1]"), "{e}");
         assert!(m.gains_at(0.5, x).is_err());
+    }
+}
+
+/// The entry `i` of a CBOR array.
+fn cbor_item(v: &mut ciborium::Value, i: usize) -> &mut ciborium::Value {
+    let ciborium::Value::Array(items) = v else {
+        panic!("not an array")
+    };
+    &mut items[i]
+}
+
+fn cbor_push(v: &mut ciborium::Value, item: ciborium::Value) {
+    let ciborium::Value::Array(items) = v else {
+        panic!("not an array")
+    };
+    items.push(item);
+}
+
+#[test]
+fn infinite_grid_axes_are_refused_by_name() {
+    let m = model();
+    let last = m.grid_s().len() - 1;
+    for (axis, i, x) in [
+        ("grid_t", 1, f64::INFINITY),
+        ("grid_t", 0, f64::NEG_INFINITY),
+        ("grid_s", last, f64::INFINITY),
+    ] {
+        let mut v = cbor_value(m);
+        *cbor_item(cbor_field(&mut v, axis), i) = ciborium::Value::Float(x);
+        let e = read_cbor(&v).unwrap_err();
+        assert!(e.contains(&format!("{axis}[{i}]")), "{axis}: {e}");
+        assert!(e.contains("finite number"), "{axis}: {e}");
+    }
+    // An axis value a little off the exact i / (n - 1) is refused too.
+    let mut v = json_value(m);
+    let t1 = v["grid_t"][1].as_f64().unwrap();
+    v["grid_t"][1] = serde_json::json!(t1 + 1e-12);
+    let e = read_json(&v).unwrap_err();
+    assert!(e.contains("grid_t[1] is"), "{e}");
+}
+
+#[test]
+fn fixed_length_arrays_refuse_extra_elements_in_both_encodings() {
+    let m = model();
+    type Edit = fn(&mut ciborium::Value);
+    let cases: [(&str, Edit, &str); 4] = [
+        (
+            "5-element rotation ending in NaN",
+            |v| {
+                cbor_push(
+                    cbor_field(cbor_field(v, "base"), "rotation"),
+                    ciborium::Value::Float(f64::NAN),
+                )
+            },
+            "base.rotation",
+        ),
+        (
+            "4-element translation",
+            |v| {
+                cbor_push(
+                    cbor_field(cbor_field(v, "base"), "translation"),
+                    ciborium::Value::Float(0.0),
+                )
+            },
+            "base.translation",
+        ),
+        (
+            "4 x 4 matrix with 17 entries",
+            |v| {
+                cbor_push(
+                    cbor_item(cbor_field(cbor_field(v, "cov"), "values"), 0),
+                    ciborium::Value::Float(0.0),
+                )
+            },
+            "cov.values[0]",
+        ),
+        (
+            "a 4-vector followed by a map",
+            |v| {
+                cbor_push(
+                    cbor_item(cbor_field(cbor_field(v, "mean"), "values"), 0),
+                    ciborium::Value::Map(vec![]),
+                )
+            },
+            "mean.values[0]",
+        ),
+    ];
+    for (what, edit, field) in cases {
+        let mut v = cbor_value(m);
+        edit(&mut v);
+        let e = read_cbor(&v).expect_err(what);
+        assert!(e.contains(field), "{what}: {e}");
+        // The same content as JSON is refused at the same field (where JSON
+        // can hold it: it has no NaN).
+        if let Ok(json) = serde_json::to_value(&v) {
+            let ej = read_json(&json).expect_err(what);
+            assert!(ej.contains(field), "{what} (JSON): {ej}");
+        }
+    }
+}
+
+#[test]
+fn integers_in_float_fields_read_the_same_in_both_encodings() {
+    let m = model();
+    let mut v = cbor_value(m);
+    *cbor_field(&mut v, "rest_length") = ciborium::Value::Integer(2.into());
+    let from_cbor = read_cbor(&v).unwrap();
+    let mut j = json_value(m);
+    j["rest_length"] = serde_json::json!(2);
+    let from_json = read_json(&j).unwrap();
+    assert_eq!(from_cbor.to_cbor().unwrap(), from_json.to_cbor().unwrap());
+    let back: serde_json::Value = serde_json::from_str(&from_cbor.to_json().unwrap()).unwrap();
+    assert_eq!(back["rest_length"].as_f64(), Some(2.0));
+}
+
+#[test]
+fn duplicate_keys_are_refused_in_both_encodings() {
+    let m = model();
+    let json = m.to_json().unwrap();
+    let dup = json.replacen('{', "{\"links\":6,", 1);
+    let e = Model::from_bytes(dup.as_bytes()).unwrap_err().to_string();
+    assert!(e.contains("links: the key appears twice"), "{e}");
+    let mut v = cbor_value(m);
+    let ciborium::Value::Map(entries) = &mut v else {
+        panic!()
+    };
+    entries.push((
+        ciborium::Value::Text("links".into()),
+        ciborium::Value::Integer(6.into()),
+    ));
+    let e = read_cbor(&v).unwrap_err();
+    assert!(e.contains("links: the key appears twice"), "{e}");
+    // nested
+    let mut j = json_value(m);
+    let text = j.to_string();
+    let nested = text.replacen("\"components\":", "\"components\":6,\"components\":", 1);
+    let e = Model::from_bytes(nested.as_bytes())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("settings.gmm.components: the key appears twice"),
+        "{e}"
+    );
+    j["links"] = serde_json::json!(6);
+}
+
+#[test]
+fn stored_settings_are_held_to_the_option_ranges() {
+    let m = model();
+    for (path, value, field) in [
+        (
+            ("gmm", "components"),
+            serde_json::json!(1001),
+            "settings.gmm.components is 1001",
+        ),
+        (
+            ("gmm", "tol"),
+            serde_json::json!(1e11),
+            "settings.gmm.tol is 1e11",
+        ),
+        (
+            ("gmm", "reg"),
+            serde_json::json!(1e-9),
+            "settings.gmm.reg is 1e-9",
+        ),
+    ] {
+        let mut j = json_value(m);
+        j["settings"][path.0][path.1] = value;
+        let e = read_json(&j).unwrap_err();
+        assert!(e.contains(field) && e.contains("out of range"), "{e}");
+        let cbor: ciborium::Value = ciborium::Value::serialized(&j).unwrap();
+        let e = read_cbor(&cbor).unwrap_err();
+        assert!(e.contains(field), "{e}");
     }
 }

@@ -15,14 +15,13 @@
 //!
 //! docs/time-align.md describes the experiments and their results.
 
-use std::collections::BTreeMap;
 use std::error::Error;
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use time_align::{
     ApproachSettings, DtwTimeline, PathSmoothing, ReachFeature, Series, Warp, approach_start,
     distance_to_final, dtw_timeline, landmark_timeline, reach_feature, reach_landmarks,
@@ -161,16 +160,6 @@ struct SpreadArgs {
     hi: f64,
 }
 
-#[derive(Deserialize, Serialize)]
-struct Row {
-    demo: i64,
-    time: f64,
-    marker: usize,
-    x: f64,
-    y: f64,
-    z: f64,
-}
-
 /// One demo: sample times and, per sample, all markers' x, y, z.
 struct Demo {
     id: i64,
@@ -196,64 +185,51 @@ impl Demo {
     }
 }
 
-/// The markers of one sample: (marker index, x y z).
-type Sample = Vec<(usize, [f64; 3])>;
-
+/// DEMOS.csv through stiffness-io's reader (validated, demos sorted by id,
+/// samples by time), as one flat series per demo.
 fn read_demos(path: &PathBuf) -> Res<Vec<Demo>> {
-    let mut by_demo: BTreeMap<i64, BTreeMap<u64, Sample>> = BTreeMap::new();
-    for row in csv::Reader::from_path(path)?.deserialize() {
-        let r: Row = row?;
-        by_demo
-            .entry(r.demo)
-            .or_default()
-            .entry(r.time.to_bits())
-            .or_default()
-            .push((r.marker, [r.x, r.y, r.z]));
-    }
-    let mut demos = Vec::new();
-    for (id, samples) in by_demo {
-        let mut s: Vec<(f64, Sample)> = samples
-            .into_iter()
-            .map(|(t, mut v)| {
-                v.sort_by_key(|m| m.0);
-                (f64::from_bits(t), v)
-            })
-            .collect();
-        s.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let markers = s[0].1.len();
-        let times = s.iter().map(|x| x.0).collect();
-        let xyz = s
-            .iter()
-            .flat_map(|x| x.1.iter().flat_map(|m| m.1).collect::<Vec<_>>())
-            .collect();
-        demos.push(Demo {
-            id,
-            times,
-            markers,
-            xyz,
-        });
-    }
-    Ok(demos)
+    let file = stiffness_io::demos::read_path(path, u64::MAX)?;
+    let rec = file.recordings;
+    Ok(rec
+        .demos
+        .into_iter()
+        .map(|d| Demo {
+            id: d.id,
+            markers: rec.n_markers,
+            xyz: d
+                .markers
+                .iter()
+                .flat_map(|s| s.iter().flat_map(|p| [p.x, p.y, p.z]))
+                .collect(),
+            times: d.times,
+        })
+        .collect())
 }
 
+/// Writes demos as DEMOS.csv through stiffness-io's writer.
 fn write_demos(path: &PathBuf, demos: &[Demo]) -> Res<()> {
-    let mut w = csv::Writer::from_path(path)?;
-    for d in demos {
-        for (k, &time) in d.times.iter().enumerate() {
-            for m in 0..d.markers {
-                let p = &d.xyz[(k * d.markers + m) * 3..][..3];
-                w.serialize(Row {
-                    demo: d.id,
-                    time,
-                    marker: m,
-                    x: p[0],
-                    y: p[1],
-                    z: p[2],
-                })?;
-            }
-        }
-    }
-    w.flush()?;
+    use stiffness_io::demos::{Demo as Recorded, Point3, Recordings};
+    let n_markers = demos.first().map_or(0, |d| d.markers);
+    let rec = Recordings {
+        demos: demos
+            .iter()
+            .map(|d| Recorded {
+                id: d.id,
+                times: d.times.clone(),
+                markers: d
+                    .xyz
+                    .chunks_exact(3 * d.markers.max(1))
+                    .map(|s| {
+                        s.chunks_exact(3)
+                            .map(|p| Point3::new(p[0], p[1], p[2]))
+                            .collect()
+                    })
+                    .collect(),
+            })
+            .collect(),
+        n_markers,
+    };
+    stiffness_io::demos::write_path(path, &rec)?;
     Ok(())
 }
 

@@ -679,7 +679,7 @@ fn check_file(path: &Path, label: &str) -> Result<(), String> {
 fn check_output(work: &Path, out: Output) -> Result<(), String> {
     let path = work.join(out.path());
     if let Output::Folder(name) = out {
-        stiffness_cli::outdir::verify(&path)?;
+        stiffness_io::outdir::verify(&path)?;
         for f in walk(&path) {
             let p = path.join(&f);
             if p.is_file() {

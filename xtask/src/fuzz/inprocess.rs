@@ -83,12 +83,14 @@ fn words(msg: &str) -> Result<(), String> {
 }
 
 fn demos_csv(bytes: &[u8]) -> Result<(), String> {
-    let table = match stiffness_cli::table::parse_table(bytes, "DEMOS.csv") {
+    let table = match stiffness_io::table::parse_table(bytes, "DEMOS.csv") {
         Ok(t) => t,
         Err(e) => return words(&e.to_string()),
     };
-    match stiffness_cli::cmd::demos_csv::parse_demos(&table) {
-        Ok((rec, _)) => {
+    match stiffness_io::demos::from_table(&table) {
+        Ok(stiffness_io::demos::DemosFile {
+            recordings: rec, ..
+        }) => {
             if rec.n_markers < 3 {
                 return Err(format!("accepted {} markers", rec.n_markers));
             }
@@ -122,7 +124,7 @@ fn demos_csv(bytes: &[u8]) -> Result<(), String> {
 }
 
 fn table(bytes: &[u8]) -> Result<(), String> {
-    match stiffness_cli::table::parse_table(bytes, "X.csv") {
+    match stiffness_io::table::parse_table(bytes, "X.csv") {
         Ok(t) => {
             if t.data.len() != t.rows * t.cols || t.lines.len() != t.rows {
                 return Err(format!("inconsistent table {} x {}", t.rows, t.cols));
@@ -138,8 +140,8 @@ fn table(bytes: &[u8]) -> Result<(), String> {
 
 fn gmm_model(bytes: &[u8], name: &str) -> Result<(), String> {
     let path = Path::new(name);
-    match stiffness_cli::cmd::model_io::parse_gmm(bytes, path) {
-        Ok((model, columns)) => {
+    match stiffness_io::gmm::read_bytes(bytes, path) {
+        Ok(stiffness_io::gmm::GmmFile { model, columns, .. }) => {
             // A model that was accepted writes and reads back identically.
             let again = if name.ends_with(".json") {
                 gmm_em::to_json(&model, columns.as_deref())

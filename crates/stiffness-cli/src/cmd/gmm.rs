@@ -8,9 +8,9 @@ use gmm_em::{Criterion, EmConfig, GaussianMixture, GmmError, Init, Selection, Wa
 use serde_json::json;
 
 use crate::cmd::components::{Components, parse_components};
-use crate::cmd::model_io::{read_gmm, write_gmm};
+use crate::cmd::files::{read_gmm, read_table, write_gmm};
 use crate::output::{check_out_file, print_summary};
-use crate::table::{Table, read_table};
+use crate::table::Table;
 use crate::{CliError, limits, memory};
 
 /// Arguments of `stiffness gmm fit`.

@@ -9,8 +9,8 @@ use clap::Args;
 use gmr::{Conditioner, GmrError};
 use serde_json::json;
 
+use crate::cmd::files::read_table;
 use crate::output::{check_out_file, print_summary, write_csv};
-use crate::table::read_table;
 use crate::{CliError, memory};
 
 /// Arguments of `stiffness gmr`.
@@ -35,7 +35,7 @@ pub struct GmrArgs {
 /// `{"queries": n, "predict_seconds": x}`.
 pub fn run(args: &GmrArgs) -> Result<(), CliError> {
     check_out_file("--out", &args.out)?;
-    let (gmm, _columns) = crate::cmd::model_io::read_gmm(&args.model)?;
+    let (gmm, _columns) = crate::cmd::files::read_gmm(&args.model)?;
     let inputs = parse_inputs(&args.inputs, gmm.dim())?;
     let cond = Conditioner::new(&gmm, &inputs).map_err(|e| match e {
         GmrError::InputBlockNotPositiveDefinite { .. } => {

@@ -18,7 +18,7 @@ use continuum_kinematics::{KinematicsError, estimate_rest_length, extract_record
 use rayon::prelude::*;
 use serde_json::json;
 
-use super::demos_csv::read_demos;
+use super::files::read_demos;
 use crate::output::{check_out_file, print_summary, write_csv};
 use crate::{CliError, limits, memory};
 

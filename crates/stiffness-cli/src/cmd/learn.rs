@@ -23,7 +23,6 @@ use stiffness_learn::{
 
 use crate::CliError;
 use crate::cmd::components::{Components, parse_components};
-use crate::cmd::demos_csv::parse_demos;
 use crate::cmd::learn_limits;
 use crate::outdir::{self, FolderKind, OutDir};
 use crate::output::{format_csv, print_summary, write_atomic};
@@ -361,15 +360,11 @@ fn learn_into(
         s.extend(e);
     }
     let model_file = method.model_format.file_name();
-    let model_bytes = learned
-        .model()
-        .to_bytes(method.model_format)
-        .map_err(CliError::other)?;
+    let model_bytes = stiffness_io::model::to_bytes(learned.model(), method.model_format)?;
     if let Value::Object(s) = &mut summary {
         s.insert("model_file".into(), json!(model_file));
     }
-    let (header, rows) = stiffness_learn::stiffness_table(learned.model(), settings.norm);
-    let csv = format_csv("stiffness.csv", &header, rows.iter().map(Vec::as_slice))?;
+    let csv = stiffness_io::model::stiffness_csv(learned.model(), settings.norm)?;
     let report = if method.no_report {
         None
     } else {
@@ -483,9 +478,10 @@ pub fn learn(args: &LearnArgs) -> Result<(), CliError> {
         .map_err(learn_error)?;
     // Reader warnings wait until the whole input is validated, so that for bad
     // input the `error:` line is the first line on standard error.
-    let table = crate::table::read_table(&args.demos)?;
-    let (rec, reader_warnings) = parse_demos(&table)?;
-    learn_limits::check_learn_data(&args.method, &rec, &table.source)?;
+    let limit = crate::memory::input_limit(crate::memory::CSV_FACTOR);
+    let file = stiffness_io::demos::read_path(&args.demos, limit)?;
+    let (rec, reader_warnings) = (file.recordings, file.warnings);
+    learn_limits::check_learn_data(&args.method, &rec, &args.demos.display().to_string())?;
     let checked = stiffness_learn::check_recordings(&rec, &settings).map_err(learn_error)?;
     let warnings = reader_warnings
         .into_iter()
@@ -533,7 +529,7 @@ pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
         .iter()
         .map(ToString::to_string)
         .collect();
-    let recordings = demos_csv(&syn.recordings)?.into_bytes();
+    let recordings = stiffness_io::demos::to_csv(&syn.recordings)?.into_bytes();
     let extra = json!({
         "synthetic_seconds": synth_seconds,
         "seed": args.seed,
@@ -551,23 +547,6 @@ pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
         warnings,
         extra,
     )
-}
-
-/// DEMOS.csv text of recordings.
-fn demos_csv(rec: &Recordings) -> Result<String, CliError> {
-    let header: Vec<String> = ["demo", "time", "marker", "x", "y", "z"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    let mut rows: Vec<[f64; 6]> = Vec::new();
-    for d in &rec.demos {
-        for (t, m) in d.times.iter().zip(&d.markers) {
-            for (k, p) in m.iter().enumerate() {
-                rows.push([d.id as f64, *t, k as f64, p.x, p.y, p.z]);
-            }
-        }
-    }
-    format_csv("demos.csv", &header, rows.iter().map(|r| r.as_slice()))
 }
 
 /// Runs `reproduce`.

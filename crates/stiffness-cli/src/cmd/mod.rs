@@ -1,13 +1,12 @@
 //! One module per command (docs/cli.md), and the shared readers and checks.
 
 pub mod components;
-pub mod demos_csv;
+pub mod files;
 pub mod gains;
 pub mod gmm;
 pub mod gmr;
 pub mod joints;
 pub mod learn;
 pub mod learn_limits;
-pub mod model_io;
 pub mod riccati;
 pub mod surface;

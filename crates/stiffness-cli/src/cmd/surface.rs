@@ -12,8 +12,9 @@ use std::time::Instant;
 use clap::Args;
 use surface_fit::{Basis, PolynomialSmoother, Surface, SurfaceError};
 
+use crate::cmd::files::read_table;
 use crate::output::{check_out_file, print_summary, write_csv};
-use crate::table::{Table, read_table};
+use crate::table::Table;
 use crate::{CliError, limits, memory};
 
 /// How far outside the data's box an evaluation point may lie, in widths of

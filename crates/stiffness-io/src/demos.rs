@@ -1,4 +1,4 @@
-//! Reading DEMOS.csv (docs/cli.md, `stiffness learn`): columns `demo`
+//! DEMOS.csv, read and written (docs/cli.md, `stiffness learn`): columns `demo`
 //! (integer id), `time` (seconds), `marker` (integer, 0 at the base up to
 //! M-1 at the tip), `x`, `y`, `z` (metres), rows in any order.
 //!
@@ -20,14 +20,17 @@
 //! - Warnings are printed only once the whole file has been validated, so for
 //!   bad input the `error:` line is the first line on standard error.
 
+use std::io::Read;
 use std::path::Path;
 
-use continuum_kinematics::{Demo, Recordings, check_markers};
-use nalgebra::Point3;
+use continuum_kinematics::check_markers;
+pub use continuum_kinematics::{Demo, Recordings};
+pub use nalgebra::Point3;
 
-use crate::CliError;
-use crate::limits::show;
-use crate::table::{Table, read_table};
+use crate::Error;
+use crate::output::format_csv;
+use crate::show::show;
+use crate::table::{self, Table};
 
 /// Largest coordinate magnitude accepted, in metres.
 pub const MAX_COORDINATE: f64 = 1e6;
@@ -48,20 +51,71 @@ struct Row {
     point: Point3<f64>,
 }
 
-/// Reads and validates DEMOS.csv into recordings (demos sorted by id, samples
-/// by time). Prints a `warning:` line per demo that had incomplete samples.
-pub fn read_demos(path: &Path) -> Result<Recordings, CliError> {
-    let table = read_table(path)?;
-    let (rec, warnings) = parse_demos(&table)?;
-    for w in warnings {
-        eprintln!("warning: {w}");
-    }
-    Ok(rec)
+/// The columns of DEMOS.csv, in the order [`to_csv`] writes them.
+pub const COLUMNS: [&str; 6] = ["demo", "time", "marker", "x", "y", "z"];
+
+/// Recordings read from DEMOS.csv, validated, with the warnings about the
+/// samples that were skipped (without a `warning: ` prefix; a command line
+/// prints them once the whole input is validated).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DemosFile {
+    /// The demos, sorted by id, their samples by time.
+    pub recordings: Recordings,
+    /// One line per demo that had incomplete samples.
+    pub warnings: Vec<String>,
 }
 
-/// The work of [`read_demos`] on a parsed table: the recordings and the
-/// warnings to print (without the `warning: ` prefix).
-pub fn parse_demos(table: &Table) -> Result<(Recordings, Vec<String>), CliError> {
+/// Reads and validates a DEMOS.csv file of at most `max_bytes` bytes (see
+/// the module docs); errors are [`Error::Input`] naming the file and line.
+pub fn read_path(path: &Path, max_bytes: u64) -> Result<DemosFile, Error> {
+    from_table(&table::read_path(path, max_bytes)?)
+}
+
+/// Reads and validates DEMOS.csv text from `reader` (at most `max_bytes`
+/// bytes); `source` names it in messages.
+pub fn read_reader<R: Read>(reader: R, source: &str, max_bytes: u64) -> Result<DemosFile, Error> {
+    from_table(&table::read_reader(reader, source, max_bytes)?)
+}
+
+/// Validates DEMOS.csv text already in memory; `source` names it in messages.
+pub fn parse_bytes(bytes: &[u8], source: &str) -> Result<DemosFile, Error> {
+    from_table(&table::parse_table(bytes, source)?)
+}
+
+/// The recordings of a parsed numeric table with DEMOS.csv's columns (in any
+/// order; other columns are ignored).
+pub fn from_table(table: &Table) -> Result<DemosFile, Error> {
+    let (recordings, warnings) = parse_demos(table)?;
+    Ok(DemosFile {
+        recordings,
+        warnings,
+    })
+}
+
+/// DEMOS.csv text of recordings: the header [`COLUMNS`], then one row per
+/// marker of every sample, numbers in their shortest round-trip form. A
+/// non-finite coordinate or time is an [`Error::Other`] and nothing is
+/// formatted.
+pub fn to_csv(rec: &Recordings) -> Result<String, Error> {
+    let header: Vec<String> = COLUMNS.iter().map(|s| (*s).to_string()).collect();
+    let mut rows: Vec<[f64; 6]> = Vec::new();
+    for d in &rec.demos {
+        for (t, m) in d.times.iter().zip(&d.markers) {
+            for (k, p) in m.iter().enumerate() {
+                rows.push([d.id as f64, *t, k as f64, p.x, p.y, p.z]);
+            }
+        }
+    }
+    format_csv("demos.csv", &header, rows.iter().map(|r| r.as_slice()))
+}
+
+/// Writes recordings as a DEMOS.csv file, atomically (see [`to_csv`]).
+pub fn write_path(path: &Path, rec: &Recordings) -> Result<(), Error> {
+    crate::output::write_atomic(path, to_csv(rec)?.as_bytes())
+}
+
+/// The work of [`from_table`]: the recordings and the warnings.
+fn parse_demos(table: &Table) -> Result<(Recordings, Vec<String>), Error> {
     let src = &table.source;
     let col = |name: &str| table.column_index(name);
     let (cd, ct, cm) = (col("demo")?, col("time")?, col("marker")?);
@@ -71,22 +125,22 @@ pub fn parse_demos(table: &Table) -> Result<(Recordings, Vec<String>), CliError>
     for (r, &line) in table.iter_rows().zip(&table.lines) {
         let get = |c: usize| r.get(c).copied().unwrap_or(f64::NAN);
         let demo = integer(get(cd)).ok_or_else(|| {
-            CliError::input(format!(
+            Error::input(format!(
                 "{src}: line {line}, column 'demo': {} is not an integer id",
-                get(cd)
+                show(get(cd))
             ))
         })?;
         let marker = integer(get(cm))
             .and_then(|m| usize::try_from(m).ok())
             .ok_or_else(|| {
-                CliError::input(format!(
+                Error::input(format!(
                     "{src}: line {line}, column 'marker': {} is not a non-negative integer id",
-                    get(cm)
+                    show(get(cm))
                 ))
             })?;
         for (c, name) in [(cx, "x"), (cy, "y"), (cz, "z")] {
             if get(c).abs() > MAX_COORDINATE {
-                return Err(CliError::input(format!(
+                return Err(Error::input(format!(
                     "{src}: line {line}, column '{name}': {} m is outside the supported range \
                      of +-{} m (positions are in metres)",
                     show(get(c)),
@@ -113,9 +167,11 @@ pub fn parse_demos(table: &Table) -> Result<(Recordings, Vec<String>), CliError>
         let (a, b) = (&w[0], &w[1]);
         if a.demo == b.demo && a.time == b.time && a.marker == b.marker {
             let (l1, l2) = (a.line.min(b.line), a.line.max(b.line));
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "{src}: lines {l1} and {l2}: demo {}, time {}, marker {} appears twice",
-                a.demo, a.time, a.marker
+                a.demo,
+                show(a.time),
+                a.marker
             )));
         }
     }
@@ -129,13 +185,13 @@ pub fn parse_demos(table: &Table) -> Result<(Recordings, Vec<String>), CliError>
         }
     }
     if let Some(missing) = (0..n_markers).find(|&m| !seen.get(m).copied().unwrap_or(false)) {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "{src}: marker ids must run from 0 (base) to {} (tip) without gaps: marker {missing} never appears",
             n_markers.saturating_sub(1)
         )));
     }
     if n_markers < 3 {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "{src}: {n_markers} marker(s) per sample; at least 3 are needed"
         )));
     }
@@ -159,7 +215,7 @@ pub fn parse_demos(table: &Table) -> Result<(Recordings, Vec<String>), CliError>
 
 /// The outlier check of the module docs: every sample's distance between
 /// consecutive markers against the median of that pair over all samples.
-fn check_gaps(src: &str, rec: &Recordings, rows: &[Row]) -> Result<(), CliError> {
+fn check_gaps(src: &str, rec: &Recordings, rows: &[Row]) -> Result<(), Error> {
     let pairs = rec.n_markers.saturating_sub(1);
     let mut gaps: Vec<Vec<f64>> = vec![Vec::new(); pairs];
     for d in &rec.demos {
@@ -204,16 +260,19 @@ fn check_gaps(src: &str, rec: &Recordings, rows: &[Row]) -> Result<(), CliError>
                 )
             } else {
                 format!(
-                    "markers {j} and {} (lines {} and {}) are {gap} m apart",
+                    "markers {j} and {} (lines {} and {}) are {} m apart",
                     j + 1,
                     line_of(d.id, *t, j),
-                    line_of(d.id, *t, j + 1)
+                    line_of(d.id, *t, j + 1),
+                    show(gap)
                 )
             };
-            return Err(CliError::input(format!(
-                "{src}: demo {}, time {t}: {culprit}, more than {MAX_GAP_RATIO} times the median \
+            return Err(Error::input(format!(
+                "{src}: demo {}, time {}: {culprit}, more than {MAX_GAP_RATIO} times the median \
                  distance of that marker pair over all samples ({} m): an outlier or a unit error",
-                d.id, medians[j]
+                d.id,
+                show(*t),
+                show(medians[j])
             )));
         }
     }
@@ -226,7 +285,7 @@ fn build_demo(
     id: i64,
     rows: &[Row],
     n_markers: usize,
-) -> Result<(Demo, Option<String>), CliError> {
+) -> Result<(Demo, Option<String>), Error> {
     let mut times = Vec::new();
     let mut markers = Vec::new();
     let (mut total, mut incomplete) = (0usize, 0usize);
@@ -241,8 +300,9 @@ fn build_demo(
             // Sorted by marker without duplicates: ids are exactly 0..M-1.
             let pts: Vec<Point3<f64>> = sample.iter().map(|r| r.point).collect();
             check_markers(&pts).map_err(|e| {
-                CliError::input(format!(
-                    "{src}: demo {id}, time {t} (line {}): {e}",
+                Error::input(format!(
+                    "{src}: demo {id}, time {} (line {}): {e}",
+                    show(t),
                     sample[0].line
                 ))
             })?;
@@ -260,12 +320,12 @@ fn build_demo(
         i = end;
     }
     if 2 * incomplete > total {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "{src}: demo {id}: {incomplete} of {total} samples miss markers (more than half)"
         )));
     }
     if markers.len() < 2 {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "{src}: demo {id} has {} complete sample(s); at least 2 are needed",
             markers.len()
         )));
@@ -273,7 +333,7 @@ fn build_demo(
     if let (Some(first), Some(last)) = (times.first(), times.last())
         && !(last - first).is_finite()
     {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "{src}: demo {id}: its times run from {} to {}, a span beyond double precision",
             show(*first),
             show(*last)
@@ -281,7 +341,8 @@ fn build_demo(
     }
     let warning = example.map(|(t, m)| {
         format!(
-            "{src}: demo {id}: skipped {incomplete} of {total} samples that miss markers (first at time {t}, marker {m})"
+            "{src}: demo {id}: skipped {incomplete} of {total} samples that miss markers (first at time {}, marker {m})",
+            show(t)
         )
     });
     Ok((Demo { id, times, markers }, warning))
@@ -299,15 +360,14 @@ fn integer(v: f64) -> Option<i64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::table::parse_table;
 
-    fn parse(text: &str) -> Result<(Recordings, Vec<String>), CliError> {
-        parse_demos(&parse_table(text.as_bytes(), "DEMOS.csv")?)
+    fn parse(text: &str) -> Result<(Recordings, Vec<String>), Error> {
+        parse_bytes(text.as_bytes(), "DEMOS.csv").map(|d| (d.recordings, d.warnings))
     }
 
     fn err(text: &str) -> String {
         match parse(text) {
-            Err(CliError::Input(m)) => m,
+            Err(Error::Input(m)) => m,
             other => panic!("expected an input error, got {other:?}"),
         }
     }
@@ -468,5 +528,48 @@ mod tests {
         assert!(err(&text).contains("beyond double precision"));
         let scaled = format!("{h}{}{}", rows(1, 1e160, 3, 0.0), rows(1, 2e160, 3, 0.0));
         assert!(parse(&scaled).is_ok());
+    }
+
+    #[test]
+    fn written_recordings_read_back_identically() {
+        let mut text = String::from("demo,time,marker,x,y,z\n");
+        for d in [3, 1] {
+            for t in 0..4 {
+                text.push_str(&rows(d, 0.1 * t as f64, 5, 1e-3 * t as f64));
+            }
+        }
+        let (rec, _) = parse(&text).unwrap();
+        let written = to_csv(&rec).unwrap();
+        assert!(written.starts_with("demo,time,marker,x,y,z\n1,0,0,0,0,0\n"));
+        let (back, _) = parse(&written).unwrap();
+        assert_eq!(back, rec);
+        assert_eq!(to_csv(&back).unwrap(), written);
+        let mut bad = rec.clone();
+        bad.demos[0].markers[1][2].y = f64::NAN;
+        let e = to_csv(&bad).unwrap_err();
+        assert!(!e.is_input() && e.to_string().contains("column 'y'"), "{e}");
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn any_valid_recordings_round_trip(
+            noise in proptest::collection::vec(-0.02f64..0.02, 2 * 3 * 4 * 3),
+            dt in 1e-4f64..10.0,
+        ) {
+            let mut text = String::from("demo,time,marker,x,y,z\n");
+            let mut k = 0;
+            for d in 0..2 {
+                for t in 0..3 {
+                    for j in 0..4 {
+                        let p = [0.1 * j as f64 + noise[k], noise[k + 1], noise[k + 2]];
+                        k += 3;
+                        text.push_str(&format!("{d},{},{j},{},{},{}\n", dt * t as f64, p[0], p[1], p[2]));
+                    }
+                }
+            }
+            let (rec, _) = parse(&text).unwrap();
+            let (back, _) = parse(&to_csv(&rec).unwrap()).unwrap();
+            proptest::prop_assert_eq!(back, rec);
+        }
     }
 }

@@ -3,11 +3,13 @@
 //! line ends; a leading UTF-8 byte order mark (as spreadsheets write) is
 //! skipped; every error names the file, the line and the column.
 
+use std::io::Read;
 use std::path::Path;
 
 use faer::Mat;
 
-use crate::CliError;
+use crate::Error;
+use crate::show::shorten;
 
 /// A numeric table read from CSV, stored row-major.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,12 +43,12 @@ impl Table {
 
     /// Index of the column named `name`, or an error naming the file and the
     /// columns it has.
-    pub fn column_index(&self, name: &str) -> Result<usize, CliError> {
+    pub fn column_index(&self, name: &str) -> Result<usize, Error> {
         self.header.iter().position(|h| h == name).ok_or_else(|| {
-            CliError::input(format!(
+            Error::input(format!(
                 "{}: no column named '{name}' (columns: {})",
                 self.source,
-                self.header.join(", ")
+                shorten(&self.header.join(", "))
             ))
         })
     }
@@ -57,30 +59,38 @@ impl Table {
     }
 
     /// Error unless the table has exactly `n` columns.
-    pub fn require_columns(&self, n: usize, what: &str) -> Result<(), CliError> {
+    pub fn require_columns(&self, n: usize, what: &str) -> Result<(), Error> {
         if self.cols != n {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "{}: expected {n} columns ({what}), found {} ({})",
                 self.source,
                 self.cols,
-                self.header.join(", ")
+                shorten(&self.header.join(", "))
             )));
         }
         Ok(())
     }
 }
 
-/// Reads a numeric CSV table. Errors (exit status 2) for: a missing or
-/// unreadable file, an empty file, a header without data rows, a row with the
-/// wrong number of fields, a field that is not a number, a NaN or infinity.
-pub fn read_table(path: &Path) -> Result<Table, CliError> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| CliError::input(format!("cannot read {}: {e}", path.display())))?;
+/// Reads a numeric CSV table from a file of at most `max_bytes` bytes.
+/// Errors ([`Error::Input`]) for: a missing or unreadable file, a file larger
+/// than `max_bytes`, an empty file, a header without data rows, a row with
+/// the wrong number of fields, a field that is not a number, a NaN or
+/// infinity.
+pub fn read_path(path: &Path, max_bytes: u64) -> Result<Table, Error> {
+    let bytes = crate::read_file(path, max_bytes)?;
     parse_table(&bytes, &path.display().to_string())
 }
 
-/// Parses CSV text (see [`read_table`]); `source` names it in messages.
-pub fn parse_table(bytes: &[u8], source: &str) -> Result<Table, CliError> {
+/// Reads a numeric CSV table from `reader` (at most `max_bytes` bytes; see
+/// [`read_path`]); `source` names it in messages.
+pub fn read_reader<R: Read>(reader: R, source: &str, max_bytes: u64) -> Result<Table, Error> {
+    let bytes = crate::read_limited(reader, source, max_bytes)?;
+    parse_table(&bytes, source)
+}
+
+/// Parses CSV text (see [`read_path`]); `source` names it in messages.
+pub fn parse_table(bytes: &[u8], source: &str) -> Result<Table, Error> {
     let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(false)
@@ -97,7 +107,7 @@ pub fn parse_table(bytes: &[u8], source: &str) -> Result<Table, CliError> {
     loop {
         let more = rdr
             .read_byte_record(&mut record)
-            .map_err(|e| CliError::input(format!("{source}: malformed CSV: {e}")))?;
+            .map_err(|e| Error::input(format!("{source}: malformed CSV: {e}")))?;
         if !more {
             break;
         }
@@ -114,7 +124,13 @@ pub fn parse_table(bytes: &[u8], source: &str) -> Result<Table, CliError> {
         seen_byte = upto;
         let line = seen_line;
         if record.iter().all(|f| f.is_empty()) {
-            continue; // an empty line
+            if record.len() <= 1 {
+                continue; // an empty line (or one of white space)
+            }
+            return Err(Error::input(format!(
+                "{source}: line {line} has {} fields, all empty (only commas)",
+                record.len()
+            )));
         }
         let Some(h) = header.as_ref() else {
             let names = record
@@ -125,7 +141,7 @@ pub fn parse_table(bytes: &[u8], source: &str) -> Result<Table, CliError> {
             continue;
         };
         if record.len() != h.len() {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "{source}: line {line} has {} fields, the header has {}",
                 record.len(),
                 h.len()
@@ -133,14 +149,14 @@ pub fn parse_table(bytes: &[u8], source: &str) -> Result<Table, CliError> {
         }
         for (j, field) in record.iter().enumerate() {
             let v = parse_number(field).ok_or_else(|| {
-                CliError::input(format!(
+                Error::input(format!(
                     "{source}: line {line}, column '{}': not a number: '{}'",
-                    h[j],
-                    String::from_utf8_lossy(field)
+                    shorten(&h[j]),
+                    shorten(&String::from_utf8_lossy(field))
                 ))
             })?;
             if !v.is_finite() {
-                return Err(CliError::input(format!(
+                return Err(Error::input(format!(
                     "{source}: line {line}, column '{}': {v} where a finite number is needed",
                     h[j]
                 )));
@@ -150,12 +166,12 @@ pub fn parse_table(bytes: &[u8], source: &str) -> Result<Table, CliError> {
         lines.push(line);
     }
     let Some(header) = header else {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "{source}: empty file (no header line)"
         )));
     };
     if lines.is_empty() {
-        return Err(CliError::input(format!(
+        return Err(Error::input(format!(
             "{source}: header line but no data rows"
         )));
     }
@@ -180,7 +196,7 @@ mod tests {
 
     fn err(text: &str) -> String {
         match parse_table(text.as_bytes(), "X.csv") {
-            Err(CliError::Input(m)) => m,
+            Err(Error::Input(m)) => m,
             other => panic!("expected an input error, got {other:?}"),
         }
     }
@@ -204,6 +220,13 @@ mod tests {
         assert!(err("a,b\n1\n").contains("line 2 has 1 fields"));
         assert!(err("a,b\n").contains("no data rows"));
         assert!(err("").contains("empty file"));
+        // only commas: an error naming the line, not an empty line
+        let m = err("a,b\n1,2\n,\n3,4\n");
+        assert!(m.contains("line 3 has 2 fields, all empty"), "{m}");
+        assert!(err(",,,,,\n1,2\n").contains("line 1 has 6 fields, all empty"));
+        // a long value is echoed shortened
+        let m = err(&format!("a,b\n1,{}\n", "x".repeat(100_000)));
+        assert!(m.len() < 200 && m.contains("(100000 characters)"), "{m}");
     }
 
     #[test]

@@ -21,7 +21,7 @@
 //!   SIGINT/SIGTERM [`crate::cleanup`] does the same.
 //!
 //! ```
-//! use stiffness_cli::outdir::{OutDir, FolderKind, verify};
+//! use stiffness_io::outdir::{OutDir, FolderKind, verify};
 //!
 //! const KIND: FolderKind = FolderKind { command: "example", owned: &["a.csv", "figures/*", "summary.json"] };
 //! let target = std::env::temp_dir().join(format!("outdir-doc-{}", std::process::id()));
@@ -43,7 +43,7 @@ use std::path::{Path, PathBuf};
 use serde_json::{Value, json};
 use sha2::{Digest, Sha256};
 
-use crate::CliError;
+use crate::Error;
 use crate::cleanup::{self, Kind, Token};
 use crate::output::check_json_finite;
 
@@ -162,8 +162,8 @@ pub struct OutDir {
     foreign: Vec<String>,
 }
 
-fn io_error(what: &str, path: &Path, e: &std::io::Error) -> CliError {
-    CliError::other(format!("cannot {what} {}: {e}", path.display()))
+fn io_error(what: &str, path: &Path, e: &std::io::Error) -> Error {
+    Error::other(format!("cannot {what} {}: {e}", path.display()))
 }
 
 impl OutDir {
@@ -171,12 +171,12 @@ impl OutDir {
     /// folder or absent (bad usage otherwise), creates its missing parent
     /// folders and the temporary folder beside it, and lists the files of
     /// an existing target that the command does not write.
-    pub fn begin(target: &Path, kind: &FolderKind) -> Result<Self, CliError> {
+    pub fn begin(target: &Path, kind: &FolderKind) -> Result<Self, Error> {
         if target.as_os_str().is_empty() {
-            return Err(CliError::input("--out: the folder name is empty"));
+            return Err(Error::input("--out: the folder name is empty"));
         }
         if target.exists() && !target.is_dir() {
-            return Err(CliError::input(format!(
+            return Err(Error::input(format!(
                 "--out {}: exists and is not a folder",
                 target.display()
             )));
@@ -192,7 +192,7 @@ impl OutDir {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .ok_or_else(|| {
-                CliError::input(format!(
+                Error::input(format!(
                     "--out {}: give a folder with a name (not a root or '..')",
                     target.display()
                 ))
@@ -208,7 +208,7 @@ impl OutDir {
             Vec::new()
         } else {
             cleanup::create_dirs(&mut reg, &parent).map_err(|e| {
-                CliError::other(format!(
+                Error::other(format!(
                     "cannot create the folder {}: {e}",
                     parent.display()
                 ))
@@ -277,20 +277,20 @@ impl OutDir {
 
     /// Writes one file (a relative `/`-separated name the command owns, not
     /// `summary.json`) into the temporary folder.
-    pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<(), CliError> {
+    pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<(), Error> {
         let valid = !name.is_empty()
             && !name.starts_with('/')
             && name
                 .split('/')
                 .all(|c| !c.is_empty() && c != "." && c != "..");
         if !valid || name == SUMMARY || !self.kind.owns(name) {
-            return Err(CliError::other(format!(
+            return Err(Error::other(format!(
                 "internal error: {} does not write a file named '{name}'",
                 self.kind.command
             )));
         }
         if self.manifest.iter().any(|m| m.file == name) {
-            return Err(CliError::other(format!(
+            return Err(Error::other(format!(
                 "internal error: {name} written twice"
             )));
         }
@@ -304,9 +304,9 @@ impl OutDir {
     /// Adds the `manifest` to `summary`, checks that it holds only finite
     /// numbers, writes it as `summary.json` last and moves the folder into
     /// place (see the module docs).
-    pub fn commit(mut self, summary: &mut Value) -> Result<(), CliError> {
+    pub fn commit(mut self, summary: &mut Value) -> Result<(), Error> {
         let Value::Object(map) = summary else {
-            return Err(CliError::other(
+            return Err(Error::other(
                 "internal error: the summary is not a JSON object",
             ));
         };
@@ -317,7 +317,7 @@ impl OutDir {
         let place = self.target.join(SUMMARY).display().to_string();
         check_json_finite(&place, summary)?;
         let text = serde_json::to_string_pretty(summary)
-            .map_err(|e| CliError::other(format!("cannot format {place}: {e}")))?;
+            .map_err(|e| Error::other(format!("cannot format {place}: {e}")))?;
         let mut reg = cleanup::lock();
         write_file(&self.temp.join(SUMMARY), text.as_bytes())?;
         if !self.target.exists() {
@@ -341,7 +341,7 @@ impl OutDir {
 
     /// Replaces the command's old files in the existing target by the new
     /// ones; `summary.json` goes first and comes back last.
-    fn merge_into_existing(&self) -> Result<(), CliError> {
+    fn merge_into_existing(&self) -> Result<(), Error> {
         let mut old = owned_files(&self.target, &self.kind);
         old.sort_by_key(|f| f != SUMMARY);
         for f in &old {
@@ -395,7 +395,7 @@ impl Drop for OutDir {
     }
 }
 
-fn write_file(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     if let Some(parent) = path.parent() {
         fs::create_dir_all(parent).map_err(|e| io_error("create the folder", parent, &e))?;
     }
@@ -680,7 +680,7 @@ mod tests {
         let f = d.join("x");
         fs::write(&f, b"x").unwrap();
         let e = OutDir::begin(&f, &KIND).unwrap_err();
-        assert_eq!(e.exit_code(), 2);
+        assert!(e.is_input());
         fs::remove_dir_all(&d).unwrap();
     }
 }
