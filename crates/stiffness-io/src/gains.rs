@@ -211,7 +211,10 @@ mod tests {
         let b = npy_bytes("x.npy", &[2], &[1.5, -2.0]).unwrap();
         assert!(b.starts_with(b"\x93NUMPY"));
         let header = String::from_utf8_lossy(&b[..b.len() - 16]);
-        assert!(header.contains("<f8") && header.contains("(2, )"), "{header}");
+        assert!(
+            header.contains("<f8") && header.contains("(2, )"),
+            "{header}"
+        );
         assert_eq!(&b[b.len() - 16..b.len() - 8], &1.5f64.to_le_bytes());
     }
 

@@ -16,7 +16,7 @@
 //! docs/time-align.md describes the experiments and their results.
 
 use std::error::Error;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand, ValueEnum};
 use rand::rngs::StdRng;
@@ -187,7 +187,7 @@ impl Demo {
 
 /// DEMOS.csv through stiffness-io's reader (validated, demos sorted by id,
 /// samples by time), as one flat series per demo.
-fn read_demos(path: &PathBuf) -> Res<Vec<Demo>> {
+fn read_demos(path: &Path) -> Res<Vec<Demo>> {
     let file = stiffness_io::demos::read_path(path, u64::MAX)?;
     let rec = file.recordings;
     Ok(rec
@@ -207,7 +207,7 @@ fn read_demos(path: &PathBuf) -> Res<Vec<Demo>> {
 }
 
 /// Writes demos as DEMOS.csv through stiffness-io's writer.
-fn write_demos(path: &PathBuf, demos: &[Demo]) -> Res<()> {
+fn write_demos(path: &Path, demos: &[Demo]) -> Res<()> {
     use stiffness_io::demos::{Demo as Recorded, Point3, Recordings};
     let n_markers = demos.first().map_or(0, |d| d.markers);
     let rec = Recordings {
