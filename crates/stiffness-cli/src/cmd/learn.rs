@@ -24,7 +24,6 @@ use stiffness_learn::{
 
 use crate::CliError;
 use crate::cmd::components::{Components, parse_components};
-use crate::cmd::demos_csv::parse_demos;
 use crate::cmd::learn_limits;
 use crate::outdir::{self, FolderKind, OutDir};
 use crate::output::{format_csv, print_summary, write_atomic};
@@ -388,15 +387,11 @@ fn learn_into(
         s.extend(e);
     }
     let model_file = method.model_format.file_name();
-    let model_bytes = learned
-        .model()
-        .to_bytes(method.model_format)
-        .map_err(CliError::other)?;
+    let model_bytes = stiffness_io::model::to_bytes(learned.model(), method.model_format)?;
     if let Value::Object(s) = &mut summary {
         s.insert("model_file".into(), json!(model_file));
     }
-    let (header, rows) = stiffness_learn::stiffness_table(learned.model(), settings.norm);
-    let csv = format_csv("stiffness.csv", &header, rows.iter().map(Vec::as_slice))?;
+    let csv = stiffness_io::model::stiffness_csv(learned.model(), settings.norm)?;
     let report = if method.no_report {
         None
     } else {
@@ -516,9 +511,11 @@ pub fn learn(args: &LearnArgs) -> Result<(), CliError> {
     // input the `error:` line is the first line on standard error.
     let drop_markers = drop::parse_ids(&args.drop_markers, "drop-markers")?;
     let drop_demos = drop::parse_ids(&args.drop_demos, "drop-demos")?;
-    let table = crate::table::read_table(&args.demos)?;
+    let limit = crate::memory::input_limit(crate::memory::CSV_FACTOR);
+    let table = stiffness_io::table::read_path(&args.demos, limit)?;
     let table = drop::drop_rows(table, &drop_markers, &drop_demos)?;
-    let (rec, reader_warnings) = parse_demos(&table)?;
+    let file = stiffness_io::demos::from_table(&table)?;
+    let (rec, reader_warnings) = (file.recordings, file.warnings);
     learn_limits::check_learn_data(&args.method, &rec, &table.source)?;
     let checked = stiffness_learn::check_recordings(&rec, &settings).map_err(learn_error)?;
     let warnings = reader_warnings
@@ -567,7 +564,7 @@ pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
         .iter()
         .map(ToString::to_string)
         .collect();
-    let recordings = demos_csv(&syn.recordings)?.into_bytes();
+    let recordings = stiffness_io::demos::to_csv(&syn.recordings)?.into_bytes();
     let extra = json!({
         "synthetic_seconds": synth_seconds,
         "seed": args.seed,
@@ -585,23 +582,6 @@ pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
         warnings,
         extra,
     )
-}
-
-/// DEMOS.csv text of recordings.
-fn demos_csv(rec: &Recordings) -> Result<String, CliError> {
-    let header: Vec<String> = ["demo", "time", "marker", "x", "y", "z"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    let mut rows: Vec<[f64; 6]> = Vec::new();
-    for d in &rec.demos {
-        for (t, m) in d.times.iter().zip(&d.markers) {
-            for (k, p) in m.iter().enumerate() {
-                rows.push([d.id as f64, *t, k as f64, p.x, p.y, p.z]);
-            }
-        }
-    }
-    format_csv("demos.csv", &header, rows.iter().map(|r| r.as_slice()))
 }
 
 /// Runs `reproduce`.

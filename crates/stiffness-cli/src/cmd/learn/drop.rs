@@ -8,7 +8,7 @@
 //! dropping every demo or so many markers that fewer than 3 remain.
 
 use crate::CliError;
-use crate::table::Table;
+use stiffness_io::table::Table;
 
 /// Parses a comma-separated list of integer ids (`""` is the empty list);
 /// errors name `option` and the offending item.
