@@ -75,6 +75,8 @@ pub enum Command {
     Joints(cmd::joints::JointsArgs),
     /// The whole method: from demonstrations to the learned stiffness maps.
     Learn(cmd::learn::LearnArgs),
+    /// Motion-capture trials (C3D, wide CSV) to one DEMOS.csv.
+    Import(cmd::import::ImportArgs),
     /// Synthesise demonstrations of the reaching task and learn from them.
     Demo(cmd::learn::DemoArgs),
     /// Drive the arm with a learned controller and write its shape over time.
@@ -133,6 +135,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Surface(SurfaceCommand::Fit(a)) => cmd::surface::fit(&a),
         Command::Joints(a) => cmd::joints::run(&a),
         Command::Learn(a) => cmd::learn::learn(&a),
+        Command::Import(a) => cmd::import::run(&a),
         Command::Demo(a) => cmd::learn::demo(&a),
         Command::Reproduce(a) => cmd::learn::reproduce(&a),
         Command::Gains(a) => cmd::gains::run(&a),

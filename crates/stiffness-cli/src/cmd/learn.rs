@@ -24,6 +24,7 @@ use stiffness_learn::{
 use crate::CliError;
 use crate::cmd::components::{Components, parse_components};
 use crate::cmd::demos_csv::parse_demos;
+use crate::cmd::recordings::{MocapOptions, read_source};
 use crate::cmd::learn_limits;
 use crate::outdir::{self, FolderKind, OutDir};
 use crate::output::{format_csv, print_summary, write_atomic};
@@ -131,9 +132,14 @@ pub struct MethodOptions {
 /// Arguments of `stiffness learn`.
 #[derive(Debug, Args)]
 pub struct LearnArgs {
-    /// Recorded markers: columns demo, time, marker, x, y, z.
-    #[arg(long, value_name = "DEMOS.csv")]
-    pub demos: PathBuf,
+    /// Recorded markers: one DEMOS.csv (columns demo, time, marker, x, y,
+    /// z), or one or more motion-capture files (C3D, wide CSV), one
+    /// demonstration per file (docs/inputs.md).
+    #[arg(long, value_name = "FILE", num_args = 1.., required = true)]
+    pub demos: Vec<PathBuf>,
+    /// Which motion-capture markers, in which unit.
+    #[command(flatten)]
+    pub mocap: MocapOptions,
     /// Output folder (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -483,8 +489,10 @@ pub fn learn(args: &LearnArgs) -> Result<(), CliError> {
         .map_err(learn_error)?;
     // Reader warnings wait until the whole input is validated, so that for bad
     // input the `error:` line is the first line on standard error.
-    let table = crate::table::read_table(&args.demos)?;
-    let (rec, reader_warnings) = parse_demos(&table)?;
+    let source = read_source("--demos", &args.demos, &args.mocap)?;
+    let table = source.table;
+    let (rec, table_warnings) = parse_demos(&table)?;
+    let reader_warnings = source.warnings.into_iter().chain(table_warnings);
     learn_limits::check_learn_data(&args.method, &rec, &table.source)?;
     let checked = stiffness_learn::check_recordings(&rec, &settings).map_err(learn_error)?;
     let warnings = reader_warnings

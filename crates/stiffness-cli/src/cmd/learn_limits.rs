@@ -153,8 +153,7 @@ fn check_components_rows(m: &MethodOptions, demos: usize) -> Result<(), CliError
 /// `learn`, before reading anything: option ranges.
 pub fn check_learn(args: &LearnArgs) -> Result<(), CliError> {
     limits::SEED.check_int(args.seed)?;
-    check_method(&args.method)?;
-    memory::check_input_file("--demos", &args.demos, memory::CSV_FACTOR)
+    check_method(&args.method)
 }
 
 /// `learn`, once DEMOS.csv is read: the memory estimate, the demos'
