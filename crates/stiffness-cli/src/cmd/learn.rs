@@ -24,6 +24,7 @@ use stiffness_learn::{
 
 use crate::CliError;
 use crate::cmd::components::{Components, parse_components};
+use crate::cmd::recordings::{MocapOptions, read_source};
 use crate::cmd::learn_limits;
 use crate::outdir::{self, FolderKind, OutDir};
 use crate::output::{format_csv, print_summary, write_atomic};
@@ -147,9 +148,14 @@ pub struct MethodOptions {
 /// Arguments of `stiffness learn`.
 #[derive(Debug, Args)]
 pub struct LearnArgs {
-    /// Recorded markers: columns demo, time, marker, x, y, z.
-    #[arg(long, value_name = "DEMOS.csv")]
-    pub demos: PathBuf,
+    /// Recorded markers: one DEMOS.csv (columns demo, time, marker, x, y,
+    /// z), or one or more motion-capture files (C3D, wide CSV), one
+    /// demonstration per file (docs/inputs.md).
+    #[arg(long, value_name = "FILE", num_args = 1.., required = true)]
+    pub demos: Vec<PathBuf>,
+    /// Which motion-capture markers, in which unit.
+    #[command(flatten)]
+    pub mocap: MocapOptions,
     /// Output folder (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -511,11 +517,11 @@ pub fn learn(args: &LearnArgs) -> Result<(), CliError> {
     // input the `error:` line is the first line on standard error.
     let drop_markers = drop::parse_ids(&args.drop_markers, "drop-markers")?;
     let drop_demos = drop::parse_ids(&args.drop_demos, "drop-demos")?;
-    let limit = crate::memory::input_limit(crate::memory::CSV_FACTOR);
-    let table = stiffness_io::table::read_path(&args.demos, limit)?;
-    let table = drop::drop_rows(table, &drop_markers, &drop_demos)?;
+    let source = read_source("--demos", &args.demos, &args.mocap)?;
+    let table = drop::drop_rows(source.table, &drop_markers, &drop_demos)?;
     let file = stiffness_io::demos::from_table(&table)?;
-    let (rec, reader_warnings) = (file.recordings, file.warnings);
+    let reader_warnings = source.warnings.into_iter().chain(file.warnings);
+    let rec = file.recordings;
     learn_limits::check_learn_data(&args.method, &rec, &table.source)?;
     let checked = stiffness_learn::check_recordings(&rec, &settings).map_err(learn_error)?;
     let warnings = reader_warnings
