@@ -166,8 +166,8 @@ fn null_and_misaligned_pointers_are_refused() {
     let mut g = StiffnessGains::default();
     let mut m = StiffnessMean::default();
     let mut f = std::mem::MaybeUninit::<StiffnessFacts>::uninit();
-    // SAFETY (all calls below): every pointer is null, misaligned (refused
-    // before use) or valid.
+    // SAFETY: every pointer below is null, misaligned (both refused before
+    // use) or valid.
     unsafe {
         assert_eq!(
             stiffness_gains_at(ptr::null(), 0.5, 0.5, &mut g),
@@ -313,7 +313,7 @@ fn the_last_error_belongs_to_the_thread() {
     assert_eq!(h.gains(2.0, 0.5).unwrap_err(), StiffnessStatus::OutOfRange);
     let mine = last_error();
     assert!(mine.contains("t = 2"), "{mine}");
-    let other = std::thread::spawn(|| last_error()).join().unwrap();
+    let other = std::thread::spawn(last_error).join().unwrap();
     assert_eq!(other, "", "a new thread has no error");
     let other = std::thread::scope(|sc| {
         sc.spawn(|| {

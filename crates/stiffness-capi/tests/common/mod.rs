@@ -81,7 +81,8 @@ impl Drop for Handle {
     }
 }
 
-// SAFETY (for the tests): the model behind the handle is Sync.
+// SAFETY: the model behind the handle is Send + Sync (asserted in the
+// library) and the handle is only freed on drop.
 unsafe impl Send for Handle {}
 // SAFETY: as above; queries only read it.
 unsafe impl Sync for Handle {}
