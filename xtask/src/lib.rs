@@ -2,7 +2,8 @@
 //! cases of `fixtures/oracle/` ([`cases`], a Rust port of
 //! `check_contract.py`), benchmarks and the comparison with the Python peers
 //! ([`bench`](mod@bench)), the CI sequence ([`tasks`]), the fuzz harness ([`fuzz`]),
-//! the PNG renderings of every report figure ([`shots`]), and the check
+//! the PNG renderings of every report figure ([`shots`]), the C library's
+//! header, installation and C++ example ([`capi`]), and the check
 //! that the repository names no document outside it ([`refs`]).
 //!
 //! ```no_run
@@ -18,6 +19,7 @@
 //! ```
 
 pub mod bench;
+pub mod capi;
 pub mod cases;
 pub mod cbor;
 pub mod check;

@@ -289,6 +289,8 @@ fn ci_steps(steps: &mut Steps) -> Result<bool, String> {
     run_cargo(&["fmt", "--all", "--check"])?;
     steps.begin("references outside the repository");
     crate::refs::check(&workspace_root())?;
+    steps.begin("C header (cbindgen, include/stiffness.h)");
+    crate::capi::check_header()?;
     steps.begin("clippy");
     run_cargo(&[
         "clippy",
@@ -302,6 +304,13 @@ fn ci_steps(steps: &mut Steps) -> Result<bool, String> {
     run_cargo(&["test", "--workspace"])?;
     steps.begin("examples");
     run_examples()?;
+    steps.begin("C API: install (the test build's), C++ control loop");
+    let prefix = target_dir().join("capi-prefix");
+    crate::capi::install_built(&prefix, &target_dir().join("debug").join("deps"))?;
+    crate::capi::run_example(
+        &prefix,
+        &target_dir().join("debug").join(exe_name("stiffness")),
+    )?;
     steps.begin("library crates without default features");
     let mut args = vec!["build", "--no-default-features"];
     for krate in FEATURED_CRATES {
