@@ -1,6 +1,8 @@
 //! Expectation-maximisation (docs/method.md, the GMM of section 2.1) with
 //! scikit-learn's iteration semantics (docs/cli.md, `gmm fit`).
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use faer::{Mat, MatRef};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -184,6 +186,7 @@ pub(crate) fn run_em(
     start: GaussianMixture,
     cfg: &EmConfig,
     seq: bool,
+    cancel: Option<&AtomicBool>,
 ) -> Result<FitResult, GmmError> {
     let n = data.n as f64;
     let mut model = start;
@@ -191,6 +194,7 @@ pub(crate) fn run_em(
     let mut converged = false;
     let mut iterations = 0;
     for it in 1..=cfg.max_iter {
+        check_cancel(cancel, it)?;
         let p = Prepared::new(&model);
         let st = e_step_stats(&p, data, &p.means, seq);
         let ll = st.log_lik / n;
@@ -276,21 +280,34 @@ impl Stepper {
     }
 }
 
-fn fit_blocked(data: &Blocked, cfg: &EmConfig) -> Result<FitResult, GmmError> {
+/// [`GmmError::Cancelled`] once `cancel` has been set.
+fn check_cancel(cancel: Option<&AtomicBool>, iteration: usize) -> Result<(), GmmError> {
+    match cancel {
+        Some(flag) if flag.load(Ordering::Relaxed) => Err(GmmError::Cancelled { iteration }),
+        _ => Ok(()),
+    }
+}
+
+fn fit_blocked(
+    data: &Blocked,
+    cfg: &EmConfig,
+    cancel: Option<&AtomicBool>,
+) -> Result<FitResult, GmmError> {
     let seq = rayon::current_num_threads() == 1;
     match &cfg.init {
-        Init::Given(m) => run_em(data, m.clone(), cfg, seq),
+        Init::Given(m) => run_em(data, m.clone(), cfg, seq, cancel),
         Init::Time { column } => {
             let start = time_init(data, cfg.components, *column, cfg.reg)?;
-            run_em(data, start, cfg, seq)
+            run_em(data, start, cfg, seq, cancel)
         }
         Init::KMeans => {
             let mut master = StdRng::seed_from_u64(cfg.seed);
             let mut best: Option<FitResult> = None;
             for _ in 0..cfg.n_init {
+                check_cancel(cancel, 0)?;
                 let mut rng = StdRng::seed_from_u64(master.random());
                 let start = kmeans_init(data, cfg.components, cfg.reg, &mut rng, seq)?;
-                let res = run_em(data, start, cfg, seq)?;
+                let res = run_em(data, start, cfg, seq, cancel)?;
                 let better = best
                     .as_ref()
                     .is_none_or(|b| res.avg_log_likelihood > b.avg_log_likelihood);
@@ -326,5 +343,19 @@ fn fit_blocked(data: &Blocked, cfg: &EmConfig) -> Result<FitResult, GmmError> {
 pub fn fit(data: MatRef<'_, f64>, cfg: &EmConfig) -> Result<FitResult, GmmError> {
     check_config(data.nrows(), data.ncols(), cfg)?;
     let blocked = Blocked::new(data)?;
-    fit_blocked(&blocked, cfg)
+    fit_blocked(&blocked, cfg, None)
+}
+
+/// [`fit`] that another thread can stop: `cancel` is read before every EM
+/// iteration and every start, and once it is `true` the fit returns
+/// [`GmmError::Cancelled`] (for bindings that honour Ctrl-C during a long fit).
+/// With `cancel` never set the result is exactly that of [`fit`].
+pub fn fit_cancellable(
+    data: MatRef<'_, f64>,
+    cfg: &EmConfig,
+    cancel: &AtomicBool,
+) -> Result<FitResult, GmmError> {
+    check_config(data.nrows(), data.ncols(), cfg)?;
+    let blocked = Blocked::new(data)?;
+    fit_blocked(&blocked, cfg, Some(cancel))
 }

@@ -68,6 +68,13 @@ pub enum GmmError {
         /// Where it happened ("initialisation" or "iteration N").
         stage: String,
     },
+    /// The fit was stopped through the cancel flag of
+    /// [`fit_cancellable`](crate::fit_cancellable).
+    #[error("the fit was cancelled before EM iteration {iteration}")]
+    Cancelled {
+        /// The iteration that would have run next (0: before a start).
+        iteration: usize,
+    },
     /// A serialised model could not be read.
     #[error("invalid model file: {0}")]
     Format(String),

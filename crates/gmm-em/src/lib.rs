@@ -9,7 +9,7 @@
 //!   [`responsibilities`](GaussianMixture::responsibilities),
 //!   [`bic`](GaussianMixture::bic), [`sample`](GaussianMixture::sample),
 //!   [`marginal`](GaussianMixture::marginal).
-//! * [`fit`] with an [`EmConfig`] ([`Init::KMeans`], [`Init::Time`],
+//! * [`fit`] (or [`fit_cancellable`], stoppable from another thread) with an [`EmConfig`] ([`Init::KMeans`], [`Init::Time`],
 //!   [`Init::Given`]) returns a [`FitResult`]; [`Stepper`] runs EM one
 //!   iteration at a time; [`bic`] and [`n_parameters`] from a likelihood.
 //! * With the `serde` feature: `to_json` / `from_json` / `to_cbor` /
@@ -33,7 +33,7 @@ mod select;
 pub mod simd;
 
 pub use density::{bic, n_parameters};
-pub use em::{EmConfig, FitResult, Init, Stepper, fit};
+pub use em::{EmConfig, FitResult, Init, Stepper, fit, fit_cancellable};
 pub use error::GmmError;
 #[cfg(feature = "serde")]
 pub use io::{FORMAT_NAME, FORMAT_VERSION, ModelFile, from_cbor, from_json, to_cbor, to_json};

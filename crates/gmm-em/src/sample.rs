@@ -11,8 +11,19 @@ impl GaussianMixture {
     /// Draws `n` rows (N x D): a component by its weight, then μ_k + L_k e
     /// with e standard normal.
     pub fn sample<R: Rng + ?Sized>(&self, n: usize, rng: &mut R) -> Mat<f64> {
+        self.sample_labelled(n, rng).0
+    }
+
+    /// [`GaussianMixture::sample`] that also returns, for every row, the
+    /// component it was drawn from (the same rows for the same generator).
+    pub fn sample_labelled<R: Rng + ?Sized>(
+        &self,
+        n: usize,
+        rng: &mut R,
+    ) -> (Mat<f64>, Vec<usize>) {
         let (k, d) = (self.n_components(), self.dim());
         let mut out = Mat::<f64>::zeros(n, d);
+        let mut labels = Vec::with_capacity(n);
         let mut e = vec![0.0; d];
         for r in 0..n {
             let u: f64 = rng.random();
@@ -28,6 +39,7 @@ impl GaussianMixture {
             for v in e.iter_mut() {
                 *v = rng.sample(StandardNormal);
             }
+            labels.push(c);
             let l = self.cholesky_lower(c);
             let mu = self.mean(c);
             for i in 0..d {
@@ -38,7 +50,7 @@ impl GaussianMixture {
                 out[(r, i)] = v;
             }
         }
-        out
+        (out, labels)
     }
 
     /// [`GaussianMixture::sample`] with a `StdRng` seeded by `seed`: the same
