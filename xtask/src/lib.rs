@@ -2,7 +2,8 @@
 //! cases of `fixtures/oracle/` ([`cases`], a Rust port of
 //! `check_contract.py`), benchmarks and the comparison with the Python peers
 //! ([`bench`](mod@bench)), the CI sequence ([`tasks`]), the fuzz harness ([`fuzz`]),
-//! the PNG renderings of every report figure ([`shots`]), and the check
+//! the PNG renderings of every report figure ([`shots`]), the Python
+//! package's build and test suite ([`python`]), and the check
 //! that the repository names no document outside it ([`refs`]).
 //!
 //! ```no_run
@@ -24,6 +25,7 @@ pub mod check;
 pub mod fuzz;
 pub mod model;
 pub mod outputs;
+pub mod python;
 pub mod refs;
 pub mod shots;
 pub mod tasks;

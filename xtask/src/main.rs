@@ -2,7 +2,8 @@
 //! `cargo xtask bench [--quick] [-p CRATE]... | --compare [--quick] [--runs N]`,
 //! `cargo xtask ci`,
 //! `cargo xtask fuzz [--seconds N] [--target NAME]... [--seed S] [--bin PATH]`,
-//! `cargo xtask shots DIR [--bin PATH] [--docs]`.
+//! `cargo xtask shots DIR [--bin PATH] [--docs]`,
+//! `cargo xtask python [--keep-venv] [--release] [-- PYTEST ARGS]`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -15,7 +16,8 @@ const USAGE: &str =
        cargo xtask bench --compare [--quick] [--runs N]
        cargo xtask ci
        cargo xtask fuzz [--seconds N] [--target NAME]... [--seed S] [--bin PATH]
-       cargo xtask shots DIR [--bin PATH] [--docs]";
+       cargo xtask shots DIR [--bin PATH] [--docs]
+       cargo xtask python [--keep-venv] [--release] [-- PYTEST ARGS]";
 
 fn value(args: &mut impl Iterator<Item = String>, flag: &str) -> Result<String, String> {
     args.next().ok_or_else(|| format!("{flag} needs a value"))
@@ -49,6 +51,7 @@ fn run() -> Result<bool, String> {
         "ci" => ci(),
         "fuzz" => xtask::fuzz::fuzz(&xtask::fuzz::parse_args(args)?),
         "shots" => xtask::shots::run(args),
+        "python" => xtask::python::python(&xtask::python::parse_args(args)?),
         "-h" | "--help" | "help" => {
             eprintln!("{USAGE}");
             Ok(true)

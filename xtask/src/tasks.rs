@@ -341,6 +341,10 @@ fn ci_steps(steps: &mut Steps) -> Result<bool, String> {
     if !crate::fuzz::fuzz(&f)? {
         return Ok(false);
     }
+    steps.begin("python package (wheel, fresh venv, pytest)");
+    if !crate::python::python(&crate::python::Python::default())? {
+        return Ok(false);
+    }
     steps.begin("package");
     package_and_verify()?;
     Ok(true)

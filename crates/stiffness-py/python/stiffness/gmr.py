@@ -1,0 +1,5 @@
+"""Gaussian mixture regression (the gmr package's ``GMM.predict``)."""
+
+from ._native import gmr_predict as predict
+
+__all__ = ["predict"]
