@@ -181,14 +181,8 @@ impl Model {
     /// GMR mean of the joint variables on the grid, shape (nt, ns, 4), rad and m.
     #[getter]
     fn mean<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        let sc = self.inner.standardisation().scale();
-        let c = self.inner.standardisation().centre();
         let mean = self.inner.mean();
-        self.grid4(|i, j| {
-            let z = mean.at(i, j);
-            Vector4::from_fn(|v, _| c[v + 2] + sc[v + 2] * z[v])
-        })
-        .into_pyarray(py)
+        self.grid4(|i, j| *mean.at(i, j)).into_pyarray(py)
     }
 
     /// GMR standard deviation of the joint variables on the grid, shape

@@ -106,7 +106,7 @@ BAD_CONSTRUCT = [
     (dict(means_init=[[0.0]]), ValueError, "weights_init"),
     (dict(n_components=-1), ValueError, "n_components"),
     (dict(random_state=-3), ValueError, "random_state"),
-    (dict(random_state="seed"), TypeError, ""),
+    (dict(random_state="seed"), TypeError, "random_state|int"),
 ]
 
 

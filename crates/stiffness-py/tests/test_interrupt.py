@@ -15,7 +15,9 @@ LONG_FIT = textwrap.dedent(
     import os, signal, sys, threading, time
     import numpy as np
     import stiffness
-    x = np.random.default_rng(0).normal(size=(100_000, 6))
+    # Small enough that one EM iteration is short even in a debug build: the
+    # latency is at most one iteration plus the 50 ms poll.
+    x = np.random.default_rng(0).normal(size=(20_000, 6))
     g = stiffness.GaussianMixture(10, tol=0.0, max_iter=100_000, random_state=0)
     sent = []
     def interrupt():
