@@ -15,7 +15,14 @@ use std::process::Command;
 use crate::tasks::{run_cargo, workspace_root};
 
 /// The packages the suite needs besides the wheel (the build tool first).
-pub const TEST_PACKAGES: [&str; 6] = ["maturin>=1.9,<2", "pytest", "numpy", "scipy", "scikit-learn", "gmr"];
+pub const TEST_PACKAGES: [&str; 6] = [
+    "maturin>=1.9,<2",
+    "pytest",
+    "numpy",
+    "scipy",
+    "scikit-learn",
+    "gmr",
+];
 
 /// Settings of `cargo xtask python`.
 #[derive(Debug, Clone, Default)]
@@ -88,7 +95,13 @@ pub fn python(p: &Python) -> Result<bool, String> {
         )?;
         run(
             Command::new(&py)
-                .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check"])
+                .args([
+                    "-m",
+                    "pip",
+                    "install",
+                    "--quiet",
+                    "--disable-pip-version-check",
+                ])
                 .args(TEST_PACKAGES),
             "pip install of the test dependencies",
         )?;
@@ -108,14 +121,21 @@ pub fn python(p: &Python) -> Result<bool, String> {
         std::fs::remove_dir_all(&wheels)
             .map_err(|e| format!("cannot remove {}: {e}", wheels.display()))?;
     }
-    let maturin = venv.join(if cfg!(windows) { "Scripts" } else { "bin" }).join("maturin");
+    let maturin = venv
+        .join(if cfg!(windows) { "Scripts" } else { "bin" })
+        .join("maturin");
     let mut cmd = Command::new(&maturin);
-    cmd.args(["build", "--manifest-path", "crates/stiffness-py/Cargo.toml", "--out"])
-        .arg(&wheels)
-        .args(["--interpreter"])
-        .arg(&py)
-        .args(["--profile", if p.release { "release" } else { "dev" }])
-        .env("CARGO_TARGET_DIR", &target);
+    cmd.args([
+        "build",
+        "--manifest-path",
+        "crates/stiffness-py/Cargo.toml",
+        "--out",
+    ])
+    .arg(&wheels)
+    .args(["--interpreter"])
+    .arg(&py)
+    .args(["--profile", if p.release { "release" } else { "dev" }])
+    .env("CARGO_TARGET_DIR", &target);
     run(&mut cmd, "maturin build (the abi3 wheel)")?;
     let wheel = std::fs::read_dir(&wheels)
         .map_err(|e| format!("cannot list {}: {e}", wheels.display()))?
@@ -125,12 +145,27 @@ pub fn python(p: &Python) -> Result<bool, String> {
         .ok_or_else(|| format!("maturin wrote no wheel into {}", wheels.display()))?;
     run(
         Command::new(&py)
-            .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--force-reinstall", "--no-deps"])
+            .args([
+                "-m",
+                "pip",
+                "install",
+                "--quiet",
+                "--disable-pip-version-check",
+                "--force-reinstall",
+                "--no-deps",
+            ])
             .arg(&wheel),
         &format!("pip install {}", wheel.display()),
     )?;
     let status = Command::new(&py)
-        .args(["-m", "pytest", "-q", "-p", "no:cacheprovider", "crates/stiffness-py/tests"])
+        .args([
+            "-m",
+            "pytest",
+            "-q",
+            "-p",
+            "no:cacheprovider",
+            "crates/stiffness-py/tests",
+        ])
         .args(&p.pytest_args)
         .env("STIFFNESS_BIN", &bin)
         .current_dir(workspace_root())

@@ -14,6 +14,9 @@ use rand::rngs::StdRng;
 use crate::convert::{check_finite, f64_array_nd, no_panic, slice, value_error};
 use crate::interrupt::run_interruptible;
 
+/// Rows and their components, as `sample` returns them.
+type Drawn<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<i64>>);
+
 /// What `fit` found.
 #[derive(Clone)]
 pub(crate) struct Fitted {
@@ -425,11 +428,7 @@ impl GaussianMixture {
     /// (rows in the order drawn, not grouped by component). Successive
     /// calls continue one random stream seeded by random_state.
     #[pyo3(signature = (n_samples=1))]
-    fn sample<'py>(
-        &mut self,
-        py: Python<'py>,
-        n_samples: usize,
-    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<i64>>)> {
+    fn sample<'py>(&mut self, py: Python<'py>, n_samples: usize) -> PyResult<Drawn<'py>> {
         if n_samples == 0 {
             return Err(PyValueError::new_err(
                 "n_samples = 0 is invalid: it must be at least 1",

@@ -37,6 +37,17 @@ type Four<'py> = (
     Bound<'py, PyArray2<f64>>,
 );
 
+/// `gains`' four arrays of shape `shape + (4, 4)`.
+type FourDyn<'py> = (
+    Bound<'py, PyArrayDyn<f64>>,
+    Bound<'py, PyArrayDyn<f64>>,
+    Bound<'py, PyArrayDyn<f64>>,
+    Bound<'py, PyArrayDyn<f64>>,
+);
+
+/// `mean_at`'s (q, dq_dt).
+type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 fn mat4<'py>(py: Python<'py>, m: &Matrix4<f64>) -> Bound<'py, PyArray2<f64>> {
     // nalgebra is column-major: the transpose's storage is m row by row.
     let t = m.transpose();
@@ -100,12 +111,7 @@ impl Model {
         py: Python<'py>,
         t: &Bound<'py, PyAny>,
         s: &Bound<'py, PyAny>,
-    ) -> PyResult<(
-        Bound<'py, PyArrayDyn<f64>>,
-        Bound<'py, PyArrayDyn<f64>>,
-        Bound<'py, PyArrayDyn<f64>>,
-        Bound<'py, PyArrayDyn<f64>>,
-    )> {
+    ) -> PyResult<FourDyn<'py>> {
         let (ta, sa) = (f64_array(t, "t")?, f64_array(s, "s")?);
         let (tv, sv) = (slice(&ta)?, slice(&sa)?);
         let shape: Vec<usize> = if ta.shape() == sa.shape() || sv.len() == 1 {
@@ -156,12 +162,7 @@ impl Model {
 
     /// The mean joint variables at (t, s) and their time derivative:
     /// (q (4,) in rad and m, dq_dt (4,) in rad/s and m/s).
-    fn mean_at<'py>(
-        &self,
-        py: Python<'py>,
-        t: f64,
-        s: f64,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn mean_at<'py>(&self, py: Python<'py>, t: f64, s: f64) -> PyResult<Pair<'py>> {
         let m = self.inner.mean_at(t, s).map_err(value_error)?;
         Ok((vec4(py, &m.q), vec4(py, &m.dq_dt)))
     }
