@@ -3,7 +3,8 @@
 //! `check_contract.py`), benchmarks and the comparison with the Python peers
 //! ([`bench`](mod@bench)), the CI sequence ([`tasks`]), the fuzz harness ([`fuzz`]),
 //! the PNG renderings of every report figure ([`shots`]), the C library's
-//! header, installation and C++ example ([`capi`]), and the check
+//! header, installation and C++ example ([`capi`]), the Python package's
+//! build and test suite ([`python`]), and the check
 //! that the repository names no document outside it ([`refs`]).
 //!
 //! ```no_run
@@ -26,6 +27,7 @@ pub mod check;
 pub mod fuzz;
 pub mod model;
 pub mod outputs;
+pub mod python;
 pub mod refs;
 pub mod shots;
 pub mod tasks;

@@ -3,7 +3,8 @@
 //! `cargo xtask ci`,
 //! `cargo xtask fuzz [--seconds N] [--target NAME]... [--seed S] [--bin PATH]`,
 //! `cargo xtask shots DIR [--bin PATH] [--docs]`,
-//! `cargo xtask capi --header | --check-header | --prefix DIR [--debug] [--example [--bin PATH]]`.
+//! `cargo xtask capi --header | --check-header | --prefix DIR [--debug] [--example [--bin PATH]]`,
+//! `cargo xtask python [--keep-venv] [--release] [-- PYTEST ARGS]`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -18,7 +19,8 @@ const USAGE: &str =
        cargo xtask fuzz [--seconds N] [--target NAME]... [--seed S] [--bin PATH]
        cargo xtask shots DIR [--bin PATH] [--docs]
        cargo xtask capi --header | --check-header
-       cargo xtask capi --prefix DIR [--debug] [--example [--bin PATH]]";
+       cargo xtask capi --prefix DIR [--debug] [--example [--bin PATH]]
+       cargo xtask python [--keep-venv] [--release] [-- PYTEST ARGS]";
 
 fn value(args: &mut impl Iterator<Item = String>, flag: &str) -> Result<String, String> {
     args.next().ok_or_else(|| format!("{flag} needs a value"))
@@ -53,6 +55,7 @@ fn run() -> Result<bool, String> {
         "fuzz" => xtask::fuzz::fuzz(&xtask::fuzz::parse_args(args)?),
         "shots" => xtask::shots::run(args),
         "capi" => xtask::capi::run(&xtask::capi::parse_args(args)?),
+        "python" => xtask::python::python(&xtask::python::parse_args(args)?),
         "-h" | "--help" | "help" => {
             eprintln!("{USAGE}");
             Ok(true)
