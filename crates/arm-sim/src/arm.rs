@@ -1,0 +1,550 @@
+//! The arm as a rapier multibody: N rigid links joined by reduced-coordinate
+//! joints with the model's joint variables, the base clamped.
+//!
+//! Link `k` of the model's chain turns by `Rx(theta_x) Ry(theta_y) Rz(theta_z)`
+//! relative to link `k - 1` and then runs `L0 / N + dL` along its new local x
+//! axis (continuum-kinematics). Rapier's multibody joint places a child at
+//! `frame1 * T(linear coordinates) * R(joint rotation)` of its parent, so the
+//! chain is cut one step later than the model's: body `k` is link `k` (its
+//! frame at the link's start, a capsule of length `L0 / N` along x), and
+//! joint `k` (between body `k - 1` and body `k`) carries the elongation
+//! `dL` of link `k - 1` (a prismatic axis along the parent's x, offset by
+//! `L0 / N`) and the three rotations of link `k` (a ball joint). Joint 0 (the
+//! clamped base to body 0) has the rotations only; a small tip body on a last,
+//! prismatic-only joint carries the elongation of the last link. That is 4 N
+//! degrees of freedom, exactly the model's joint variables.
+//!
+//! Rapier's generalized velocities of a ball joint are the angular velocity
+//! `w` in the parent's frame, not Euler-angle rates: `w = E(theta) theta'`
+//! with `E = [e_x, Rx e_y, Rx Ry e_z]` (intrinsic x-y-z angles); the arm
+//! converts both ways ([`ArmSim::read_state`], [`ArmSim::add_joint_velocity`]).
+//! Rapier's default joint damping (0.1 on every angular degree of freedom) is
+//! removed: the arm is passive and undamped, all stiffness and damping come
+//! from the controller.
+
+use continuum_kinematics::{Chain, LinkJoint, euler_from_rotation};
+use nalgebra::{Isometry3, Matrix3, Point3, Quaternion, UnitQuaternion, Vector3, Vector4};
+use rapier3d_f64::prelude::{
+    ColliderBuilder, ColliderHandle, GenericJointBuilder, JointAxesMask, MultibodyJointHandle,
+    PhysicsWorld, Pose, RigidBodyBuilder, RigidBodyHandle, Rotation, Vector,
+};
+
+use crate::SimError;
+
+/// The physical arm: geometry from the model, mass and thickness chosen.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmSpec {
+    /// Number of links N (the model's).
+    pub links: usize,
+    /// Rest length L0 of the whole arm, metres (the model's).
+    pub rest_length: f64,
+    /// Base frame (clamped): origin at the base, x along the arm.
+    pub base: Isometry3<f64>,
+    /// Mass per metre of rest length, kg/m (spread evenly over the links; the
+    /// tip body has 5 % of one link's mass).
+    pub mass_per_metre: f64,
+    /// Radius of the links' capsules and of the tip ball, metres (contacts).
+    pub radius: f64,
+    /// Gravity, m/s^2 in the world frame (zero: none).
+    pub gravity: Vector3<f64>,
+    /// Time step, seconds.
+    pub dt: f64,
+}
+
+impl ArmSpec {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`SimError::BadSetting`] naming the first field out of range.
+    pub fn check(&self) -> Result<(), SimError> {
+        let bad = |what, value: f64, why| {
+            Err(SimError::BadSetting {
+                what,
+                value: format!("{value}"),
+                why,
+            })
+        };
+        if self.links == 0 || self.links > 1000 {
+            return bad(
+                "links",
+                self.links as f64,
+                "must be an integer from 1 to 1000",
+            );
+        }
+        if !(self.rest_length.is_finite() && self.rest_length > 0.0) {
+            return bad("rest_length", self.rest_length, "must be finite and > 0");
+        }
+        if !(self.mass_per_metre.is_finite() && self.mass_per_metre > 0.0) {
+            return bad(
+                "mass_per_metre",
+                self.mass_per_metre,
+                "must be finite and > 0",
+            );
+        }
+        if !(self.radius.is_finite() && self.radius > 0.0) {
+            return bad("radius", self.radius, "must be finite and > 0");
+        }
+        if !self.gravity.iter().all(|g| g.is_finite()) {
+            return bad("gravity", self.gravity.norm(), "must be finite");
+        }
+        if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= 0.1) {
+            return bad("dt", self.dt, "must lie in (0, 0.1] seconds");
+        }
+        Ok(())
+    }
+
+    /// Rest length of one link, metres.
+    pub fn link_length(&self) -> f64 {
+        self.rest_length / self.links as f64
+    }
+
+    /// Mass of one link, kg.
+    pub fn link_mass(&self) -> f64 {
+        self.mass_per_metre * self.link_length()
+    }
+
+    /// Total mass of the arm (links and tip body), kg.
+    pub fn total_mass(&self) -> f64 {
+        self.link_mass() * (self.links as f64 + TIP_MASS_FRACTION)
+    }
+}
+
+/// The tip body's mass as a fraction of one link's.
+const TIP_MASS_FRACTION: f64 = 0.05;
+
+/// `E(a, b)`: Euler-angle rates (intrinsic x-y-z) to the angular velocity in
+/// the parent's frame, `w = E theta'`.
+pub fn euler_rate_matrix(a: f64, b: f64) -> Matrix3<f64> {
+    let (sa, ca) = a.sin_cos();
+    let (sb, cb) = b.sin_cos();
+    Matrix3::new(1.0, 0.0, sb, 0.0, ca, -sa * cb, 0.0, sa, ca * cb)
+}
+
+fn to_vector(v: &Vector3<f64>) -> Vector {
+    Vector::new(v.x, v.y, v.z)
+}
+
+fn to_pose(iso: &Isometry3<f64>) -> Pose {
+    let q = iso.rotation.quaternion();
+    Pose::from_parts(
+        to_vector(&iso.translation.vector),
+        Rotation::from_xyzw(q.i, q.j, q.k, q.w),
+    )
+}
+
+fn to_na_rotation(r: &Rotation) -> UnitQuaternion<f64> {
+    UnitQuaternion::new_normalize(Quaternion::new(r.w, r.x, r.y, r.z))
+}
+
+/// The arm in a rapier world, with an optional fixed obstacle.
+pub struct ArmSim {
+    world: PhysicsWorld,
+    spec: ArmSpec,
+    /// Bodies 0..N (links) and N (the tip body).
+    bodies: Vec<RigidBodyHandle>,
+    /// Joints 0..=N (joint k has body k as its child).
+    joints: Vec<MultibodyJointHandle>,
+    /// Offset of joint k's generalized coordinates in the multibody.
+    offsets: Vec<usize>,
+    obstacle: Option<ColliderHandle>,
+    time: f64,
+    push: Vector3<f64>,
+}
+
+impl std::fmt::Debug for ArmSim {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ArmSim")
+            .field("spec", &self.spec)
+            .field("time", &self.time)
+            .finish_non_exhaustive()
+    }
+}
+
+impl ArmSim {
+    /// Builds the arm at rest in the shape `joints` (one per link) with joint
+    /// rates `rates` (one per link, (theta', dL') in rad/s and m/s).
+    ///
+    /// # Errors
+    /// A bad [`ArmSpec`], a wrong number of joints, a shape the chain refuses
+    /// (a non-positive link length), or an Euler singularity.
+    pub fn new(
+        spec: &ArmSpec,
+        joints: &[Vector4<f64>],
+        rates: &[Vector4<f64>],
+    ) -> Result<Self, SimError> {
+        spec.check()?;
+        let n = spec.links;
+        if joints.len() != n || rates.len() != n {
+            return Err(SimError::Internal(format!(
+                "{} joints and {} rates for {n} links",
+                joints.len(),
+                rates.len()
+            )));
+        }
+        let l0 = spec.link_length();
+        let chain = Chain::new(n, spec.rest_length, spec.base)?;
+        let lj: Vec<LinkJoint> = joints
+            .iter()
+            .map(|q| LinkJoint::from_array([q[0], q[1], q[2], q[3]]))
+            .collect();
+        let shape = chain.forward(&lj)?;
+        let mut world = PhysicsWorld::new();
+        world.gravity = to_vector(&spec.gravity);
+        world.integration_parameters.dt = spec.dt;
+        let root = world.insert_body(RigidBodyBuilder::fixed().pose(to_pose(&spec.base)));
+        let mut bodies = Vec::with_capacity(n + 1);
+        let frames = shape.frames();
+        for k in 0..=n {
+            // Body k's frame: the start of link k (frame k of the shape, whose
+            // rotation is link k-1's; body k turns by link k's rotation).
+            let pose = if k < n {
+                let f = frames[k];
+                Isometry3::from_parts(f.translation, f.rotation * lj[k].quaternion())
+            } else {
+                frames[n]
+            };
+            let rb = RigidBodyBuilder::dynamic()
+                .pose(to_pose(&pose))
+                .can_sleep(false);
+            let collider = if k < n {
+                ColliderBuilder::capsule_x(0.5 * l0, spec.radius)
+                    .translation(Vector::new(0.5 * l0, 0.0, 0.0))
+                    .mass(spec.link_mass())
+                    .friction(0.0)
+            } else {
+                ColliderBuilder::ball(spec.radius)
+                    .mass(spec.link_mass() * TIP_MASS_FRACTION)
+                    .friction(0.0)
+            };
+            let (h, _) = world.insert(rb, collider);
+            bodies.push(h);
+        }
+        let mut handles = Vec::with_capacity(n + 1);
+        for k in 0..=n {
+            let (parent, locked, frame1) = if k == 0 {
+                (
+                    root,
+                    JointAxesMask::LIN_AXES,
+                    Pose::from_translation(Vector::ZERO),
+                )
+            } else if k < n {
+                (
+                    bodies[k - 1],
+                    JointAxesMask::LIN_Y | JointAxesMask::LIN_Z,
+                    Pose::from_translation(Vector::new(l0, 0.0, 0.0)),
+                )
+            } else {
+                (
+                    bodies[k - 1],
+                    JointAxesMask::LIN_Y | JointAxesMask::LIN_Z | JointAxesMask::ANG_AXES,
+                    Pose::from_translation(Vector::new(l0, 0.0, 0.0)),
+                )
+            };
+            let joint = GenericJointBuilder::new(locked)
+                .local_frame1(frame1)
+                .local_frame2(Pose::from_translation(Vector::ZERO))
+                .contacts_enabled(false)
+                .build();
+            let h = world
+                .insert_multibody_joint(parent, bodies[k], joint)
+                .ok_or_else(|| SimError::Internal(format!("rapier refused joint {k}")))?;
+            handles.push(h);
+        }
+        let mut sim = Self {
+            world,
+            spec: spec.clone(),
+            bodies,
+            joints: handles,
+            offsets: Vec::new(),
+            obstacle: None,
+            time: 0.0,
+            push: Vector3::zeros(),
+        };
+        // Settle the root: rapier roots a new multibody on a free joint and
+        // turns it into a fixed one (removing its 6 degrees of freedom and
+        // shifting every offset) at the first forward kinematics.
+        {
+            let world = &mut sim.world;
+            let (mb, _) = world
+                .multibody_joints
+                .get_mut(sim.joints[0])
+                .ok_or_else(|| SimError::Internal("no multibody".into()))?;
+            mb.forward_kinematics(&world.bodies, true);
+            if mb.ndofs() != 4 * n {
+                return Err(SimError::Internal(format!(
+                    "the multibody has {} degrees of freedom, not {}",
+                    mb.ndofs(),
+                    4 * n
+                )));
+            }
+        }
+        sim.offsets = (0..=n)
+            .map(|k| {
+                let (mb, link) = sim.multibody_link(k)?;
+                Ok(mb
+                    .link(link)
+                    .ok_or_else(|| SimError::Internal(format!("no multibody link {link}")))?
+                    .assembly_id())
+            })
+            .collect::<Result<_, SimError>>()?;
+        sim.set_state(joints, rates)?;
+        Ok(sim)
+    }
+
+    fn multibody_link(
+        &self,
+        k: usize,
+    ) -> Result<(&rapier3d_f64::prelude::Multibody, usize), SimError> {
+        self.world
+            .multibody_joints
+            .get(self.joints[k])
+            .ok_or_else(|| SimError::Internal(format!("joint {k} is not in the multibody")))
+    }
+
+    /// The arm's settings.
+    pub fn spec(&self) -> &ArmSpec {
+        &self.spec
+    }
+
+    /// Simulation time, seconds.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Sets the joint variables and rates of every link (from the zero pose).
+    fn set_state(
+        &mut self,
+        joints: &[Vector4<f64>],
+        rates: &[Vector4<f64>],
+    ) -> Result<(), SimError> {
+        let n = self.spec.links;
+        let offsets = self.offsets.clone();
+        let handle = self.joints[0];
+        let world = &mut self.world;
+        let (mb, _) = world
+            .multibody_joints
+            .get_mut(handle)
+            .ok_or_else(|| SimError::Internal("no multibody".into()))?;
+        let ndofs = mb.ndofs();
+        let mut disp = vec![0.0; ndofs];
+        let mut vel = vec![0.0; ndofs];
+        for k in 0..=n {
+            let o = offsets[k];
+            let ang = if k == 0 { o } else { o + 1 };
+            if k > 0 {
+                disp[o] = joints[k - 1][3];
+                vel[o] = rates[k - 1][3];
+            }
+            if k < n {
+                let q = joints[k];
+                let rv = LinkJoint::from_array([q[0], q[1], q[2], q[3]])
+                    .quaternion()
+                    .scaled_axis();
+                let w = euler_rate_matrix(q[0], q[1]) * rates[k].xyz();
+                for a in 0..3 {
+                    disp[ang + a] = rv[a];
+                    vel[ang + a] = w[a];
+                }
+            }
+        }
+        mb.apply_displacements(&disp);
+        mb.generalized_velocity_mut().copy_from_slice(&vel);
+        // The arm is undamped: all damping is the controller's.
+        mb.damping_mut().fill(0.0);
+        mb.forward_kinematics(&world.bodies, false);
+        mb.update_rigid_bodies(&mut world.bodies, true);
+        Ok(())
+    }
+
+    /// The joint variables `q` (theta_x, theta_y, theta_z, dL) and their
+    /// rates of every link, in rad, m, rad/s, m/s.
+    ///
+    /// # Errors
+    /// [`SimError::Singular`] at a 90 degree bend (the Euler rates are
+    /// undefined there).
+    pub fn read_state(
+        &self,
+        q: &mut [Vector4<f64>],
+        dq: &mut [Vector4<f64>],
+    ) -> Result<(), SimError> {
+        let n = self.spec.links;
+        let (mb, _) = self.multibody_link(0)?;
+        let v = mb.generalized_velocity();
+        for k in 0..=n {
+            let (_, link_id) = self.multibody_link(k)?;
+            let link = mb
+                .link(link_id)
+                .ok_or_else(|| SimError::Internal(format!("no multibody link {link_id}")))?;
+            let joint = link.joint();
+            let o = self.offsets[k];
+            if k > 0 {
+                q[k - 1][3] = joint.coords()[0];
+                dq[k - 1][3] = v[o];
+            }
+            if k < n {
+                let ang = if k == 0 { o } else { o + 1 };
+                let r = to_na_rotation(&joint.joint_rot()).to_rotation_matrix();
+                let (a, b, c) = euler_from_rotation(&r);
+                let w = Vector3::new(v[ang], v[ang + 1], v[ang + 2]);
+                let rates = euler_rate_matrix(a, b)
+                    .try_inverse()
+                    .ok_or(SimError::Singular {
+                        link: k,
+                        theta_y: b,
+                        t: self.time,
+                    })?;
+                let th = rates * w;
+                q[k][0] = a;
+                q[k][1] = b;
+                q[k][2] = c;
+                dq[k][0] = th[0];
+                dq[k][1] = th[1];
+                dq[k][2] = th[2];
+            }
+        }
+        Ok(())
+    }
+
+    /// Adds `delta` (per link, a change of (theta', dL') in rad/s and m/s) to
+    /// the joint rates, at the current angles: the controller's command over
+    /// one step (an acceleration `delta / dt` in the joint variables).
+    ///
+    /// # Errors
+    /// A wrong number of links (a bug).
+    pub fn add_joint_velocity(
+        &mut self,
+        q: &[Vector4<f64>],
+        delta: &[Vector4<f64>],
+    ) -> Result<(), SimError> {
+        let n = self.spec.links;
+        if q.len() != n || delta.len() != n {
+            return Err(SimError::Internal("wrong number of links".into()));
+        }
+        let offsets = &self.offsets;
+        let (mb, _) = self
+            .world
+            .multibody_joints
+            .get_mut(self.joints[0])
+            .ok_or_else(|| SimError::Internal("no multibody".into()))?;
+        let mut v = mb.generalized_velocity_mut();
+        for k in 0..=n {
+            let o = offsets[k];
+            if k > 0 {
+                v[o] += delta[k - 1][3];
+            }
+            if k < n {
+                let ang = if k == 0 { o } else { o + 1 };
+                let w = euler_rate_matrix(q[k][0], q[k][1]) * delta[k].xyz();
+                for a in 0..3 {
+                    v[ang + a] += w[a];
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Sets the external force on the tip body, N in the world frame (held
+    /// until changed).
+    pub fn set_tip_force(&mut self, force: Vector3<f64>) {
+        self.push = force;
+    }
+
+    /// Adds a fixed ball obstacle.
+    ///
+    /// # Errors
+    /// A non-finite centre or a non-positive radius.
+    pub fn add_obstacle(&mut self, centre: Point3<f64>, radius: f64) -> Result<(), SimError> {
+        if !(radius.is_finite() && radius > 0.0 && centre.iter().all(|c| c.is_finite())) {
+            return Err(SimError::BadSetting {
+                what: "obstacle",
+                value: format!("centre {centre}, radius {radius}"),
+                why: "needs a finite centre and a finite radius > 0",
+            });
+        }
+        let (_, c) = self.world.insert(
+            RigidBodyBuilder::fixed().translation(to_vector(&centre.coords)),
+            ColliderBuilder::ball(radius).friction(0.0),
+        );
+        self.obstacle = Some(c);
+        Ok(())
+    }
+
+    /// Advances the engine by one time step.
+    ///
+    /// # Errors
+    /// [`SimError::Diverged`] when a body's position becomes non-finite.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        let tip = *self
+            .bodies
+            .last()
+            .ok_or_else(|| SimError::Internal("no tip body".into()))?;
+        if let Some(rb) = self.world.bodies.get_mut(tip) {
+            rb.reset_forces(false);
+            if self.push != Vector3::zeros() {
+                rb.add_force(to_vector(&self.push), true);
+            }
+        }
+        self.world.step();
+        self.time += self.spec.dt;
+        let p = self
+            .world
+            .bodies
+            .get(tip)
+            .ok_or_else(|| SimError::Internal("no tip body".into()))?
+            .translation();
+        if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
+            return Err(SimError::Diverged {
+                t: self.time,
+                what: "the tip position",
+            });
+        }
+        Ok(())
+    }
+
+    /// The base, the start of every link after the first, and the tip: N + 1
+    /// points, metres.
+    pub fn points(&self, out: &mut Vec<Point3<f64>>) {
+        out.clear();
+        for h in &self.bodies {
+            if let Some(rb) = self.world.bodies.get(*h) {
+                let p = rb.translation();
+                out.push(Point3::new(p.x, p.y, p.z));
+            }
+        }
+    }
+
+    /// The tip's position, metres.
+    pub fn tip(&self) -> Point3<f64> {
+        self.bodies
+            .last()
+            .and_then(|h| self.world.bodies.get(*h))
+            .map_or(Point3::origin(), |rb| {
+                let p = rb.translation();
+                Point3::new(p.x, p.y, p.z)
+            })
+    }
+
+    /// The normal contact force between the arm and the obstacle over the
+    /// last step, N (total impulse / dt; zero without an obstacle).
+    pub fn contact_force(&self) -> f64 {
+        let Some(c) = self.obstacle else {
+            return 0.0;
+        };
+        self.world
+            .contact_pairs_with(c)
+            .map(|p| p.total_impulse_magnitude())
+            .sum::<f64>()
+            / self.spec.dt
+    }
+
+    /// Kinetic plus gravitational potential energy of the arm, J.
+    pub fn energy(&self) -> f64 {
+        let dt = self.spec.dt;
+        let g = self.world.gravity;
+        self.bodies
+            .iter()
+            .filter_map(|h| self.world.bodies.get(*h))
+            .map(|rb| rb.kinetic_energy() + rb.gravitational_potential_energy(dt, g))
+            .sum()
+    }
+}
