@@ -49,6 +49,11 @@ pub struct ArmSpec {
     pub gravity: Vector3<f64>,
     /// Time step, seconds.
     pub dt: f64,
+    /// Engine substeps per step (rapier's `num_solver_iterations`, whose
+    /// default is 4): the multibody's mass matrix is rebuilt and its
+    /// dynamics integrated at `dt / substeps`; the controller commands once
+    /// per step.
+    pub substeps: usize,
 }
 
 impl ArmSpec {
@@ -89,6 +94,13 @@ impl ArmSpec {
         }
         if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= 0.1) {
             return bad("dt", self.dt, "must lie in (0, 0.1] seconds");
+        }
+        if self.substeps == 0 || self.substeps > 64 {
+            return bad(
+                "substeps",
+                self.substeps as f64,
+                "must be an integer from 1 to 64",
+            );
         }
         Ok(())
     }
@@ -191,6 +203,7 @@ impl ArmSim {
         let mut world = PhysicsWorld::new();
         world.gravity = to_vector(&spec.gravity);
         world.integration_parameters.dt = spec.dt;
+        world.integration_parameters.num_solver_iterations = spec.substeps;
         let root = world.insert_body(RigidBodyBuilder::fixed().pose(to_pose(&spec.base)));
         let mut bodies = Vec::with_capacity(n + 1);
         let frames = shape.frames();

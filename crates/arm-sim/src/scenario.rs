@@ -35,6 +35,8 @@ pub struct ScenarioOptions {
     pub gravity: f64,
     /// Time step, seconds (default 0.001).
     pub dt: f64,
+    /// Engine substeps per step (default 4, rapier's default).
+    pub substeps: usize,
     /// Normalised times of the pushes (default 0.3 and 0.9).
     pub push_times: Vec<f64>,
     /// Push force, N (default: 10 % of the arm's weight, `0.1 m 9.81`).
@@ -58,6 +60,7 @@ impl Default for ScenarioOptions {
             radius_fraction: 0.02,
             gravity: 0.0,
             dt: 0.001,
+            substeps: 4,
             push_times: vec![0.3, 0.9],
             push_force_n: None,
             obstacle_time: Some(0.3),
@@ -197,6 +200,7 @@ impl Scenario {
             radius: o.radius_fraction * l,
             gravity: Vector3::new(0.0, 0.0, -o.gravity),
             dt: o.dt,
+            substeps: o.substeps,
         };
         arm.check()?;
         let task_s = model.duration_s();

@@ -17,6 +17,7 @@ fn spec(links: usize, gravity: f64) -> ArmSpec {
         radius: 0.008,
         gravity: Vector3::new(0.0, 0.0, -gravity),
         dt: 0.001,
+        substeps: 4,
     }
 }
 

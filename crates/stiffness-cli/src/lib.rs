@@ -82,6 +82,9 @@ pub enum Command {
     /// Export the full stiffness and damping matrices of a learned model in
     /// physical units (NPY arrays and a CSV table).
     Gains(cmd::gains::GainsArgs),
+    /// Drive the learned arm on a physics engine with the learned and three
+    /// constant-stiffness controllers, under pushes and an obstacle.
+    Simulate(cmd::simulate::SimulateArgs),
 }
 
 /// `stiffness gmm ...`.
@@ -136,6 +139,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Demo(a) => cmd::learn::demo(&a),
         Command::Reproduce(a) => cmd::learn::reproduce(&a),
         Command::Gains(a) => cmd::gains::run(&a),
+        Command::Simulate(a) => cmd::simulate::run(&a),
     }
 }
 

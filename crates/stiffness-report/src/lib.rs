@@ -41,7 +41,8 @@
 //! 12. The caller's summary and settings ([`Row`]s of name and value), as HTML
 //!     tables, and the caller's warnings in a box at the top.
 //!
-//! [`render_trajectory`] draws the figure of one `stiffness reproduce` run.
+//! [`render_trajectory`] draws the figure of one `stiffness reproduce` run;
+//! [`render_closed_loop`] the page of one `stiffness simulate` run ([`closed_loop`]).
 //!
 //! Heat maps use a perceptual (viridis) colour map; stiffness maps that span more
 //! than a factor of 100 switch to a logarithmic colour scale.
@@ -72,6 +73,7 @@
 
 #![deny(missing_docs)]
 
+pub mod closed_loop;
 mod colormap;
 mod error;
 mod example;
@@ -82,6 +84,7 @@ mod plot;
 mod trajectory;
 mod validate;
 
+pub use closed_loop::render_closed_loop;
 pub use error::ReportError;
 pub use input::{
     AlignmentInput, ArmSnapshot, Component, Controller, DemoMarkers, DemoTiming, Ellipse2,

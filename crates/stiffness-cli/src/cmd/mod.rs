@@ -10,4 +10,5 @@ pub mod learn;
 pub mod learn_limits;
 pub mod model_io;
 pub mod riccati;
+pub mod simulate;
 pub mod surface;

@@ -1,0 +1,54 @@
+//! Wall time of one closed-loop run (the learned controller, no disturbance,
+//! the default scenario's arm and step) on a model file, repeated: median,
+//! minimum and maximum of the runs, one thread.
+//!
+//! `cargo run --release -p arm-sim --example timing -- MODEL [REPEATS] [SUBSTEPS]`
+#![allow(clippy::print_stdout)]
+
+use std::time::Instant;
+
+use arm_sim::{
+    ControllerKind, Disturbances, ModelController, RunSettings, Scenario, ScenarioOptions, simulate,
+};
+use stiffness_learn::Model;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = std::env::args().skip(1);
+    let path = args
+        .next()
+        .ok_or("usage: timing MODEL [REPEATS] [SUBSTEPS]")?;
+    let repeats: usize = args.next().map_or(Ok(5), |s| s.parse())?;
+    let substeps: usize = args.next().map_or(Ok(4), |s| s.parse())?;
+    let model = Model::from_bytes(&std::fs::read(&path)?)?;
+    let options = ScenarioOptions {
+        substeps,
+        ..ScenarioOptions::default()
+    };
+    let scenario = Scenario::from_model(&model, &options)?;
+    let controller = ModelController::new(&model, ControllerKind::Learned)?;
+    let run = RunSettings {
+        arm: scenario.arm.clone(),
+        end_s: scenario.task_s,
+        sample_every: 10,
+    };
+    let mut times = Vec::with_capacity(repeats);
+    for _ in 0..repeats {
+        let start = Instant::now();
+        let trace = simulate(&controller, &run, &Disturbances::default())?;
+        times.push(start.elapsed().as_secs_f64());
+        std::hint::black_box(trace);
+    }
+    times.sort_by(f64::total_cmp);
+    println!(
+        "links {} task {:.3} s dt {} s substeps {} steps {}: median {:.3} s, min {:.3} s, max {:.3} s over {repeats} runs",
+        model.links(),
+        scenario.task_s,
+        run.arm.dt,
+        run.arm.substeps,
+        (scenario.task_s / run.arm.dt).round(),
+        times[times.len() / 2],
+        times[0],
+        times[times.len() - 1]
+    );
+    Ok(())
+}
