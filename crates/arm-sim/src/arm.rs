@@ -508,7 +508,7 @@ impl ArmSim {
         if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
             return Err(SimError::Diverged {
                 t: self.time,
-                what: "the tip position",
+                what: "the tip position is not finite",
             });
         }
         Ok(())

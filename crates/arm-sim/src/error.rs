@@ -51,7 +51,7 @@ pub enum SimError {
         t: f64,
     },
     /// The engine's state became non-finite (a diverging simulation).
-    #[error("the simulation diverged at t = {t} s ({what} is not finite)")]
+    #[error("the simulation diverged at t = {t} s ({what})")]
     Diverged {
         /// Simulation time, seconds.
         t: f64,

@@ -236,12 +236,21 @@ pub fn simulate(
         let push = push_at(t);
         sim.set_tip_force(push);
         sim.step()?;
+        // A tip farther from the base than 1000 rest lengths is a diverging
+        // integration, not a motion of the controlled arm: refuse it rather
+        // than write such numbers.
+        if (sim.tip().coords - spec.base.translation.vector).norm() > 1000.0 * spec.rest_length {
+            return Err(SimError::Diverged {
+                t: sim.time(),
+                what: "the tip is farther than 1000 rest lengths from the base",
+            });
+        }
         record(&sim, &mut trace, step, push.norm())?;
     }
     if !trace.peak_actuation.is_finite() {
         return Err(SimError::Diverged {
             t: sim.time(),
-            what: "the commanded acceleration",
+            what: "the commanded acceleration is not finite",
         });
     }
     Ok(trace)
