@@ -11,4 +11,5 @@ pub mod learn;
 pub mod learn_limits;
 pub mod recordings;
 pub mod riccati;
+pub mod simulate;
 pub mod surface;
