@@ -40,10 +40,8 @@ fn refused(out: &Output) -> String {
 }
 
 fn values(path: &Path) -> Vec<Vec<f64>> {
-    let mut r = csv::Reader::from_path(path).unwrap();
-    r.records()
-        .map(|rec| rec.unwrap().iter().map(|v| v.parse::<f64>().unwrap()).collect())
-        .collect()
+    let table = stiffness_io::table::read_path(path, u64::MAX).unwrap();
+    table.iter_rows().map(<[f64]>::to_vec).collect()
 }
 
 const MARKERS: &str = "m0,m1,m2,m3,m4,m5";

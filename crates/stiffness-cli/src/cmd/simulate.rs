@@ -249,7 +249,7 @@ fn controller_csv(result: &ControllerResult, links: usize) -> Result<String, Cli
         }
     }
     let name = format!("sim_{}.csv", result.kind.name());
-    format_csv(&name, &header, rows.iter().map(Vec::as_slice))
+    Ok(format_csv(&name, &header, rows.iter().map(Vec::as_slice))?)
 }
 
 /// The page's data of one controller.
