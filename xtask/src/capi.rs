@@ -78,13 +78,13 @@ pub fn parse_args(args: impl Iterator<Item = String>) -> Result<Capi, String> {
             other => return Err(format!("unknown argument {other}\nusage: {USAGE}")),
         }
     }
-    if !c.header && !c.check_header && c.prefix.is_none() {
-        return Err(format!("nothing to do\nusage: {USAGE}"));
-    }
     if (c.example || c.debug || c.bin.is_some()) && c.prefix.is_none() {
         return Err(format!(
             "--example, --debug and --bin need --prefix DIR\nusage: {USAGE}"
         ));
+    }
+    if !c.header && !c.check_header && c.prefix.is_none() {
+        return Err(format!("nothing to do\nusage: {USAGE}"));
     }
     Ok(c)
 }
@@ -343,11 +343,17 @@ pub fn install_built(prefix: &Path, built: &Path) -> Result<(), String> {
         &built.join("libstiffness_capi.so"),
         &lib.join("libstiffness.so"),
     )?;
-    copy(&built.join("libstiffness_capi.a"), &lib.join("libstiffness.a"))?;
+    copy(
+        &built.join("libstiffness_capi.a"),
+        &lib.join("libstiffness.a"),
+    )?;
     write(&lib.join("pkgconfig/stiffness.pc"), &pkg_config(prefix))?;
     let cmake = lib.join("cmake/stiffness");
     write(&cmake.join("stiffnessConfig.cmake"), &cmake_config())?;
-    write(&cmake.join("stiffnessConfigVersion.cmake"), &cmake_version())?;
+    write(
+        &cmake.join("stiffnessConfigVersion.cmake"),
+        &cmake_version(),
+    )?;
     eprintln!(
         "xtask: installed libstiffness from {} into {}",
         built.display(),
@@ -426,7 +432,10 @@ pub fn run_example(prefix: &Path, bin: &Path) -> Result<(), String> {
     for program in [exe.clone(), build.join("control_loop_static")] {
         run_tool(
             "control loop",
-            Command::new(&program).arg(&model).arg("--gains").arg(&gains),
+            Command::new(&program)
+                .arg(&model)
+                .arg("--gains")
+                .arg(&gains),
         )?;
     }
     // Bad input is one `error:` line and exit 2.
@@ -466,7 +475,11 @@ mod tests {
         assert!(p(&[]).unwrap_err().contains("nothing to do"));
         assert!(p(&["--example"]).unwrap_err().contains("need --prefix"));
         assert!(p(&["--prefix"]).unwrap_err().contains("needs a value"));
-        assert!(p(&["--frob"]).unwrap_err().contains("unknown argument --frob"));
+        assert!(
+            p(&["--frob"])
+                .unwrap_err()
+                .contains("unknown argument --frob")
+        );
     }
 
     #[test]

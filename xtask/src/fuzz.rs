@@ -125,6 +125,24 @@ pub fn corpus(root: &Path, target: &str) -> Vec<Vec<u8>> {
             files.extend(in_cases("init.json"));
         }
         "gmm-cbor" => files.extend(in_cases("model.cbor")),
+        "c3d" => {
+            files.push(root.join("fixtures/c3d/int_scaled.c3d"));
+            files.push(root.join("fixtures/c3d/planar/demo1.c3d"));
+        }
+        "wide-csv" => {
+            // The two header forms of the common exports (docs/inputs.md).
+            seeds.push(
+                b"Frame,Time (s),base:X,base:Y,base:Z,mid:X,mid:Y,mid:Z,tip:X,tip:Y,tip:Z\n\
+                  1,0.00,1,2,3,0,0,200,0,0,400\n2,0.01,1,2,3,,,,0,1,400\n\
+                  3,0.02,0,0,0,0,1,200,0,2,400\n"
+                    .to_vec(),
+            );
+            seeds.push(
+                b"time,a_x,a_y,a_z,b_x,b_y,b_z,c_x,c_y,c_z\n\
+                  0,0,0,0.1,0,0,0.2,0,0,0.3\n1,0,0,0.1,0,0,0.2,0,0,0.3\n"
+                    .to_vec(),
+            );
+        }
         "riccati-problem" => files.extend(in_cases("P.json")),
         "stiffness-model" => {
             for name in commands::LEARNED_MODELS {

@@ -182,12 +182,11 @@ fn recordings_give_base_rest_length_and_joints_back() {
         n_markers: n + 1,
     };
     let out = extract_recordings(&rec, n, None).unwrap();
-    // Start tangents of the curves deviate from +x by half a link's bend.
-    assert!(
-        out.chain.base().rotation.angle() < 0.05,
-        "{}",
-        out.chain.base().rotation.angle()
-    );
+    // The base's x axis is the mean start tangent, which deviates from +x by
+    // half a link's bend; its roll comes from the markers' motion
+    // (docs/continuum-kinematics.md, "Base frame"), so only x is pinned here.
+    let x = out.chain.base().rotation * Vector3::x();
+    assert!(x.angle(&Vector3::x()) < 0.05, "base x axis {x}");
     assert!((out.chain.rest_length() - l0).abs() < 1e-4);
     let given = extract_recordings(&rec, n, Some(l0)).unwrap();
     assert_eq!(given.chain.rest_length(), l0);

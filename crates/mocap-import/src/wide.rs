@@ -11,10 +11,12 @@ pub const TIME_COLUMNS: [&str; 4] = ["time", "time_s", "time (s)", "t"];
 /// `tip_X`, `tip:X` or `tip.x`, or `None`.
 pub fn axis_of(name: &str) -> Option<(&str, usize)> {
     let name = name.trim();
-    if name.len() < 3 {
+    // The last two characters, by character (a label may be any UTF-8).
+    let cut = name.char_indices().rev().nth(1)?.0;
+    if cut == 0 {
         return None;
     }
-    let (label, suffix) = name.split_at(name.len() - 2);
+    let (label, suffix) = name.split_at(cut);
     let mut chars = suffix.chars();
     let sep = chars.next()?;
     let axis = match chars.next()?.to_ascii_lowercase() {
@@ -24,6 +26,32 @@ pub fn axis_of(name: &str) -> Option<(&str, usize)> {
         _ => return None,
     };
     (matches!(sep, '_' | ':' | '.') && !label.trim().is_empty()).then_some((label.trim(), axis))
+}
+
+#[cfg(test)]
+mod axis_tests {
+    use super::axis_of;
+
+    #[test]
+    fn axis_names_split_by_character() {
+        assert_eq!(axis_of("tip_x"), Some(("tip", 0)));
+        assert_eq!(axis_of(" base:Z "), Some(("base", 2)));
+        assert_eq!(axis_of("Spitze.y"), Some(("Spitze", 1)));
+        assert_eq!(axis_of("\u{e9}\u{e9}_y"), Some(("\u{e9}\u{e9}", 1)));
+        // multi-byte characters at the end or alone: no panic, no axis
+        for name in [
+            "\u{feff}",
+            "a\u{feff}",
+            "_x",
+            "x",
+            "",
+            "tip_\u{e9}",
+            "\u{feff}_x",
+        ] {
+            let got = axis_of(name);
+            assert!(got.is_none() || name == "\u{feff}_x", "{name:?}: {got:?}");
+        }
+    }
 }
 
 /// Reads a wide CSV export in `settings.units` (metres when not given).

@@ -166,10 +166,13 @@ pub fn main_entry() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
-            // clap's messages already start with `error:` for usage errors.
-            let _ = e.print();
-            return ExitCode::from(code);
+            if !e.use_stderr() {
+                // --help, --version
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            eprintln!("{}", one_line(&e.to_string()));
+            return ExitCode::from(2);
         }
     };
     match std::panic::catch_unwind(|| run(cli)) {
@@ -179,5 +182,54 @@ pub fn main_entry() -> ExitCode {
             ExitCode::from(e.exit_code())
         }
         Err(_) => ExitCode::from(1),
+    }
+}
+
+/// A clap usage error as one `error:` line: its first line, with clap's
+/// `tip:` lines appended (the usage and "For more information" lines are
+/// what `--help` shows).
+fn one_line(rendered: &str) -> String {
+    let mut lines = rendered.lines();
+    let mut line = lines
+        .next()
+        .unwrap_or("error: bad arguments")
+        .trim_end()
+        .to_string();
+    for tip in lines.filter_map(|l| l.trim().strip_prefix("tip:")) {
+        line.push_str("; tip:");
+        line.push_str(tip);
+    }
+    line
+}
+
+#[cfg(test)]
+mod one_line_tests {
+    use super::*;
+    use clap::Parser;
+
+    #[test]
+    fn usage_errors_are_one_error_line() {
+        for args in [
+            vec![
+                "stiffness",
+                "learn",
+                "--demos",
+                "d.csv",
+                "--out",
+                "o",
+                "--horizon",
+                "foo",
+            ],
+            vec!["stiffness", "learn", "--frob"],
+            vec!["stiffness", "gains", "--model", "m.cbor"],
+            vec!["stiffness", "nonsense"],
+        ] {
+            let e = Cli::try_parse_from(&args).unwrap_err();
+            let line = one_line(&e.to_string());
+            assert!(line.starts_with("error: "), "{args:?}: {line}");
+            assert!(!line.contains('\n'), "{args:?}: {line}");
+        }
+        let e = Cli::try_parse_from(["stiffness", "learn", "--frob"]).unwrap_err();
+        assert!(one_line(&e.to_string()).contains("--frob"));
     }
 }

@@ -296,6 +296,18 @@ pub fn check_threads(n: usize) -> Result<usize, CliError> {
 /// `--max-memory`, global, are described in docs/limits.md).
 pub const TABLE: &[(&str, &[Limit])] = &[
     (
+        "simulate",
+        &[
+            crate::cmd::simulate::SIM_DT,
+            crate::cmd::simulate::SIM_SUBSTEPS,
+            crate::cmd::simulate::SIM_GRAVITY,
+            crate::cmd::simulate::SIM_MASS,
+            crate::cmd::simulate::SIM_PUSH_FORCE,
+            crate::cmd::simulate::SIM_TIME,
+            crate::cmd::simulate::SIM_SAMPLE_EVERY,
+        ],
+    ),
+    (
         "gmm fit",
         &[
             GMM_COMPONENTS,

@@ -138,8 +138,8 @@ pub use pipeline::{
 };
 pub use prepare::{MIN_SAMPLES, normalised_times};
 pub use reproduce::{
-    ArmPoints, JOINT_NAMES, MeanShape, Perturbation, Trajectory, reproduce, reproduce_static,
-    static_pose,
+    ArmPoints, JOINT_NAMES, MeanShape, Perturbation, STATIC_LOCALISED, Trajectory, reproduce,
+    reproduce_static, static_pose,
 };
 pub use riccati::double_integrator::{Horizon, Terminal};
 pub use settings::{

@@ -25,19 +25,25 @@ use crate::{LearnError, Model};
 /// Names of the joint variables, in order.
 pub const JOINT_NAMES: [&str; 4] = ["theta_x", "theta_y", "theta_z", "dl"];
 
-/// An offset of the initial joint variables (radians, metres) on the links
-/// whose arm index lies in `s_range`.
+/// An offset of the joint variables (radians, metres) on the links whose arm
+/// index lies in `s_range`, added to the arm's state at the normalised time
+/// `onset` (a push that displaces the arm at that instant; 0 = the start).
 ///
 /// Syntax (`--perturb`): comma-separated `NAME=VALUE` pairs with NAME one of
 /// `theta_x`, `theta_y`, `theta_z`, `dl`, optionally followed by `@S0:S1` to
-/// restrict it to links with S0 <= s <= S1, e.g. `theta_y=0.1,dl=0.002@0.5:1`.
-/// The range applies to the whole perturbation; the empty string is none.
+/// restrict it to links with S0 <= s <= S1 and by `@t=T` for the onset
+/// (normalised time, 0 <= T <= 1; applied at the first grid time >= T), e.g.
+/// `theta_y=0.1,dl=0.002@0.5:1@t=0.9`. The range and the onset apply to the
+/// whole perturbation; the empty string is none. Both belong to the
+/// time-directed system ([`reproduce()`]); [`reproduce_static`] refuses them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Perturbation {
     /// Offsets of theta_x, theta_y, theta_z (rad) and dl (m).
     pub offsets: [f64; 4],
     /// Arm-index range of the perturbed links.
     pub s_range: (f64, f64),
+    /// Normalised time at which the offsets are added to the arm's state.
+    pub onset: f64,
 }
 
 impl Default for Perturbation {
@@ -45,7 +51,16 @@ impl Default for Perturbation {
         Self {
             offsets: [0.0; 4],
             s_range: (0.0, 1.0),
+            onset: 0.0,
         }
+    }
+}
+
+impl Perturbation {
+    /// Whether a link range or an onset is given (what only the
+    /// time-directed system can honour).
+    pub fn is_localised(&self) -> bool {
+        self.s_range != (0.0, 1.0) || self.onset != 0.0
     }
 }
 
@@ -55,10 +70,32 @@ impl FromStr for Perturbation {
     fn from_str(text: &str) -> Result<Self, LearnError> {
         let bad = |m: String| LearnError::InvalidRequest(format!("--perturb '{text}': {m}"));
         let mut p = Perturbation::default();
-        let (pairs, range) = match text.split_once('@') {
-            Some((a, b)) => (a, Some(b)),
-            None => (text, None),
-        };
+        let mut sections = text.split('@');
+        let pairs = sections.next().unwrap_or_default();
+        let (mut range, mut onset) = (None, None);
+        for section in sections {
+            let section = section.trim();
+            if let Some(t) = section.strip_prefix("t=") {
+                if onset.replace(t).is_some() {
+                    return Err(bad("the onset @t=T is given twice".into()));
+                }
+            } else if range.replace(section).is_some() {
+                return Err(bad("the link range @S0:S1 is given twice".into()));
+            }
+        }
+        if let Some(t) = onset {
+            let t: f64 = t
+                .trim()
+                .parse()
+                .map_err(|_| bad(format!("onset '{t}' is not a number")))?;
+            if !(t.is_finite() && (0.0..=1.0).contains(&t)) {
+                return Err(bad(format!(
+                    "the onset t={} is outside [0, 1] (normalised time)",
+                    crate::model_format::show(t)
+                )));
+            }
+            p.onset = t;
+        }
         if let Some(r) = range {
             let (a, b) = r
                 .split_once(':')
@@ -101,6 +138,10 @@ impl FromStr for Perturbation {
         Ok(p)
     }
 }
+
+/// Why [`reproduce_static`] refuses a link range or an onset.
+pub const STATIC_LOCALISED: &str = "--perturb: a link range (@S0:S1) or an onset (@t=T) applies to \
+     --system time only; --system arm-index perturbs the base link of the static pose at every t";
 
 /// The arm over time.
 #[derive(Debug, Clone, PartialEq)]
@@ -213,12 +254,23 @@ struct Course<'a> {
 }
 
 /// Integrates `z'' = Kp (zr - z) + Kv (vr - z')` across the course's nodes
-/// from `z0`; returns z at every node.
-fn integrate(c: &Course<'_>, z0: Vector4<f64>) -> Vec<Vector4<f64>> {
+/// from `z0`, with `kick = (node, offset)` added to z on reaching that node;
+/// returns z at every node.
+fn integrate(
+    c: &Course<'_>,
+    z0: Vector4<f64>,
+    kick: Option<(usize, Vector4<f64>)>,
+) -> Vec<Vector4<f64>> {
     let n = c.x.len();
     let mut z = z0;
     let mut v = c.vr.first().copied().unwrap_or_else(Vector4::zeros);
     let mut out = Vec::with_capacity(n);
+    let kick_at = |i: usize, z: &mut Vector4<f64>| {
+        if let Some((_, offset)) = kick.filter(|k| k.0 == i) {
+            *z += offset;
+        }
+    };
+    kick_at(0, &mut z);
     out.push(z);
     for i in 0..n.saturating_sub(1) {
         let h = (c.x[i + 1] - c.x[i]) * c.scale;
@@ -235,6 +287,7 @@ fn integrate(c: &Course<'_>, z0: Vector4<f64>) -> Vec<Vector4<f64>> {
             v += (p * (r - z) + d * (rv - v)) * hs;
             z += v * hs;
         }
+        kick_at(i + 1, &mut z);
         out.push(z);
     }
     out
@@ -292,14 +345,14 @@ pub fn reproduce(model: &Model, perturb: &Perturbation) -> Result<Trajectory, Le
                 kp: gains.kp().col(j).copied().collect(),
                 kv: gains.kv().col(j).copied().collect(),
             };
-            let mut z0 = course.zr[0];
             let s = model.grid_s()[j];
-            if s >= perturb.s_range.0 - 1e-12 && s <= perturb.s_range.1 + 1e-12 {
-                for v in 0..4 {
-                    z0[v] += perturb.offsets[v] / scale[v + 2];
-                }
-            }
-            integrate(&course, z0)
+            let kick =
+                (s >= perturb.s_range.0 - 1e-12 && s <= perturb.s_range.1 + 1e-12).then(|| {
+                    let at = course.x.partition_point(|&x| x < perturb.onset - 1e-12);
+                    let offset = Vector4::from_fn(|v, _| perturb.offsets[v] / scale[v + 2]);
+                    (at.min(course.x.len() - 1), offset)
+                });
+            integrate(&course, course.zr[0], kick)
         })
         .collect();
     let poses: Vec<Vec<Vector4<f64>>> = (0..zhat.nt())
@@ -357,20 +410,24 @@ fn static_pose_at(
         kv: field.kv().row(i).to_vec(),
     };
     let sc = model.standardisation().scale();
-    let z0 = course.zr[0] + Vector4::from_fn(|v, _| offset[v] / sc[v + 2]);
-    integrate(&course, z0)
+    let kick = (0, Vector4::from_fn(|v, _| offset[v] / sc[v + 2]));
+    integrate(&course, course.zr[0], Some(kick))
         .iter()
         .map(|z| to_physical(model, z))
         .collect()
 }
 
 /// At every grid time, the static pose of the arm-index-directed system
-/// integrated from the base, with `perturb`'s offsets added at the base link
-/// (its arm-index range is ignored).
+/// integrated from the base, with `perturb`'s offsets added at the base link.
 ///
 /// # Errors
-/// As [`reproduce()`].
+/// [`LearnError::InvalidRequest`] for a perturbation with a link range or an
+/// onset (the static pose starts at the base at every t: neither has a
+/// meaning there); otherwise as [`reproduce()`].
 pub fn reproduce_static(model: &Model, perturb: &Perturbation) -> Result<Trajectory, LearnError> {
+    if perturb.is_localised() {
+        return Err(LearnError::InvalidRequest(STATIC_LOCALISED.into()));
+    }
     let zhat = standardised_mean(model);
     let poses: Vec<Vec<Vector4<f64>>> = (0..zhat.nt())
         .into_par_iter()
@@ -420,7 +477,14 @@ mod tests {
         let p: Perturbation = "theta_y=0.1, dl=-0.002@0.5:1".parse().unwrap();
         assert_eq!(p.offsets, [0.0, 0.1, 0.0, -0.002]);
         assert_eq!(p.s_range, (0.5, 1.0));
+        assert_eq!(p.onset, 0.0);
+        assert!(p.is_localised());
+        let p: Perturbation = "theta_x=0.2@t=0.9".parse().unwrap();
+        assert_eq!((p.offsets[0], p.s_range, p.onset), (0.2, (0.0, 1.0), 0.9));
+        let p: Perturbation = "theta_x=0.2@t=0.5@0:0.5".parse().unwrap();
+        assert_eq!((p.s_range, p.onset), ((0.0, 0.5), 0.5));
         assert_eq!("".parse::<Perturbation>().unwrap(), Perturbation::default());
+        assert!(!Perturbation::default().is_localised());
         for bad in [
             "theta_q=1",
             "theta_x",
@@ -428,6 +492,11 @@ mod tests {
             "theta_x=1@0.5",
             "theta_x=1@1:0",
             "dl=inf",
+            "theta_x=1@t=1.5",
+            "theta_x=1@t=-0.1",
+            "theta_x=1@t=x",
+            "theta_x=1@t=0.2@t=0.3",
+            "theta_x=1@0:1@0:0.5",
         ] {
             assert!(bad.parse::<Perturbation>().is_err(), "{bad}");
         }
@@ -449,18 +518,27 @@ mod tests {
             kp: vec![Matrix4::identity() * 400.0; n],
             kv: vec![Matrix4::identity() * 40.0; n],
         };
-        let z = integrate(&course, zr[0]);
+        let z = integrate(&course, zr[0], None);
         let err = z
             .iter()
             .zip(&zr)
             .map(|(a, b)| (a - b).norm())
             .fold(0.0, f64::max);
         assert!(err < 0.02, "tracking error {err}");
-        let z = integrate(&course, zr[0] + Vector4::repeat(0.5));
+        let z = integrate(&course, zr[0], Some((0, Vector4::repeat(0.5))));
         assert!(
             (z[n - 1] - zr[n - 1]).norm() < 0.01,
             "offset not pulled back"
         );
         assert!((z[0] - zr[0]).norm() > 0.9);
+        // A kick at node 30: the arm tracks until then, jumps by the offset
+        // there, and is pulled back before the end.
+        let z = integrate(&course, zr[0], Some((30, Vector4::repeat(0.5))));
+        assert!((z[29] - zr[29]).norm() < 0.02, "moved before the onset");
+        assert!((z[30] - zr[30]).norm() > 0.9, "no jump at the onset");
+        assert!(
+            (z[n - 1] - zr[n - 1]).norm() < 0.2,
+            "onset offset not pulled back"
+        );
     }
 }

@@ -62,6 +62,18 @@ pub const TARGETS: &[Target] = &[
         ext: "cbor",
         run: stiffness_model,
     },
+    Target {
+        name: "c3d",
+        kind: Kind::Binary,
+        ext: "c3d",
+        run: c3d,
+    },
+    Target {
+        name: "wide-csv",
+        kind: Kind::Csv,
+        ext: "csv",
+        run: wide_csv,
+    },
 ];
 
 /// The target named `name`.
@@ -121,6 +133,50 @@ fn demos_csv(bytes: &[u8]) -> Result<(), String> {
         }
         Err(e) => words(&e.to_string()),
     }
+}
+
+/// A motion-capture trial read from bytes (C3D or wide CSV, told apart by
+/// content as `learn --demos` does): either a clean error, or a trial whose
+/// shape is consistent and whose every point is finite metres.
+fn mocap_trial(bytes: &[u8], name: &str) -> Result<(), String> {
+    let settings = mocap_import::ImportSettings::default();
+    match mocap_import::read_trial_bytes(name, bytes, &settings) {
+        Ok((trial, _warnings)) => {
+            let (frames, markers) = (trial.n_frames(), trial.labels.len());
+            if frames == 0 || markers == 0 {
+                return Err(format!("accepted {frames} frames of {markers} markers"));
+            }
+            if trial.points.len() != frames * markers || trial.times.len() != frames {
+                return Err(format!(
+                    "inconsistent trial: {} points, {} times for {frames} x {markers}",
+                    trial.points.len(),
+                    trial.times.len()
+                ));
+            }
+            if !trial.times.iter().all(|t| t.is_finite()) {
+                return Err("a non-finite time accepted".into());
+            }
+            match trial
+                .points
+                .iter()
+                .flatten()
+                .flatten()
+                .find(|v| !v.is_finite())
+            {
+                Some(v) => Err(format!("a non-finite coordinate {v} accepted")),
+                None => Ok(()),
+            }
+        }
+        Err(e) => words(&e.to_string()),
+    }
+}
+
+fn c3d(bytes: &[u8]) -> Result<(), String> {
+    mocap_trial(bytes, "trial.c3d")
+}
+
+fn wide_csv(bytes: &[u8]) -> Result<(), String> {
+    mocap_trial(bytes, "trial.csv")
 }
 
 fn table(bytes: &[u8]) -> Result<(), String> {

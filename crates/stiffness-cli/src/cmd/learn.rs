@@ -24,8 +24,8 @@ use stiffness_learn::{
 
 use crate::CliError;
 use crate::cmd::components::{Components, parse_components};
-use crate::cmd::recordings::{MocapOptions, read_source};
 use crate::cmd::learn_limits;
+use crate::cmd::recordings::{MocapOptions, read_source};
 use crate::outdir::{self, FolderKind, OutDir};
 use crate::output::{format_csv, print_summary, write_atomic};
 
@@ -225,10 +225,13 @@ pub struct ReproduceArgs {
     /// Output: one row per (time, marker), columns time, marker, x, y, z.
     #[arg(long, value_name = "TRAJ.csv")]
     pub out: PathBuf,
-    /// Initial offset of the joint variables: `NAME=VALUE[,NAME=VALUE...][@S0:S1]`
+    /// Offset of the joint variables: `NAME=VALUE[,NAME=VALUE...][@S0:S1][@t=T]`
     /// with NAME in theta_x, theta_y, theta_z (rad), dl (m), optionally only on
-    /// the links with S0 <= s <= S1, e.g. "theta_y=0.2@0.5:1". Angles within
-    /// +-pi, dl within +-0.5 times a link's rest length (docs/limits.md).
+    /// the links with S0 <= s <= S1 and added at normalised time T (default 0,
+    /// the start; the first grid time >= T), e.g. "theta_y=0.2@0.5:1@t=0.9".
+    /// Range and onset apply to `--system time`; `arm-index` refuses them.
+    /// Angles within +-pi, dl within +-0.5 times a link's rest length
+    /// (docs/limits.md).
     #[arg(long, default_value = "", value_name = "SPEC")]
     pub perturb: String,
     /// Controller to run.
@@ -594,6 +597,9 @@ pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
 pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
     learn_limits::check_reproduce(args)?;
     let perturb: Perturbation = args.perturb.parse().map_err(learn_error)?;
+    if matches!(args.system, SystemArg::ArmIndex) && perturb.is_localised() {
+        return Err(CliError::input(stiffness_learn::STATIC_LOCALISED));
+    }
     let (model, _) = crate::cmd::gains::read_model(&args.model)?;
     learn_limits::check_perturbation(&perturb, &model)?;
     // The model passed validation; if its gains still drive the arm away,

@@ -67,7 +67,11 @@ pub struct Source {
 
 /// Reads `--demos FILES...`: one DEMOS.csv, or one or more motion-capture
 /// files; anything else (two DEMOS.csv files, a mix) is bad input.
-pub fn read_source(option: &str, paths: &[PathBuf], mocap: &MocapOptions) -> Result<Source, CliError> {
+pub fn read_source(
+    option: &str,
+    paths: &[PathBuf],
+    mocap: &MocapOptions,
+) -> Result<Source, CliError> {
     let [first, ..] = paths else {
         return Err(CliError::input(format!("{option}: no file given")));
     };
@@ -78,7 +82,10 @@ pub fn read_source(option: &str, paths: &[PathBuf], mocap: &MocapOptions) -> Res
         .iter()
         .map(|p| sniff(p).map(|f| (p, f)))
         .collect::<Result<Vec<_>, _>>()?;
-    let long: Vec<_> = formats.iter().filter(|(_, f)| *f == Format::DemosCsv).collect();
+    let long: Vec<_> = formats
+        .iter()
+        .filter(|(_, f)| *f == Format::DemosCsv)
+        .collect();
     if let Some((p, _)) = long.first() {
         if paths.len() > 1 {
             return Err(CliError::input(format!(
@@ -121,7 +128,9 @@ fn sniff(path: &std::path::Path) -> Result<Format, CliError> {
 /// The DEMOS.csv table of `trials`: demo `i + 1` for trial `i`, one row per
 /// recorded point, in frame order, markers base first.
 pub fn table_of(trials: &[Trial]) -> Table {
-    let header: Vec<String> = ["demo", "time", "marker", "x", "y", "z"].map(String::from).into();
+    let header: Vec<String> = ["demo", "time", "marker", "x", "y", "z"]
+        .map(String::from)
+        .into();
     let mut data = Vec::new();
     for (i, trial) in trials.iter().enumerate() {
         for (f, &t) in trial.times.iter().enumerate() {

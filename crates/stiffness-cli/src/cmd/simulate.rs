@@ -65,9 +65,9 @@ pub const SIM_PUSH_FORCE: Limit = Limit {
 };
 /// One entry of `--push-times`, and `--obstacle-time`.
 pub const SIM_TIME: Limit = Limit {
-    option: "--push-times/--obstacle-time",
+    option: "--obstacle-time",
     bounds: Bounds::closed(0.0, 1.0),
-    why: "normalised task time",
+    why: "normalised task time (each entry of `--push-times` too)",
 };
 /// `--sample-every`.
 pub const SIM_SAMPLE_EVERY: Limit = Limit {
@@ -96,21 +96,26 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = 4, value_name = "N")]
     pub substeps: usize,
     /// Gravity along the world's -z, m/s^2 (0: none). Range: 0 to 100.
-    #[arg(long, default_value_t = 0.0, value_name = "G")]
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "G",
+        allow_negative_numbers = true
+    )]
     pub gravity: f64,
-    /// Mass of the arm per metre of rest length, kg/m. Range: 1e-3 to 1e3.
+    /// Mass of the arm per metre of rest length, kg/m. Range: 0.001 to 1000.
     #[arg(long, default_value_t = 1.0, value_name = "KG_PER_M")]
     pub mass_per_metre: f64,
     /// Force of each push on the tip, N. Default: 10 % of the arm's weight
     /// (0.1 x mass x 9.81). Range: 1e-6 to 1e4.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub push_force: Option<f64>,
     /// Normalised times of the pushes, comma-separated, increasing, each in
     /// [0, 1]; `none` for no push.
     #[arg(long, default_value = "0.3,0.9", value_name = "T,...")]
     pub push_times: String,
-    /// Normalised time at which the obstacle meets the mean tip path, in
-    /// [0, 1]; `none` for no obstacle.
+    /// Normalised time at which the obstacle meets the mean tip path;
+    /// `none` for no obstacle. Range: 0 to 1.
     #[arg(long, default_value = "0.3", value_name = "T")]
     pub obstacle_time: String,
     /// Steps between two rows of the CSVs. Range: 1 to 100000.
