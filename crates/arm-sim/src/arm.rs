@@ -19,8 +19,15 @@
 //! with `E = [e_x, Rx e_y, Rx Ry e_z]` (intrinsic x-y-z angles); the arm
 //! converts both ways ([`ArmSim::read_state`], [`ArmSim::add_joint_velocity`]).
 //! Rapier's default joint damping (0.1 on every angular degree of freedom) is
-//! removed: the arm is passive and undamped, all stiffness and damping come
-//! from the controller.
+//! removed: the arm is undamped, all bending and torsional stiffness and all
+//! damping come from the controller. The elongations alone have a stiffness
+//! of their own, axial springs of the material's Young's modulus
+//! ([`ArmSpec::youngs_modulus`], rapier's implicit joint springs): without
+//! them the nearly massless prismatic joints, held only by the learned
+//! `Kp[dL, dL]` (about 10 1/s^2 on the fixtures' models), stretch under the
+//! chain's centrifugal and Coriolis forces, and the learned gains' large
+//! couplings from `dL` into the bending angles (up to 2e3 rad/s^2 per metre)
+//! turn that into a diverging bend (docs/results.md, "Closed loop").
 
 use continuum_kinematics::{Chain, LinkJoint, euler_from_rotation};
 use nalgebra::{Isometry3, Matrix3, Point3, Quaternion, UnitQuaternion, Vector3, Vector4};
@@ -47,6 +54,14 @@ pub struct ArmSpec {
     pub radius: f64,
     /// Gravity, m/s^2 in the world frame (zero: none).
     pub gravity: Vector3<f64>,
+    /// Young's modulus of the arm's material, Pa (zero: none): each
+    /// elongation `dL` gets the axial stiffness of a rod of the links'
+    /// radius, `E pi r^2 / (L0 / N)` N/m, integrated implicitly by the
+    /// engine, about the rest elongation [`ArmSim::set_axial_rest`] sets
+    /// (0 until set; [`crate::simulate`] sets it to the reference's `dL` every
+    /// step). Bending and torsion get none (their stiffness is the
+    /// controller's).
+    pub youngs_modulus: f64,
     /// Time step, seconds.
     pub dt: f64,
     /// Engine substeps per step (rapier's `num_solver_iterations`, whose
@@ -89,6 +104,13 @@ impl ArmSpec {
         if !(self.radius.is_finite() && self.radius > 0.0) {
             return bad("radius", self.radius, "must be finite and > 0");
         }
+        if !(self.youngs_modulus.is_finite() && (0.0..=1e12).contains(&self.youngs_modulus)) {
+            return bad(
+                "youngs_modulus",
+                self.youngs_modulus,
+                "must lie in [0, 1e12] Pa",
+            );
+        }
         if !self.gravity.iter().all(|g| g.is_finite()) {
             return bad("gravity", self.gravity.norm(), "must be finite");
         }
@@ -113,6 +135,11 @@ impl ArmSpec {
     /// Mass of one link, kg.
     pub fn link_mass(&self) -> f64 {
         self.mass_per_metre * self.link_length()
+    }
+
+    /// Passive axial stiffness of one link's elongation, N/m (module docs).
+    pub fn axial_stiffness(&self) -> f64 {
+        self.youngs_modulus * std::f64::consts::PI * self.radius * self.radius / self.link_length()
     }
 
     /// Total mass of the arm (links and tip body), kg.
@@ -261,6 +288,18 @@ impl ArmSim {
             let h = world
                 .insert_multibody_joint(parent, bodies[k], joint)
                 .ok_or_else(|| SimError::Internal(format!("rapier refused joint {k}")))?;
+            if k > 0 && spec.youngs_modulus > 0.0 {
+                // The elongation of link k - 1: the material's axial spring
+                // about the rest length (axis 0, the free linear x).
+                let (mb, link) = world
+                    .multibody_joints
+                    .get_mut(h)
+                    .ok_or_else(|| SimError::Internal(format!("no multibody joint {k}")))?;
+                mb.link_mut(link)
+                    .ok_or_else(|| SimError::Internal(format!("no multibody link {link}")))?
+                    .joint
+                    .set_spring(0, spec.axial_stiffness(), 0.0);
+            }
             handles.push(h);
         }
         let mut sim = Self {
@@ -456,6 +495,34 @@ impl ArmSim {
         Ok(())
     }
 
+    /// Sets the rest elongation of every link's axial spring (m, one per
+    /// link; no effect without a Young's modulus).
+    ///
+    /// # Errors
+    /// A wrong number of links (a bug).
+    pub fn set_axial_rest(&mut self, rest: &[f64]) -> Result<(), SimError> {
+        let n = self.spec.links;
+        if rest.len() != n {
+            return Err(SimError::Internal("wrong number of links".into()));
+        }
+        let k = self.spec.axial_stiffness();
+        if k == 0.0 {
+            return Ok(());
+        }
+        for j in 1..=n {
+            let (mb, link) = self
+                .world
+                .multibody_joints
+                .get_mut(self.joints[j])
+                .ok_or_else(|| SimError::Internal(format!("no multibody joint {j}")))?;
+            mb.link_mut(link)
+                .ok_or_else(|| SimError::Internal(format!("no multibody link {link}")))?
+                .joint
+                .set_spring(0, k, rest[j - 1]);
+        }
+        Ok(())
+    }
+
     /// Sets the external force on the tip body, N in the world frame (held
     /// until changed).
     pub fn set_tip_force(&mut self, force: Vector3<f64>) {
@@ -550,14 +617,23 @@ impl ArmSim {
             / self.spec.dt
     }
 
-    /// Kinetic plus gravitational potential energy of the arm, J.
+    /// Kinetic plus gravitational potential energy of the arm, plus the
+    /// elastic energy of its axial springs, J.
     pub fn energy(&self) -> f64 {
         let dt = self.spec.dt;
         let g = self.world.gravity;
-        self.bodies
+        let motion: f64 = self
+            .bodies
             .iter()
             .filter_map(|h| self.world.bodies.get(*h))
             .map(|rb| rb.kinetic_energy() + rb.gravitational_potential_energy(dt, g))
-            .sum()
+            .sum();
+        let k = self.spec.axial_stiffness();
+        let elastic: f64 = (1..self.joints.len())
+            .filter_map(|j| self.multibody_link(j).ok())
+            .filter_map(|(mb, link)| mb.link(link))
+            .map(|l| 0.5 * k * l.joint().coords()[0].powi(2))
+            .sum();
+        motion + elastic
     }
 }

@@ -33,6 +33,10 @@ pub struct ScenarioOptions {
     pub radius_fraction: f64,
     /// Gravity along the world's -z, m/s^2 (default 0: none).
     pub gravity: f64,
+    /// Young's modulus of the arm's material, Pa: the passive axial
+    /// stiffness of the elongations ([`ArmSpec::youngs_modulus`]; default
+    /// 3e5, the soft rod of the fixtures' demonstrations; 0: none).
+    pub youngs_modulus: f64,
     /// Time step, seconds (default 0.001).
     pub dt: f64,
     /// Engine substeps per step (default 4, rapier's default).
@@ -59,6 +63,7 @@ impl Default for ScenarioOptions {
             mass_per_metre: 1.0,
             radius_fraction: 0.02,
             gravity: 0.0,
+            youngs_modulus: 3e5,
             dt: 0.001,
             substeps: 4,
             push_times: vec![0.3, 0.9],
@@ -199,6 +204,7 @@ impl Scenario {
             mass_per_metre: o.mass_per_metre,
             radius: o.radius_fraction * l,
             gravity: Vector3::new(0.0, 0.0, -o.gravity),
+            youngs_modulus: o.youngs_modulus,
             dt: o.dt,
             substeps: o.substeps,
         };

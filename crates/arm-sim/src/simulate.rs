@@ -10,9 +10,12 @@
 //! (implicit in the controller's own terms, so any positive gains are stable
 //! at any step; with zero error and a constant reference `delta = 0`).
 //! `delta` is added to the multibody's generalized velocities (Euler rates
-//! turned into angular velocities), then rapier steps: gravity, the push on
-//! the tip and the obstacle's contact act through the engine's dynamics on
-//! top of the command.
+//! turned into angular velocities), the rest elongation of every link's axial
+//! spring is set to the reference's `dL` ([`ArmSim::set_axial_rest`]; the
+//! material holds the learned length), then rapier steps: gravity, the push
+//! on the tip, the obstacle's contact and the Coriolis and centrifugal forces
+//! of the moving chain act through the engine's dynamics on top of the
+//! command.
 
 use continuum_kinematics::{Chain, LinkJoint};
 use nalgebra::{Matrix4, Point3, Vector3, Vector4};
@@ -183,6 +186,7 @@ pub fn simulate(
     let mut q = vec![Vector4::zeros(); n];
     let mut dq = vec![Vector4::zeros(); n];
     let mut delta = vec![Vector4::zeros(); n];
+    let mut rest = vec![0.0; n];
     let mut joints = Vec::with_capacity(n);
     let mut trace = Trace {
         step_t: Vec::with_capacity(steps + 1),
@@ -231,8 +235,10 @@ pub fn simulate(
                 command(&target, &q[k], &dq[k], dt).ok_or(SimError::SingularStep { link: k, t })?;
             trace.peak_actuation = trace.peak_actuation.max(d.xyz().norm() / dt);
             delta[k] = d;
+            rest[k] = target.q[3];
         }
         sim.add_joint_velocity(&q, &delta)?;
+        sim.set_axial_rest(&rest)?;
         let push = push_at(t);
         sim.set_tip_force(push);
         sim.step()?;

@@ -16,6 +16,7 @@ fn spec(links: usize, gravity: f64) -> ArmSpec {
         mass_per_metre: 1.0,
         radius: 0.008,
         gravity: Vector3::new(0.0, 0.0, -gravity),
+        youngs_modulus: 0.0,
         dt: 0.001,
         substeps: 4,
     }
