@@ -212,7 +212,7 @@ pub fn simulate(
             trace.step_tip.push(sim.tip());
             trace.step_reference_tip.push(ref_tip);
             trace.step_contact_n.push(contact);
-            if step % settings.sample_every == 0 || step == steps {
+            if step.is_multiple_of(settings.sample_every) || step == steps {
                 let mut points = Vec::with_capacity(n + 1);
                 sim.points(&mut points);
                 trace.samples.push(Sample {
