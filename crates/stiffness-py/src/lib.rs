@@ -37,6 +37,7 @@
 mod convert;
 mod gmm;
 mod interrupt;
+mod learn;
 mod lqr;
 mod model;
 mod regression;
@@ -48,6 +49,8 @@ use pyo3::prelude::*;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<gmm::GaussianMixture>()?;
     m.add_class::<model::Model>()?;
+    m.add_function(wrap_pyfunction!(learn::learn, m)?)?;
+    m.add_function(wrap_pyfunction!(learn::learn_options, m)?)?;
     m.add_function(wrap_pyfunction!(model::load_model, m)?)?;
     m.add_function(wrap_pyfunction!(model::model_from_bytes, m)?)?;
     m.add_function(wrap_pyfunction!(regression::gmr_predict, m)?)?;

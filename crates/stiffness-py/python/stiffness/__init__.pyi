@@ -101,3 +101,34 @@ class Model:
     def warnings(self) -> list[str]: ...
 
 def load_model(path: Union[str, "PathLike[str]"]) -> Model: ...
+
+# Defaults and ranges: help(stiffness.learn) (the command line's
+# `stiffness learn --help`, the same values).
+def learn(
+    demos: Union[str, "PathLike[str]", Any],
+    /,
+    *,
+    seed: int = ...,
+    links: int = ...,
+    components: Union[int, str] = ...,
+    align: str = ...,
+    align_band: float = ...,
+    degree: Optional[int] = ...,
+    smoother: str = ...,
+    segments_t: int = ...,
+    segments_s: int = ...,
+    horizon: str = ...,
+    terminal: str = ...,
+    r: float = ...,
+    grid_t: int = ...,
+    train_s: int = ...,
+    norm: str = ...,
+    rest_length: Optional[float] = ...,
+    explore_end: Optional[float] = ...,
+    max_iter: int = ...,
+    tol: float = ...,
+    reg: float = ...,
+    n_init: int = ...,
+    boundary_band: float = ...,
+    base_frame: Union[str, Sequence[float]] = ...,
+) -> Model: ...
