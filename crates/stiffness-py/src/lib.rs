@@ -11,6 +11,9 @@
 //!   Gaussian, as the gmr package's `GMM.predict`.
 //! * `riccati.solve_continuous_are` / `solve_discrete_are` (riccati) with
 //!   SciPy's signatures, and the finite-horizon recursions (eq. 6-7).
+//! * `learn` (stiffness-learn, stiffness-io): the command line's `stiffness
+//!   learn` from a DEMOS.csv path or its columns, with its settings,
+//!   defaults, ranges and words, giving the model it writes.
 //! * `Model`, `load_model` (stiffness-learn): the learned gains in physical
 //!   units (`Kp = D Kp_z D⁻¹`) at any (t, s), the GMR mean and spread, the
 //!   model files of the command line both ways.

@@ -246,3 +246,8 @@ def test_learn_releases_the_gil():
     during = [t for t in ticks if t0 < t < t1]
     # With the GIL held the other thread could not tick at all.
     assert len(during) >= min(10, (t1 - t0) / 0.05)
+
+
+def test_defaults_are_the_clis(model_path):
+    """With no keyword, the model of `stiffness learn` with no option."""
+    assert stiffness.learn(DEMOS).to_bytes("cbor") == model_path.read_bytes()
