@@ -117,6 +117,8 @@ fn example_args(name: &str, scratch: &Path) -> Vec<String> {
         // N, K, iterations: a few milliseconds instead of the timing run's seconds.
         "em_timing" => ["20000", "4", "2"].map(String::from).to_vec(),
         "gmr_timing" => vec!["10000".into()],
+        // arm-sim: a 4-link model from the built-in demos, one run, one substep.
+        "timing" => ["4", "1", "1"].map(String::from).to_vec(),
         "arm_timing" => vec![
             "align".into(),
             "--demos".into(),

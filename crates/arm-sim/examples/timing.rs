@@ -3,6 +3,10 @@
 //! minimum and maximum of the runs, one thread.
 //!
 //! `cargo run --release -p arm-sim --example timing -- MODEL [REPEATS] [SUBSTEPS]`
+//!
+//! MODEL is a model file that `stiffness learn` wrote, or a number of links
+//! N: a model learned with N links from the built-in synthetic demonstrations
+//! (`stiffness demo`'s task), so that the example runs without any file.
 #![allow(clippy::print_stdout)]
 
 use std::time::Instant;
@@ -10,16 +14,33 @@ use std::time::Instant;
 use arm_sim::{
     ControllerKind, Disturbances, ModelController, RunSettings, Scenario, ScenarioOptions, simulate,
 };
-use stiffness_learn::Model;
+use stiffness_learn::{LearnSettings, Model, learn, synthetic};
+
+/// The model file at `arg`, or one learned with `arg` links from the
+/// built-in synthetic demonstrations.
+fn model_of(arg: &str) -> Result<Model, Box<dyn std::error::Error>> {
+    if let Ok(links) = arg.parse::<usize>() {
+        let demos = synthetic::generate(&synthetic::SyntheticConfig::default())?;
+        let settings = LearnSettings {
+            links,
+            ..LearnSettings::default()
+        }
+        .check()?;
+        return Ok(learn(&demos.recordings, &settings, &mut |_| {})?
+            .model()
+            .clone());
+    }
+    Ok(Model::from_bytes(&std::fs::read(arg)?)?)
+}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let path = args
         .next()
-        .ok_or("usage: timing MODEL [REPEATS] [SUBSTEPS]")?;
+        .ok_or("usage: timing MODEL|LINKS [REPEATS] [SUBSTEPS]")?;
     let repeats: usize = args.next().map_or(Ok(5), |s| s.parse())?;
     let substeps: usize = args.next().map_or(Ok(4), |s| s.parse())?;
-    let model = Model::from_bytes(&std::fs::read(&path)?)?;
+    let model = model_of(&path)?;
     let options = ScenarioOptions {
         substeps,
         ..ScenarioOptions::default()
