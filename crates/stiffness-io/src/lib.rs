@@ -51,6 +51,7 @@ pub mod model;
 pub mod outdir;
 pub mod output;
 pub mod show;
+pub mod summary;
 pub mod table;
 
 use std::io::Read;
