@@ -4,8 +4,9 @@
 //! ([`bench`](mod@bench)), the CI sequence ([`tasks`]), the fuzz harness ([`fuzz`]),
 //! the PNG renderings of every report figure ([`shots`]), the C library's
 //! header, installation and C++ example ([`capi`]), the Python package's
-//! build and test suite ([`python`]), and the check
-//! that the repository names no document outside it ([`refs`]).
+//! build and test suite ([`python`]), the check that the separately built
+//! members share the workspace's dependency features ([`features`]), and the
+//! check that the repository names no document outside it ([`refs`]).
 //!
 //! ```no_run
 //! use std::path::Path;
@@ -24,6 +25,7 @@ pub mod capi;
 pub mod cases;
 pub mod cbor;
 pub mod check;
+pub mod features;
 pub mod fuzz;
 pub mod model;
 pub mod outputs;

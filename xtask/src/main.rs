@@ -16,6 +16,7 @@ const USAGE: &str =
        cargo xtask bench [--quick] [-p CRATE]...
        cargo xtask bench --compare [--quick] [--runs N]
        cargo xtask ci
+       cargo xtask features   (xtask and the Python wheel share the workspace's dependency features)
        cargo xtask fuzz [--seconds N] [--target NAME]... [--seed S] [--bin PATH]
        cargo xtask shots DIR [--bin PATH] [--docs]
        cargo xtask capi --header | --check-header
@@ -52,6 +53,7 @@ fn run() -> Result<bool, String> {
         }
         "bench" => xtask::bench::run(args),
         "ci" => ci(),
+        "features" => xtask::features::check().map(|()| true),
         "fuzz" => xtask::fuzz::fuzz(&xtask::fuzz::parse_args(args)?),
         "shots" => xtask::shots::run(args),
         "capi" => xtask::capi::run(&xtask::capi::parse_args(args)?),

@@ -2,12 +2,14 @@
 //! Python package `stiffness` (crates/stiffness-py) built as a wheel by
 //! maturin, installed into a fresh virtual environment with its test
 //! dependencies from PyPI, and its pytest suite run against the command
-//! line (the binary `cargo build -p stiffness-cli` makes, in STIFFNESS_BIN).
+//! line (in STIFFNESS_BIN: the binary `cargo build -p stiffness-cli` makes,
+//! or the one `cargo xtask ci`'s test build made).
 //!
 //! Everything lives under `target/python/`: the venv, the wheel. The wheel
 //! is compiled into the workspace's own target folder with the same
-//! profile as the tests (dev by default), so the crates below it are
-//! reused, not rebuilt. The interpreter is `$PYTHON` or `python3` (>= 3.9).
+//! profile as the tests (dev by default) and, through
+//! crates/workspace-hack, the same dependency features, so the crates below
+//! it are reused, not rebuilt. The interpreter is `$PYTHON` or `python3` (>= 3.9).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -31,6 +33,9 @@ pub struct Python {
     pub keep_venv: bool,
     /// Build the wheel with the release profile (for timings) instead of dev.
     pub release: bool,
+    /// The command line to test against; `None` builds it
+    /// (`cargo build -p stiffness-cli`).
+    pub bin: Option<PathBuf>,
     /// Extra arguments for pytest.
     pub pytest_args: Vec<String>,
 }
@@ -107,15 +112,20 @@ pub fn python(p: &Python) -> Result<bool, String> {
         )?;
     }
     // The command line, the reference of the model tests.
-    let profile = if p.release { "release" } else { "debug" };
-    let mut build = vec!["build", "-p", "stiffness-cli"];
-    if p.release {
-        build.push("--release");
-    }
-    run_cargo(&build)?;
-    let bin = target
-        .join(profile)
-        .join(format!("stiffness{}", std::env::consts::EXE_SUFFIX));
+    let bin = match &p.bin {
+        Some(bin) => bin.clone(),
+        None => {
+            let profile = if p.release { "release" } else { "debug" };
+            let mut build = vec!["build", "-p", "stiffness-cli"];
+            if p.release {
+                build.push("--release");
+            }
+            run_cargo(&build)?;
+            target
+                .join(profile)
+                .join(format!("stiffness{}", std::env::consts::EXE_SUFFIX))
+        }
+    };
     let wheels = base.join("wheels");
     if wheels.exists() {
         std::fs::remove_dir_all(&wheels)

@@ -14,7 +14,7 @@ pub fn workspace_root() -> PathBuf {
         .map_or_else(|| here.to_path_buf(), Path::to_path_buf)
 }
 
-fn cargo() -> String {
+pub(crate) fn cargo() -> String {
     std::env::var("CARGO").unwrap_or_else(|_| "cargo".into())
 }
 
@@ -291,6 +291,8 @@ fn ci_steps(steps: &mut Steps) -> Result<bool, String> {
     run_cargo(&["fmt", "--all", "--check"])?;
     steps.begin("references outside the repository");
     crate::refs::check(&workspace_root())?;
+    steps.begin("one feature set (crates/workspace-hack)");
+    crate::features::check()?;
     steps.begin("C header (cbindgen, include/stiffness.h)");
     crate::capi::check_header()?;
     steps.begin("clippy");
@@ -313,8 +315,9 @@ fn ci_steps(steps: &mut Steps) -> Result<bool, String> {
         &prefix,
         &target_dir().join("debug").join(exe_name("stiffness")),
     )?;
+    // Type-checked, not built: whether they compile is the question.
     steps.begin("library crates without default features");
-    let mut args = vec!["build", "--no-default-features"];
+    let mut args = vec!["check", "--no-default-features"];
     for krate in FEATURED_CRATES {
         args.extend(["-p", krate]);
     }
@@ -343,7 +346,7 @@ fn ci_steps(steps: &mut Steps) -> Result<bool, String> {
     steps.begin("fuzz smoke run");
     let f = crate::fuzz::Fuzz {
         seconds: CI_FUZZ_SECONDS,
-        bin: Some(bin),
+        bin: Some(bin.clone()),
         // A fixed seed, as for the property tests: a red CI must be a real
         // regression, replayable; `cargo xtask fuzz` draws a new seed.
         seed: Some(CI_FUZZ_SEED),
@@ -353,7 +356,11 @@ fn ci_steps(steps: &mut Steps) -> Result<bool, String> {
         return Ok(false);
     }
     steps.begin("python package (wheel, fresh venv, pytest)");
-    if !crate::python::python(&crate::python::Python::default())? {
+    let py = crate::python::Python {
+        bin: Some(bin),
+        ..crate::python::Python::default()
+    };
+    if !crate::python::python(&py)? {
         return Ok(false);
     }
     steps.begin("package");
