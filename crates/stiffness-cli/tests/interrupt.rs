@@ -1,7 +1,8 @@
 //! Interrupted and repeated runs through the binary (docs/limits.md): SIGINT
 //! removes the run's temporary files and the folders it created and exits
 //! with 130; a run into a folder holding an earlier run leaves either run
-//! whole, never a mix of the two.
+//! whole, never a mix of the two; a second run into a folder another run is
+//! writing fails at once; temporary folders of dead runs are removed.
 
 #![cfg(unix)]
 #![allow(clippy::unwrap_used)]
@@ -209,6 +210,77 @@ fn a_run_into_an_earlier_runs_folder_never_mixes_the_two() {
         std::fs::read_to_string(dir.join("out/notes.txt")).unwrap(),
         "mine"
     );
+    assert!(!has_temp(&dir), "{:?}", tree(&dir));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_second_run_into_a_busy_folder_fails_at_once_and_the_first_finishes_whole() {
+    let dir = scratch("busy");
+    let mut first = spawn(
+        &dir,
+        &[
+            "--threads",
+            "1",
+            "demo",
+            "--out",
+            "out",
+            "--n-demos",
+            "40",
+            "--quiet",
+        ],
+    );
+    let started = wait_for(&mut first, || {
+        tree(&dir).iter().any(|p| p.starts_with(".out.stiffness-"))
+    });
+    assert!(started, "the first run ended before it began writing");
+    let second = Command::new(bin())
+        .args(["demo", "--out", "out", "--quiet"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("error: --out out: another stiffness run is writing into this folder"),
+        "{err}"
+    );
+    let status = first.wait().unwrap();
+    assert!(status.success(), "the first run failed");
+    verify(&dir.join("out")).unwrap();
+    assert!(!has_temp(&dir), "{:?}", tree(&dir));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_next_run_removes_the_temporary_folder_of_a_killed_run() {
+    let dir = scratch("stale");
+    // What a run killed with SIGKILL leaves: its temporary folder, named after
+    // its (now gone) process.
+    let stale = dir.join(".out.stiffness-4000000001.tmp");
+    std::fs::create_dir_all(stale.join("figures")).unwrap();
+    std::fs::write(stale.join("summary.json"), "{").unwrap();
+    let out = Command::new(bin())
+        .args([
+            "--threads",
+            "1",
+            "demo",
+            "--out",
+            "out",
+            "--no-report",
+            "--quiet",
+        ])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!stale.exists(), "{:?}", tree(&dir));
+    verify(&dir.join("out")).unwrap();
     assert!(!has_temp(&dir), "{:?}", tree(&dir));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -19,6 +19,15 @@
 //! - A failed run (an error, a panic) removes the temporary folder and every
 //!   folder it created for the target (`a/b/c` included) when dropped; on
 //!   SIGINT/SIGTERM [`crate::cleanup`] does the same.
+//! - One run at a time: [`OutDir::begin`] takes an advisory lock on
+//!   `.NAME.stiffness.lock` beside the target and holds it until the
+//!   [`OutDir`] is dropped, which removes the file; a second run into the
+//!   same folder fails at once ([`busy_message`]). A run that opened the
+//!   file just before its holder removed it sees that the path no longer
+//!   names what it locked, and opens it again. Holding the lock, `begin`
+//!   removes the temporary folders (`.NAME.stiffness-PID.tmp`) of earlier
+//!   runs into the same target: their runs are gone (a killed process
+//!   releases its lock; its lock file, left by SIGKILL, is reused).
 //!
 //! ```
 //! use stiffness_io::outdir::{OutDir, FolderKind, verify};
@@ -158,8 +167,99 @@ pub struct OutDir {
     temp: PathBuf,
     temp_token: Option<Token>,
     created: Vec<Token>,
+    /// The lock file, removed when the run ends (before the lock is
+    /// released: `_lock` is dropped after `drop` ran).
+    lock_token: Option<Token>,
     manifest: Vec<ManifestEntry>,
     foreign: Vec<String>,
+    /// Held for the whole run; released when dropped.
+    _lock: fs::File,
+}
+
+/// The error line of a run that finds `target` locked by another run.
+pub fn busy_message(target: &Path, lock: &Path) -> String {
+    format!(
+        "--out {}: another stiffness run is writing into this folder (it holds {}); \
+         wait for it to finish or choose another --out",
+        target.display(),
+        lock.display()
+    )
+}
+
+/// Opens (creating it if needed) and locks the lock file of a target.
+///
+/// The file is removed when its run ends, so a run may open a lock file that
+/// its holder unlinks a moment later; locking an unlinked file would let two
+/// runs in. After locking, the path must still name the locked file, else
+/// the open is retried (a few times: each retry means another run came and
+/// went).
+fn take_lock(target: &Path, lock: &Path) -> Result<fs::File, Error> {
+    for _ in 0..8 {
+        let file = fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(lock)
+            .map_err(|e| io_error("create the lock file", lock, &e))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(fs::TryLockError::WouldBlock) => {
+                return Err(Error::other(busy_message(target, lock)));
+            }
+            Err(fs::TryLockError::Error(e)) => return Err(io_error("lock", lock, &e)),
+        }
+        if same_file(&file, lock) {
+            return Ok(file);
+        }
+    }
+    Err(Error::other(busy_message(target, lock)))
+}
+
+/// Whether `path` still names the open `file`.
+#[cfg(unix)]
+fn same_file(file: &fs::File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (file.metadata(), fs::metadata(path)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+/// Whether `path` still names the open `file` (elsewhere a file that is open
+/// cannot be removed, so it does).
+#[cfg(not(unix))]
+fn same_file(_file: &fs::File, path: &Path) -> bool {
+    path.exists()
+}
+
+/// Removes the temporary folders `.NAME.stiffness-PID.tmp` in `parent` (the
+/// caller holds the target's lock, so their runs are gone); best effort.
+fn remove_stale_temps(parent: &Path, name: &str) {
+    let dir = if parent.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        parent
+    };
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    let prefix = format!(".{name}.stiffness-");
+    for entry in entries.flatten().take(MAX_LISTED) {
+        let file_name = entry.file_name();
+        let Some(pid) = file_name
+            .to_str()
+            .and_then(|f| f.strip_prefix(&prefix))
+            .and_then(|f| f.strip_suffix(".tmp"))
+        else {
+            continue;
+        };
+        if !pid.is_empty()
+            && pid.bytes().all(|b| b.is_ascii_digit())
+            && entry.file_type().is_ok_and(|t| t.is_dir())
+        {
+            let _ = fs::remove_dir_all(entry.path());
+        }
+    }
 }
 
 fn io_error(what: &str, path: &Path, e: &std::io::Error) -> Error {
@@ -214,10 +314,25 @@ impl OutDir {
                 ))
             })?
         };
+        let lock_path = parent.join(format!(".{name}.stiffness.lock"));
+        let lock = match take_lock(target, &lock_path) {
+            Ok(lock) => lock,
+            Err(e) => {
+                for t in created.into_iter().rev() {
+                    reg.remove(t);
+                }
+                return Err(e);
+            }
+        };
+        // Registered only once held: a refused run leaves the other run's
+        // lock file alone. Removed when the run ends, committed or not.
+        let lock_token = reg.register(Kind::TempFile, &lock_path);
+        remove_stale_temps(&parent, &name);
         let temp = parent.join(format!(".{name}.stiffness-{}.tmp", std::process::id()));
         let temp_token = reg.register(Kind::TempDir, &temp);
         if let Err(e) = fs::create_dir(&temp) {
             reg.remove(temp_token);
+            reg.remove(lock_token);
             for t in created.into_iter().rev() {
                 reg.remove(t);
             }
@@ -230,8 +345,10 @@ impl OutDir {
             temp,
             temp_token: Some(temp_token),
             created,
+            lock_token: Some(lock_token),
             manifest: Vec::new(),
             foreign,
+            _lock: lock,
         })
     }
 
@@ -383,10 +500,14 @@ impl OutDir {
 
 impl Drop for OutDir {
     /// A run that did not commit leaves nothing: the temporary folder and the
-    /// folders created for the target are removed.
+    /// folders created for the target are removed. Committed or not, the
+    /// lock file goes (then the lock is released).
     fn drop(&mut self) {
         let mut reg = cleanup::lock();
         if let Some(t) = self.temp_token.take() {
+            reg.remove(t);
+        }
+        if let Some(t) = self.lock_token.take() {
             reg.remove(t);
         }
         for t in self.created.drain(..).rev() {
@@ -518,6 +639,86 @@ mod tests {
 
     fn names(dir: &Path) -> Vec<String> {
         list_files(dir)
+    }
+
+    #[test]
+    fn a_second_run_into_the_same_folder_fails_at_once_and_the_first_is_whole() {
+        let d = scratch("busy");
+        let target = d.join("out");
+        let mut first = OutDir::begin(&target, &KIND).unwrap();
+        let err = OutDir::begin(&target, &KIND).unwrap_err();
+        assert!(!err.is_input());
+        assert!(
+            err.to_string()
+                .contains("another stiffness run is writing into this folder"),
+            "{err}"
+        );
+        first.write("model.cbor", b"m").unwrap();
+        let mut summary = json!({});
+        first.commit(&mut summary).unwrap();
+        assert_eq!(verify(&target).unwrap().len(), 1);
+        // The lock went with the first run, and its file too.
+        assert!(!d.join(".out.stiffness.lock").exists());
+        let again = OutDir::begin(&target, &KIND).unwrap();
+        assert!(
+            d.join(".out.stiffness.lock").is_file(),
+            "held while it runs"
+        );
+        drop(again);
+        assert_eq!(names(&d), ["out/model.cbor", "out/summary.json"]);
+    }
+
+    #[test]
+    fn a_locked_folder_in_a_new_parent_leaves_no_debris_when_refused() {
+        let d = scratch("busy-new");
+        let target = d.join("new/out");
+        let first = OutDir::begin(&target, &KIND).unwrap();
+        assert!(OutDir::begin(&target, &KIND).is_err());
+        drop(first);
+        assert!(names(&d).is_empty(), "{:?}", names(&d));
+        assert!(!d.join("new").exists());
+    }
+
+    #[test]
+    fn a_lock_file_removed_by_its_run_is_not_locked_by_the_next() {
+        let d = scratch("unlinked");
+        let target = d.join("out");
+        let lock = d.join(".out.stiffness.lock");
+        // A lock file a killed run left (SIGKILL removes nothing) is reused.
+        fs::write(&lock, b"").unwrap();
+        let first = OutDir::begin(&target, &KIND).unwrap();
+        // What a second run sees between opening the file and locking it,
+        // if the first run ended meanwhile: the path names another file.
+        let opened = fs::File::open(&lock).unwrap();
+        drop(first);
+        assert!(!lock.exists());
+        assert!(opened.try_lock().is_ok(), "the unlinked file is free");
+        assert!(!same_file(&opened, &lock));
+        let second = OutDir::begin(&target, &KIND).unwrap();
+        assert!(same_file(&fs::File::open(&lock).unwrap(), &lock));
+        assert!(
+            OutDir::begin(&target, &KIND).is_err(),
+            "the path's file is held"
+        );
+        drop(second);
+    }
+
+    #[test]
+    fn temporary_folders_of_dead_runs_are_removed_by_the_next_run() {
+        let d = scratch("stale");
+        let stale = d.join(".out.stiffness-4000001.tmp");
+        fs::create_dir_all(stale.join("figures")).unwrap();
+        fs::write(stale.join("figures/a.svg"), b"<svg/>").unwrap();
+        // Not ours to touch: another target's, and a name with no PID.
+        let other = d.join(".other.stiffness-4000002.tmp");
+        let odd = d.join(".out.stiffness-x.tmp");
+        fs::create_dir_all(&other).unwrap();
+        fs::create_dir_all(&odd).unwrap();
+        let mut dir = OutDir::begin(&d.join("out"), &KIND).unwrap();
+        assert!(!stale.exists());
+        assert!(other.is_dir() && odd.is_dir());
+        dir.write("model.cbor", b"m").unwrap();
+        dir.commit(&mut json!({})).unwrap();
     }
 
     #[test]
