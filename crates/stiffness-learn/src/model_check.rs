@@ -169,10 +169,11 @@ impl Model {
                 show(self.rest_length)
             ));
         }
-        if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
+        if !crate::ranges::DURATION_S.contains_real(self.duration_s) {
             return bad(format!(
-                "duration_s must be a positive number of seconds (got {})",
-                show(self.duration_s)
+                "duration_s is {}, out of range: must be {} seconds",
+                show(self.duration_s),
+                crate::ranges::DURATION_S.text()
             ));
         }
         if !self.base.translation.iter().all(|v| v.is_finite()) {

@@ -14,7 +14,7 @@
 //! ```
 
 use crate::model_format::show;
-use crate::{LearnSettings, SmootherKind};
+use crate::{LearnSettings, Recordings, SmootherKind};
 
 /// A valid range.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -163,6 +163,52 @@ pub const REG: Bounds = Bounds::closed(1e-8, 1e6);
 pub const ALIGN_BAND: Bounds = Bounds::above(0.0, 1.0);
 /// Rest length of the arm in metres.
 pub const REST_LENGTH: Bounds = Bounds::above(0.0, 1000.0);
+/// Duration of each demonstration in seconds (the mean is the controller's
+/// time scale). Beyond an hour the Riccati stages fail or slow down: at
+/// 4.2e5 s the finite-horizon recursion did not converge, and the Riccati
+/// ODE's time grows linearly with the duration (25 s at 4.2e4 s).
+pub const DURATION_S: Bounds = Bounds::closed(1e-3, 3600.0);
+
+/// A demonstration whose duration is outside [`DURATION_S`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DurationOutOfRange {
+    /// The demo's id.
+    pub demo: i64,
+    /// Its duration in seconds (last minus first sample time).
+    pub seconds: f64,
+}
+
+impl std::fmt::Display for DurationOutOfRange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "demo {} lasts {} s; learn accepts demonstrations from {} s (are the times in seconds?)",
+            self.demo,
+            show(self.seconds),
+            DURATION_S.text()
+        )
+    }
+}
+
+/// Holds every demonstration's duration to [`DURATION_S`].
+///
+/// # Errors
+/// The first demo out of range.
+pub fn check_durations(rec: &Recordings) -> Result<(), DurationOutOfRange> {
+    for d in &rec.demos {
+        let (Some(first), Some(last)) = (d.times.first(), d.times.last()) else {
+            continue;
+        };
+        let seconds = last - first;
+        if !DURATION_S.contains_real(seconds) {
+            return Err(DurationOutOfRange {
+                demo: d.id,
+                seconds,
+            });
+        }
+    }
+    Ok(())
+}
 
 /// A setting out of its range: which (its path in a model file,
 /// `settings.gmm.components`), its value as written in messages, the range.
@@ -247,6 +293,31 @@ pub fn check_settings(s: &LearnSettings) -> Result<(), OutOfRange> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn durations_beyond_an_hour_are_refused_naming_the_demo() {
+        use continuum_kinematics::Demo;
+        let demo = |id, last: f64| Demo {
+            id,
+            times: vec![0.0, last],
+            markers: vec![Vec::new(); 2],
+        };
+        let rec = |last| Recordings {
+            demos: vec![demo(4, 2.0), demo(7, last)],
+            n_markers: 0,
+        };
+        assert!(check_durations(&rec(3600.0)).is_ok());
+        assert!(check_durations(&rec(1e-3)).is_ok());
+        let e = check_durations(&rec(3600.5)).unwrap_err();
+        assert_eq!(e.demo, 7);
+        assert_eq!(
+            e.to_string(),
+            "demo 7 lasts 3600.5 s; learn accepts demonstrations from 0.001 to 3600 s \
+             (are the times in seconds?)"
+        );
+        assert_eq!(check_durations(&rec(5e-4)).unwrap_err().demo, 7);
+        assert!(check_durations(&rec(f64::NAN)).is_err());
+    }
+
     use super::*;
 
     #[test]

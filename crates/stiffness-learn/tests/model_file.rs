@@ -222,6 +222,14 @@ fn non_finite_numbers_in_cbor_are_refused_by_field() {
     *cbor_field(&mut v, "duration_s") = ciborium::Value::Float(f64::INFINITY);
     let e = read_cbor(&v).unwrap_err();
     assert!(e.contains("duration_s"), "{e}");
+    // Beyond the documented range of demonstration durations.
+    let mut v = cbor_value(m);
+    *cbor_field(&mut v, "duration_s") = ciborium::Value::Float(4.2e5);
+    let e = read_cbor(&v).unwrap_err();
+    assert!(
+        e.contains("duration_s is 420000, out of range: must be 0.001 to 3600 seconds"),
+        "{e}"
+    );
     // A CBOR text string where the map should be.
     let e = read_cbor(&ciborium::Value::Text("model".into())).unwrap_err();
     assert!(

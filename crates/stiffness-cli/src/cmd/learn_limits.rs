@@ -17,10 +17,6 @@ use crate::limits::show;
 use crate::output::check_out_file;
 use crate::{CliError, limits, memory};
 
-/// Shortest and longest demonstration `learn` accepts, in seconds (the
-/// controller runs on the mean duration: gains scale with its inverse square).
-pub const DURATION_RANGE: (f64, f64) = (1e-3, 1e6);
-
 /// The longest demo `demo` synthesises (4 s mean, +-0.5 s), for its estimate.
 const DEMO_MAX_DURATION_S: f64 = 4.5;
 
@@ -170,22 +166,8 @@ pub fn check_learn_data(m: &MethodOptions, rec: &Recordings, src: &str) -> Resul
         memory::learn(&learn_sizes(m, rec.demos.len(), samples, rec.n_markers))
             + align_and_selection_bytes(m, samples, rec.n_markers),
     )?;
-    for d in &rec.demos {
-        let (Some(first), Some(last)) = (d.times.first(), d.times.last()) else {
-            continue;
-        };
-        let duration = last - first;
-        if !(DURATION_RANGE.0..=DURATION_RANGE.1).contains(&duration) {
-            return Err(CliError::input(format!(
-                "{src}: demo {} lasts {} s; learn accepts demonstrations from {} to {} s \
-                 (are the times in seconds?)",
-                d.id,
-                show(duration),
-                show(DURATION_RANGE.0),
-                show(DURATION_RANGE.1)
-            )));
-        }
-    }
+    stiffness_learn::ranges::check_durations(rec)
+        .map_err(|e| CliError::input(format!("{src}: {e}")))?;
     if let Some(l) = m.rest_length {
         super::joints::check_rest_length(l, rec, src)?;
     }
