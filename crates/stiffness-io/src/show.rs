@@ -4,21 +4,9 @@
 /// to the same `f64`): `0.5`, `1e300` rather than three hundred digits.
 pub use stiffness_learn::show;
 
-/// Most characters of user text echoed in a message.
-pub const MAX_ECHO: usize = 60;
-
-/// User text as echoed in a message: whole when at most [`MAX_ECHO`]
-/// characters, else its start and how long it is
-/// (`1111...1111 (100000 characters)`), so that one bad value cannot make
-/// an error line of any length.
-pub fn shorten(text: &str) -> String {
-    let n = text.chars().count();
-    if n <= MAX_ECHO {
-        return text.to_string();
-    }
-    let head: String = text.chars().take(MAX_ECHO).collect();
-    format!("{head}... ({n} characters)")
-}
+/// User text as echoed in a message, at most [`MAX_ECHO`] characters of it
+/// (`1111...1111 (100000 characters)`).
+pub use stiffness_learn::{MAX_ECHO, shorten};
 
 #[cfg(test)]
 mod tests {

@@ -131,7 +131,7 @@ pub use gains_at::PhysicalGains;
 pub use mean_at::MeanState;
 pub use metrics::{FINAL_PHASE_START, ReproductionMetrics, reproduction_metrics};
 pub use model::{BasePose, MODEL_FORMAT, MODEL_VERSION, Model};
-pub use model_format::{ModelFormat, show};
+pub use model_format::{MAX_ECHO, ModelFormat, shorten, show};
 pub use nalgebra::{Matrix4, Point3, Vector4};
 pub use pipeline::{
     AlignmentStats, DemoQuartiles, LearnStats, Learned, StageSeconds, check_recordings, learn,

@@ -95,6 +95,22 @@ pub fn show(v: f64) -> String {
     }
 }
 
+/// Most characters of user text echoed in a message.
+pub const MAX_ECHO: usize = 60;
+
+/// User text as echoed in a message: whole when at most [`MAX_ECHO`]
+/// characters, else its start and how long it is
+/// (`1111...1111 (100000 characters)`), so that one bad value cannot make
+/// an error line of any length.
+pub fn shorten(text: &str) -> String {
+    let n = text.chars().count();
+    if n <= MAX_ECHO {
+        return text.to_string();
+    }
+    let head: String = text.chars().take(MAX_ECHO).collect();
+    format!("{head}... ({n} characters)")
+}
+
 /// The start of every reading error: the file is not a model at all.
 pub(crate) const NOT_A_MODEL: &str = "not a stiffness model file";
 

@@ -68,7 +68,9 @@ impl FromStr for Perturbation {
     type Err = LearnError;
 
     fn from_str(text: &str) -> Result<Self, LearnError> {
-        let bad = |m: String| LearnError::InvalidRequest(format!("--perturb '{text}': {m}"));
+        use crate::model_format::shorten;
+        let bad =
+            |m: String| LearnError::InvalidRequest(format!("--perturb '{}': {m}", shorten(text)));
         let mut p = Perturbation::default();
         let mut sections = text.split('@');
         let pairs = sections.next().unwrap_or_default();
@@ -87,7 +89,7 @@ impl FromStr for Perturbation {
             let t: f64 = t
                 .trim()
                 .parse()
-                .map_err(|_| bad(format!("onset '{t}' is not a number")))?;
+                .map_err(|_| bad(format!("onset '{}' is not a number", shorten(t))))?;
             if !(t.is_finite() && (0.0..=1.0).contains(&t)) {
                 return Err(bad(format!(
                     "the onset t={} is outside [0, 1] (normalised time)",
@@ -103,11 +105,11 @@ impl FromStr for Perturbation {
             let a: f64 = a
                 .trim()
                 .parse()
-                .map_err(|_| bad(format!("'{a}' is not a number")))?;
+                .map_err(|_| bad(format!("'{}' is not a number", shorten(a))))?;
             let b: f64 = b
                 .trim()
                 .parse()
-                .map_err(|_| bad(format!("'{b}' is not a number")))?;
+                .map_err(|_| bad(format!("'{}' is not a number", shorten(b))))?;
             if !(a.is_finite() && b.is_finite() && a <= b) {
                 return Err(bad("the range needs finite S0 <= S1".into()));
             }
@@ -116,22 +118,22 @@ impl FromStr for Perturbation {
         for item in pairs.split(',').map(str::trim).filter(|s| !s.is_empty()) {
             let (name, value) = item
                 .split_once('=')
-                .ok_or_else(|| bad(format!("'{item}' is not NAME=VALUE")))?;
+                .ok_or_else(|| bad(format!("'{}' is not NAME=VALUE", shorten(item))))?;
             let idx = JOINT_NAMES
                 .iter()
                 .position(|n| *n == name.trim())
                 .ok_or_else(|| {
                     bad(format!(
                         "unknown joint variable '{}' (theta_x, theta_y, theta_z, dl)",
-                        name.trim()
+                        shorten(name.trim())
                     ))
                 })?;
             let v: f64 = value
                 .trim()
                 .parse()
-                .map_err(|_| bad(format!("'{value}' is not a number")))?;
+                .map_err(|_| bad(format!("'{}' is not a number", shorten(value))))?;
             if !v.is_finite() {
-                return Err(bad(format!("'{value}' is not finite")));
+                return Err(bad(format!("'{}' is not finite", shorten(value))));
             }
             p.offsets[idx] += v;
         }
@@ -471,6 +473,26 @@ fn trajectory_of(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_long_perturbation_is_echoed_shortened() {
+        let long = format!("theta_x={}", "7".repeat(100_000));
+        let e = long.parse::<Perturbation>().unwrap_err().to_string();
+        // 'theta_x=777...' is not finite: both echoes shortened.
+        assert!(e.len() < 300, "{} characters", e.len());
+        assert!(
+            e.contains("(100008 characters)") && e.contains("(100000 characters)"),
+            "{e}"
+        );
+        let e = format!("theta_x=1@{}", "x".repeat(5000))
+            .parse::<Perturbation>()
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.len() < 300 && e.ends_with("the range must read S0:S1"),
+            "{e}"
+        );
+    }
 
     #[test]
     fn perturbation_syntax() {
