@@ -254,42 +254,25 @@ pub const DEMO_NOISE: Limit = limit(
 
 // reproduce
 /// `reproduce --perturb` angles (theta_x, theta_y, theta_z).
-pub const PERTURB_ANGLE: Limit = limit(
-    "--perturb theta",
-    Bounds::closed(-std::f64::consts::PI, std::f64::consts::PI),
-    "radians",
-);
+pub const PERTURB_ANGLE: Limit =
+    limit("--perturb theta", stiffness_io::reproduce::ANGLE, "radians");
 /// `reproduce --perturb dl`, as a fraction of a link's rest length L0/N.
 pub const PERTURB_DL_FRACTION: Limit = limit(
     "--perturb dl",
-    Bounds::open(-0.5, 0.5),
+    stiffness_io::reproduce::DL_FRACTION,
     "times the model's link rest length L0/N, so that every link keeps a positive length",
 );
 
-/// Largest `--threads` as a multiple of the available parallelism.
-pub const THREADS_PER_CORE: usize = 8;
-/// Largest `--threads` on any machine.
-pub const MAX_THREADS: usize = 1024;
-
-/// The largest `--threads` on this machine: [`THREADS_PER_CORE`] x the
-/// available parallelism, at most [`MAX_THREADS`].
-pub fn max_threads() -> usize {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    cores.saturating_mul(THREADS_PER_CORE).min(MAX_THREADS)
-}
+/// `--threads`: 1 to [`max_threads`] (stiffness-io's `threads`, shared with
+/// the Python package).
+pub use stiffness_io::threads::{MAX_THREADS, THREADS_PER_CORE, max_threads};
 
 /// Checks `--threads`: 1 to [`max_threads`].
 pub fn check_threads(n: usize) -> Result<usize, CliError> {
-    let max = max_threads();
-    if (1..=max).contains(&n) {
-        Ok(n)
-    } else {
-        Err(CliError::input(format!(
-            "--threads {n} is out of range: must be an integer from 1 to {max} \
-             ({THREADS_PER_CORE} x the {} available cores, at most {MAX_THREADS})",
-            std::thread::available_parallelism().map_or(1, |c| c.get())
-        )))
-    }
+    Ok(stiffness_io::threads::check_threads(
+        n,
+        stiffness_io::naming::Naming::Cli,
+    )?)
 }
 
 /// Every command's numeric options and their ranges (`--threads` and

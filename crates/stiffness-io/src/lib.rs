@@ -14,6 +14,13 @@
 //! - [`output`]: atomic single files, CSV formatting, the finite-number
 //!   guard of JSON values; [`outdir`]: output folders written whole with a
 //!   manifest; [`cleanup`]: what an interrupted run removes.
+//! - The checks and steps every front end (the command line, the Python
+//!   package) applies the same way, with its own option names
+//!   ([`naming`]): [`memory`] (the estimates and the memory limit),
+//!   [`threads`], [`source`] (DEMOS.csv or motion-capture files), [`drop`]
+//!   (rows left out), [`learn_check`] (the recordings against the
+//!   settings), [`reproduce`] (the controller driving the arm) and
+//!   [`report`] (the HTML report of a learning run).
 //!
 //! No paper equation is implemented here: the crate moves the numbers of
 //! the method (the recordings of section II, the mixture of eq. (1)-(2), the
@@ -44,15 +51,23 @@
 
 pub mod cleanup;
 pub mod demos;
+pub mod drop;
 mod error;
 pub mod gains;
 pub mod gmm;
+pub mod learn_check;
+pub mod memory;
 pub mod model;
+pub mod naming;
 pub mod outdir;
 pub mod output;
+pub mod report;
+pub mod reproduce;
 pub mod show;
+pub mod source;
 pub mod summary;
 pub mod table;
+pub mod threads;
 
 use std::io::Read;
 use std::path::Path;

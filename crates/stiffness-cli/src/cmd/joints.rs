@@ -14,7 +14,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
-use continuum_kinematics::{KinematicsError, estimate_rest_length, extract_recordings, link_s};
+use continuum_kinematics::{KinematicsError, extract_recordings, link_s};
 use rayon::prelude::*;
 use serde_json::json;
 
@@ -41,30 +41,8 @@ pub struct JointsArgs {
     pub rest_length: Option<f64>,
 }
 
-/// Checks `--rest-length` against the recorded arm: within a factor
-/// [`REST_LENGTH_FACTOR`] of the median arc length of the samples' marker
-/// curves (a value farther off is a unit error, and the elongations `dl`
-/// would lose every digit to it).
-pub fn check_rest_length(
-    rest_length: f64,
-    rec: &continuum_kinematics::Recordings,
-    src: &str,
-) -> Result<(), CliError> {
-    let recorded = estimate_rest_length(rec).map_err(|e| CliError::input_at(src, e))?;
-    let ratio = rest_length / recorded;
-    if !(ratio.is_finite() && (1.0 / REST_LENGTH_FACTOR..=REST_LENGTH_FACTOR).contains(&ratio)) {
-        return Err(CliError::input(format!(
-            "--rest-length {} is out of range for {src}: the recorded arm is \
-             {recorded} m long (median arc length); the rest length must lie within a factor \
-             {REST_LENGTH_FACTOR} of it",
-            crate::limits::show(rest_length)
-        )));
-    }
-    Ok(())
-}
-
 /// How far `--rest-length` may lie from the recorded arm's length (a factor).
-pub const REST_LENGTH_FACTOR: f64 = 10.0;
+pub use stiffness_io::learn_check::REST_LENGTH_FACTOR;
 
 /// Output columns of JOINTS.csv.
 const COLUMNS: [&str; 9] = [
@@ -88,7 +66,12 @@ pub fn run(args: &JointsArgs) -> Result<(), CliError> {
         memory::joints(samples, rec.n_markers, n),
     )?;
     if let Some(l) = args.rest_length {
-        check_rest_length(l, &rec, &src)?;
+        stiffness_io::learn_check::check_rest_length(
+            l,
+            &rec,
+            &src,
+            stiffness_io::naming::Naming::Cli,
+        )?;
     }
     let start = Instant::now();
     let ext = extract_recordings(&rec, n, args.rest_length).map_err(|e| match e {

@@ -3,11 +3,8 @@
 //! The work is done by `stiffness_learn`; this module parses the options
 //! (their defaults are `stiffness_learn::LearnSettings::default()`'s),
 //! validates the inputs before any work, turns the learned model into the
-//! report's input (module `report_input`), writes every file atomically and prints
+//! report (stiffness-io's `report`), writes every file atomically and prints
 //! the one JSON summary.
-
-mod drop;
-mod report_input;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -17,9 +14,13 @@ use clap::{Args, ValueEnum};
 use serde_json::{Value, json};
 use stiffness_learn::{
     AlignMethod, AlignSettings, BaseFrame, ComponentRange, GmmSettings, GridSettings, Horizon,
-    LearnSettings, Learned, LqrSettings, ModelFormat, NormKind, PSplineSettings, Perturbation,
-    PolynomialSettings, Recordings, SmootherKind, Terminal, ValidLearnSettings, synthetic,
+    LearnSettings, LqrSettings, ModelFormat, NormKind, PSplineSettings, PolynomialSettings,
+    Recordings, SmootherKind, Terminal, ValidLearnSettings, synthetic,
 };
+
+use stiffness_io::drop;
+use stiffness_io::naming::Naming;
+use stiffness_io::reproduce::{self, System};
 
 use crate::CliError;
 use crate::cmd::components::{Components, parse_components};
@@ -247,7 +248,7 @@ impl MethodOptions {
 
 /// The settings of the options (unchecked; `LearnSettings::check` follows
 /// once); fails only on a bad `--components`.
-fn settings_from(m: &MethodOptions, seed: u64) -> Result<LearnSettings, CliError> {
+pub(crate) fn settings_from(m: &MethodOptions, seed: u64) -> Result<LearnSettings, CliError> {
     let (components, auto) = match m.components()? {
         Components::Fixed(k) => (k, None),
         Components::Auto { min, max } => (max, Some(ComponentRange { min, max })),
@@ -404,7 +405,12 @@ fn learn_into(
         None
     } else {
         let clock = Instant::now();
-        let r = render_report(&learned, rec, &summary)?;
+        let r = stiffness_io::report::render(
+            &learned,
+            rec,
+            &summary,
+            stiffness_io::report::LEARN_TITLE,
+        )?;
         if let Value::Object(s) = &mut summary {
             s.insert(
                 "report_seconds".into(),
@@ -430,20 +436,6 @@ fn learn_into(
     Ok(())
 }
 
-/// The report's files (report.html first, then figures/*.svg).
-fn render_report(
-    learned: &Learned,
-    rec: &Recordings,
-    summary: &Value,
-) -> Result<Vec<(String, Vec<u8>)>, CliError> {
-    let input = report_input::report_input(learned, rec, summary, "Learned stiffness of the arm")?;
-    let report =
-        stiffness_report::render(&input).map_err(|e| CliError::other(format!("report: {e}")))?;
-    let mut files = vec![("report.html".to_string(), report.html.into_bytes())];
-    files.extend(report.files);
-    Ok(files)
-}
-
 /// Runs `learn`.
 pub fn learn(args: &LearnArgs) -> Result<(), CliError> {
     learn_limits::check_learn(args)?;
@@ -452,14 +444,14 @@ pub fn learn(args: &LearnArgs) -> Result<(), CliError> {
         .map_err(learn_error)?;
     // Reader warnings wait until the whole input is validated, so that for bad
     // input the `error:` line is the first line on standard error.
-    let drop_markers = drop::parse_ids(&args.drop_markers, "drop-markers")?;
-    let drop_demos = drop::parse_ids(&args.drop_demos, "drop-demos")?;
+    let drop_markers = drop::parse_ids(&args.drop_markers, "drop_markers", Naming::Cli)?;
+    let drop_demos = drop::parse_ids(&args.drop_demos, "drop_demos", Naming::Cli)?;
     let source = read_source("--demos", &args.demos, &args.mocap)?;
-    let table = drop::drop_rows(source.table, &drop_markers, &drop_demos)?;
+    let table = drop::drop_rows(source.table, &drop_markers, &drop_demos, Naming::Cli)?;
     let file = stiffness_io::demos::from_table(&table)?;
     let reader_warnings = source.warnings.into_iter().chain(file.warnings);
     let rec = file.recordings;
-    learn_limits::check_learn_data(&args.method, &rec, &table.source)?;
+    learn_limits::check_learn_data(&args.method, &settings, &rec, &table.source)?;
     let checked = stiffness_learn::check_recordings(&rec, &settings).map_err(learn_error)?;
     let warnings = reader_warnings
         .into_iter()
@@ -530,72 +522,31 @@ pub fn demo(args: &DemoArgs) -> Result<(), CliError> {
 /// Runs `reproduce`.
 pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
     learn_limits::check_reproduce(args)?;
-    let perturb: Perturbation = args.perturb.parse().map_err(learn_error)?;
-    if matches!(args.system, SystemArg::ArmIndex) && perturb.is_localised() {
-        return Err(CliError::input(stiffness_learn::STATIC_LOCALISED));
-    }
+    let system = match args.system {
+        SystemArg::Time => System::Time,
+        SystemArg::ArmIndex => System::ArmIndex,
+    };
+    let perturb = reproduce::parse_perturbation(&args.perturb, system)?;
     let (model, _) = crate::cmd::gains::read_model(&args.model)?;
-    learn_limits::check_perturbation(&perturb, &model)?;
-    // The model passed validation; if its gains still drive the arm away,
-    // the model file is at fault (a learned model does not diverge).
-    let model_error = |e: stiffness_learn::LearnError| match e {
-        stiffness_learn::LearnError::NonFinite { .. } => CliError::input(format!(
-            "{}: {e}: the model's gains drive the arm away (a model edited by hand?)",
-            args.model.display()
-        )),
-        e => learn_error(e),
-    };
+    reproduce::check_perturbation(&perturb, &model, &crate::memory::limit(), Naming::Cli)?;
     let clock = Instant::now();
-    let traj = match args.system {
-        SystemArg::Time => stiffness_learn::reproduce(&model, &perturb).map_err(model_error)?,
-        SystemArg::ArmIndex => {
-            stiffness_learn::reproduce_static(&model, &perturb).map_err(model_error)?
-        }
-    };
-    let mean = stiffness_learn::reproduce(&model, &Perturbation::default()).map_err(model_error)?;
+    let r = reproduce::run(&model, &perturb, system, &args.model.display().to_string())?;
     let seconds = clock.elapsed().as_secs_f64();
     let header: Vec<String> = ["time", "marker", "x", "y", "z"]
         .iter()
         .map(|s| s.to_string())
         .collect();
-    let mut rows = Vec::with_capacity(traj.t.len() * model.markers());
-    let mut sq = 0.0;
-    let mut n = 0usize;
-    for (i, &time) in traj.time_s.iter().enumerate() {
-        for (k, p) in traj.markers[i].iter().enumerate() {
-            rows.push([time, k as f64, p[0], p[1], p[2]]);
-            if let Some(q) = mean.markers.get(i).and_then(|v| v.get(k)) {
-                sq += (0..3).map(|c| (p[c] - q[c]).powi(2)).sum::<f64>();
-                n += 1;
-            }
-        }
-    }
-    let last = traj
-        .markers
-        .last()
-        .and_then(|m| m.last())
-        .copied()
-        .unwrap_or([0.0; 3]);
-    let last_mean = mean
-        .markers
-        .last()
-        .and_then(|m| m.last())
-        .copied()
-        .unwrap_or([0.0; 3]);
+    let rows = r.rows();
     let place = args.out.display().to_string();
-    let system = match args.system {
-        SystemArg::Time => "time",
-        SystemArg::ArmIndex => "arm-index",
-    };
     // The figure beside the CSV (docs/cli.md): drawn before anything is written.
-    let figure_path = report_input::figure_path(&args.out);
+    let figure_path = reproduce::figure_path(&args.out);
     let figure = stiffness_report::render_trajectory(&stiffness_report::TrajectoryInput {
         title: "stiffness reproduce".into(),
-        system: system.into(),
+        system: system.name().into(),
         perturbation: args.perturb.clone(),
-        time_s: traj.time_s.clone(),
-        run: traj.points.clone(),
-        reference: mean.points.clone(),
+        time_s: r.run.time_s.clone(),
+        run: r.run.points.clone(),
+        reference: r.mean.points.clone(),
     })
     .map_err(|e| CliError::other(format!("reproduce figure: {e}")))?;
     write_atomic(
@@ -604,14 +555,14 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
     )?;
     write_atomic(&figure_path, figure.as_bytes())?;
     print_summary(&json!({
-        "times": traj.t.len(),
+        "times": r.run.t.len(),
         "markers": model.markers(),
         "links": model.links(),
         "duration_s": model.duration_s(),
-        "system": system,
+        "system": system.name(),
         "figure": figure_path.display().to_string(),
-        "rmse_from_unperturbed": (sq / n.max(1) as f64).sqrt(),
-        "final_tip_error": (0..3).map(|c| (last[c] - last_mean[c]).powi(2)).sum::<f64>().sqrt(),
+        "rmse_from_unperturbed": r.rmse_from_unperturbed(),
+        "final_tip_error": r.final_tip_error(),
         "reproduce_seconds": seconds,
     }))
 }

@@ -7,19 +7,19 @@
 //! of demos and samples; the rest length and the P-spline segments are
 //! checked against the data); `demo` calls [`check_demo`] (its data is
 //! synthetic, so everything is known up front); `reproduce` calls
-//! [`check_reproduce`], then [`check_perturbation`] once the model is read.
+//! [`check_reproduce`], then stiffness-io's `reproduce::check_perturbation` once
+//! the model is read.
 
-use stiffness_learn::{AlignMethod, Model, Perturbation, Recordings};
+use stiffness_io::learn_check;
+use stiffness_io::naming::Naming;
+use stiffness_learn::{LearnSettings, Recordings};
 
-use super::components::Components;
 use super::learn::{DemoArgs, LearnArgs, MethodOptions, ReproduceArgs};
-use crate::limits::show;
 use crate::output::check_out_file;
 use crate::{CliError, limits, memory};
 
-/// Shortest and longest demonstration `learn` accepts, in seconds (the
-/// controller runs on the mean duration: gains scale with its inverse square).
-pub const DURATION_RANGE: (f64, f64) = (1e-3, 1e6);
+/// Shortest and longest demonstration `learn` accepts, in seconds.
+pub use stiffness_io::learn_check::DURATION_RANGE;
 
 /// The longest demo `demo` synthesises (4 s mean, +-0.5 s), for its estimate.
 const DEMO_MAX_DURATION_S: f64 = 4.5;
@@ -71,125 +71,31 @@ fn polynomial_degree(m: &MethodOptions) -> Option<usize> {
     }
 }
 
-/// Numbers per sample of the smoother's design matrix (see
-/// [`memory::LearnSizes::design_per_sample`]).
-fn design_per_sample(m: &MethodOptions) -> usize {
-    match polynomial_degree(m) {
-        Some(d) => m.links.saturating_mul((d + 1) * (d + 2) / 2),
-        None => m.segments_t + 3,
-    }
-}
-
-/// The sizes of a learning run on `demos` demos of `samples` samples in all.
-fn learn_sizes(
-    m: &MethodOptions,
-    demos: usize,
-    samples: usize,
-    markers: usize,
-) -> memory::LearnSizes {
-    memory::LearnSizes {
-        demos,
-        samples,
-        markers,
-        links: m.links,
-        grid_t: m.grid_t,
-        train_s: m.train_s,
-        components: m.components().map_or(1, Components::max),
-        design_per_sample: design_per_sample(m),
-        report: !m.no_report,
-    }
-}
-
-/// `--grid-t G, --links N, --components K (with ...)` for memory messages:
-/// the options that set a learning run's size.
-fn sizes_text(m: &MethodOptions, data: &str) -> String {
-    format!(
-        "--grid-t {} with --links {} and --components {} ({data})",
-        m.grid_t, m.links, m.components
-    )
-}
-
-/// Bytes of the two stages the estimate of [`memory::learn`] does not
-/// cover: the retimed copy of the recordings (`--align` other than none) and
-/// the mixtures of every K kept while `--components auto` chooses one.
-fn align_and_selection_bytes(m: &MethodOptions, samples: usize, markers: usize) -> f64 {
-    const F64: f64 = 8.0;
-    let align = match m.align {
-        AlignMethod::None => 0.0,
-        _ => (samples as f64) * (markers as f64 * 3.0 + 8.0) * F64,
-    };
-    let selection = match m.components() {
-        Ok(Components::Auto { min, max }) => {
-            let d = stiffness_learn::COLUMNS.len() as f64;
-            (min..=max)
-                .map(|k| k as f64 * (1.0 + d + d * d))
-                .sum::<f64>()
-                * 2.0
-                * F64
-        }
-        _ => 0.0,
-    };
-    align + selection
-}
-
-/// With `--components auto:MIN-MAX`, MIN must not exceed the GMM's
-/// training rows (demos x grid-t x the links that train).
-fn check_components_rows(m: &MethodOptions, demos: usize) -> Result<(), CliError> {
-    if let Components::Auto { min, .. } = m.components()? {
-        let rows = demos
-            .saturating_mul(m.grid_t)
-            .saturating_mul(m.train_s.min(m.links));
-        if min > rows {
-            return Err(CliError::input(format!(
-                "--components {}: MIN = {min} exceeds the {rows} training rows of the mixture \
-                 ({demos} demos x --grid-t {} x {} links)",
-                m.components,
-                m.grid_t,
-                m.train_s.min(m.links)
-            )));
-        }
-    }
-    Ok(())
-}
-
 /// `learn`, before reading anything: option ranges.
 pub fn check_learn(args: &LearnArgs) -> Result<(), CliError> {
     limits::SEED.check_int(args.seed)?;
     check_method(&args.method)
 }
 
-/// `learn`, once DEMOS.csv is read: the memory estimate, the demos'
-/// durations, `--rest-length` against the recorded arm, and the P-spline
-/// segments along t against each demo's samples.
-pub fn check_learn_data(m: &MethodOptions, rec: &Recordings, src: &str) -> Result<(), CliError> {
-    let samples: usize = rec.demos.iter().map(|d| d.times.len()).sum();
-    let data = format!("{} demos, {samples} samples of {src}", rec.demos.len());
-    check_components_rows(m, rec.demos.len())?;
-    memory::check(
-        &sizes_text(m, &data),
-        memory::learn(&learn_sizes(m, rec.demos.len(), samples, rec.n_markers))
-            + align_and_selection_bytes(m, samples, rec.n_markers),
-    )?;
-    for d in &rec.demos {
-        let (Some(first), Some(last)) = (d.times.first(), d.times.last()) else {
-            continue;
-        };
-        let duration = last - first;
-        if !(DURATION_RANGE.0..=DURATION_RANGE.1).contains(&duration) {
-            return Err(CliError::input(format!(
-                "{src}: demo {} lasts {} s; learn accepts demonstrations from {} to {} s \
-                 (are the times in seconds?)",
-                d.id,
-                show(duration),
-                show(DURATION_RANGE.0),
-                show(DURATION_RANGE.1)
-            )));
-        }
-    }
-    if let Some(l) = m.rest_length {
-        super::joints::check_rest_length(l, rec, src)?;
-    }
-    Ok(())
+/// `learn`, once DEMOS.csv is read: `--components auto:MIN-MAX` against
+/// the training rows, the memory estimate, the demos' durations and
+/// `--rest-length` against the recorded arm (stiffness-io's `learn_check`,
+/// shared with the Python package).
+pub fn check_learn_data(
+    m: &MethodOptions,
+    settings: &LearnSettings,
+    rec: &Recordings,
+    src: &str,
+) -> Result<(), CliError> {
+    Ok(learn_check::check_learn_data(
+        settings,
+        &m.components,
+        rec,
+        src,
+        !m.no_report,
+        &memory::limit(),
+        Naming::Cli,
+    )?)
 }
 
 /// `demo`, before anything is generated or written: option ranges and the
@@ -202,7 +108,9 @@ pub fn check_demo(args: &DemoArgs) -> Result<(), CliError> {
     limits::DEMO_NOISE.check_real(args.noise)?;
     limits::DEMO_TIMING_SPREAD.check_real(args.timing_spread)?;
     check_method(&args.method)?;
-    check_components_rows(&args.method, args.n_demos)?;
+    let settings = super::learn::settings_from(&args.method, args.seed)?;
+    let components = &args.method.components;
+    learn_check::check_components_rows(&settings, components, args.n_demos, Naming::Cli)?;
     let per_demo = (DEMO_MAX_DURATION_S * args.rate).round() as usize + 1;
     let samples = per_demo.saturating_mul(args.n_demos);
     let data = format!(
@@ -210,56 +118,24 @@ pub fn check_demo(args: &DemoArgs) -> Result<(), CliError> {
         args.n_demos, args.rate, args.markers
     );
     let bytes = memory::demo_recordings(samples, args.markers)
-        + memory::learn(&learn_sizes(
-            &args.method,
+        + memory::learn(&learn_check::learn_sizes(
+            &settings,
             args.n_demos,
             samples,
             args.markers,
+            !args.method.no_report,
         ))
-        + align_and_selection_bytes(&args.method, samples, args.markers);
-    memory::check(&sizes_text(&args.method, &data), bytes)
+        + learn_check::align_and_selection_bytes(&settings, samples, args.markers);
+    memory::check(
+        &learn_check::sizes_text(&settings, components, &data, Naming::Cli),
+        bytes,
+    )
 }
 
 /// `reproduce`, before reading the model: the output path.
 pub fn check_reproduce(args: &ReproduceArgs) -> Result<(), CliError> {
     check_out_file("--out", &args.out)?;
     memory::check_input_file("--model", &args.model, memory::MODEL_FACTOR)
-}
-
-/// `reproduce`, once the model is read: the perturbation's angles within
-/// [`limits::PERTURB_ANGLE`], its `dl` within [`limits::PERTURB_DL_FRACTION`]
-/// of the model's link rest length, and the memory of the trajectory.
-pub fn check_perturbation(p: &Perturbation, model: &Model) -> Result<(), CliError> {
-    for (name, v) in ["theta_x", "theta_y", "theta_z"]
-        .iter()
-        .zip(&p.offsets[..3])
-    {
-        if limits::PERTURB_ANGLE.check_real(*v).is_err() {
-            return Err(CliError::input(format!(
-                "--perturb {name}={} is out of range: must be {} rad",
-                show(*v),
-                limits::PERTURB_ANGLE.bounds.text()
-            )));
-        }
-    }
-    let link = model.rest_length() / model.links().max(1) as f64;
-    let dl = p.offsets[3];
-    if limits::PERTURB_DL_FRACTION.check_real(dl / link).is_err() {
-        return Err(CliError::input(format!(
-            "--perturb dl={} is out of range: must be {} times the model's link rest length \
-             ({link} m), so that every link keeps a positive length",
-            show(dl),
-            limits::PERTURB_DL_FRACTION.bounds.text()
-        )));
-    }
-    memory::check(
-        &format!(
-            "the model's {} grid times with {} markers",
-            model.grid_t().len(),
-            model.markers()
-        ),
-        memory::reproduce(model.grid_t().len(), model.markers(), model.links()),
-    )
 }
 
 #[cfg(test)]

@@ -1,22 +1,16 @@
 //! Where `learn` and `import` get their demonstrations: one DEMOS.csv, or
 //! motion-capture trials (C3D, wide CSV; one demonstration per file) read by
-//! `mocap-import` (docs/inputs.md).
-//!
-//! Motion-capture trials become exactly the table that DEMOS.csv would give:
-//! demo `i` is the `i`-th file (from 1), marker `m` the `m`-th label kept
-//! (base first), one row per recorded point, a gap left out. `learn` then
-//! checks that table as it checks DEMOS.csv, so learning from the files and
-//! learning from the DEMOS.csv that `stiffness import` writes for them give
-//! the same outputs, byte for byte. An error about such a table names the
-//! line of that DEMOS.csv.
+//! `mocap-import` (docs/inputs.md), through stiffness-io's `source` (shared
+//! with the Python package).
 
 use std::path::PathBuf;
 
 use clap::Args;
-use mocap_import::{Format, ImportSettings, Trial, Units};
+use mocap_import::Units;
+use stiffness_io::naming::Naming;
+use stiffness_io::source::MocapChoice;
+pub use stiffness_io::source::Source;
 
-use crate::cmd::files::read_table;
-use crate::table::Table;
 use crate::{CliError, memory};
 
 /// The recordings options shared by `learn` and `import`.
@@ -33,38 +27,6 @@ pub struct MocapOptions {
     pub units: Option<Units>,
 }
 
-impl MocapOptions {
-    fn given(&self) -> Option<&'static str> {
-        if self.markers.is_some() {
-            Some("--markers")
-        } else if self.units.is_some() {
-            Some("--units")
-        } else {
-            None
-        }
-    }
-
-    fn settings(&self) -> ImportSettings {
-        ImportSettings {
-            markers: self.markers.clone(),
-            units: self.units,
-            ..ImportSettings::default()
-        }
-    }
-}
-
-/// The demonstrations as a DEMOS.csv table, the warnings of reading them
-/// (printed by the caller once the whole input is validated), and the
-/// trials when they came from motion-capture files.
-pub struct Source {
-    /// Columns demo, time, marker, x, y, z.
-    pub table: Table,
-    /// Warnings of the motion-capture reader, without `warning: `.
-    pub warnings: Vec<String>,
-    /// The trials read (empty for a DEMOS.csv).
-    pub trials: Vec<Trial>,
-}
-
 /// Reads `--demos FILES...`: one DEMOS.csv, or one or more motion-capture
 /// files; anything else (two DEMOS.csv files, a mix) is bad input.
 pub fn read_source(
@@ -72,90 +34,15 @@ pub fn read_source(
     paths: &[PathBuf],
     mocap: &MocapOptions,
 ) -> Result<Source, CliError> {
-    let [first, ..] = paths else {
-        return Err(CliError::input(format!("{option}: no file given")));
+    let choice = MocapChoice {
+        markers: mocap.markers.clone(),
+        units: mocap.units,
     };
-    for p in paths {
-        memory::check_input_file(option, p, memory::CSV_FACTOR)?;
-    }
-    let formats = paths
-        .iter()
-        .map(|p| sniff(p).map(|f| (p, f)))
-        .collect::<Result<Vec<_>, _>>()?;
-    let long: Vec<_> = formats
-        .iter()
-        .filter(|(_, f)| *f == Format::DemosCsv)
-        .collect();
-    if let Some((p, _)) = long.first() {
-        if paths.len() > 1 {
-            return Err(CliError::input(format!(
-                "{option}: {} is a DEMOS.csv, which holds every demonstration; give it alone, or give only motion-capture files (C3D, wide CSV), one per demonstration",
-                p.display()
-            )));
-        }
-        if let Some(flag) = mocap.given() {
-            return Err(CliError::input(format!(
-                "{flag} applies to motion-capture files (C3D, wide CSV); {} is a DEMOS.csv, whose markers are numbered from the base and in metres",
-                first.display()
-            )));
-        }
-        return Ok(Source {
-            table: read_table(first)?,
-            warnings: Vec::new(),
-            trials: Vec::new(),
-        });
-    }
-    let refs: Vec<&std::path::Path> = paths.iter().map(PathBuf::as_path).collect();
-    let (trials, warnings) = mocap_import::read_trials(&refs, &mocap.settings())
-        .map_err(|e| CliError::input(e.to_string()))?;
-    Ok(Source {
-        table: table_of(&trials),
-        warnings,
-        trials,
-    })
-}
-
-/// The format of a file by its first bytes; an unknown one is bad input.
-fn sniff(path: &std::path::Path) -> Result<Format, CliError> {
-    use std::io::Read;
-    let mut head = vec![0u8; 4096];
-    let n = std::fs::File::open(path)
-        .and_then(|mut f| f.read(&mut head))
-        .map_err(|e| CliError::input(format!("cannot read {}: {e}", path.display())))?;
-    Ok(Format::sniff(&head[..n]).unwrap_or(Format::DemosCsv))
-}
-
-/// The DEMOS.csv table of `trials`: demo `i + 1` for trial `i`, one row per
-/// recorded point, in frame order, markers base first.
-pub fn table_of(trials: &[Trial]) -> Table {
-    let header: Vec<String> = ["demo", "time", "marker", "x", "y", "z"]
-        .map(String::from)
-        .into();
-    let mut data = Vec::new();
-    for (i, trial) in trials.iter().enumerate() {
-        for (f, &t) in trial.times.iter().enumerate() {
-            for m in 0..trial.labels.len() {
-                if let Some([x, y, z]) = trial.point(f, m) {
-                    data.extend([(i + 1) as f64, t, m as f64, x, y, z]);
-                }
-            }
-        }
-    }
-    let rows = data.len() / 6;
-    let source = match trials {
-        [one] => one.source_name.clone(),
-        [first, .., last] => format!(
-            "{} .. {} (as the DEMOS.csv `stiffness import` writes for them)",
-            first.source_name, last.source_name
-        ),
-        [] => String::new(),
-    };
-    Table {
-        source,
-        header,
-        data,
-        rows,
-        cols: 6,
-        lines: (2..rows + 2).collect(),
-    }
+    Ok(stiffness_io::source::read_source(
+        option,
+        paths,
+        &choice,
+        &memory::limit(),
+        Naming::Cli,
+    )?)
 }

@@ -1,6 +1,9 @@
-//! The adapter between the two libraries: a learning run (`stiffness_learn`)
-//! becomes the report's input (`stiffness_report::ReportInput`). Neither
-//! library knows the other.
+//! The HTML report of a learning run, for every front end that writes it
+//! (`stiffness learn` / `stiffness demo`'s report.html, the Python package's
+//! `Model.report`): the adapter between the two libraries, a learning run
+//! (`stiffness_learn`) becoming the report's input
+//! (`stiffness_report::ReportInput`; neither library knows the other), and
+//! [`render`], the page and its figures.
 
 use continuum_kinematics::LinkJoint;
 use serde_json::Value;
@@ -12,7 +15,7 @@ use stiffness_report::{
     JointVariable, ReportInput, Row, SelectionInput,
 };
 
-use crate::CliError;
+use crate::{Error, Result};
 
 /// Start of the final phase of the task (as the summary's `tip_error_final`).
 const FINAL_PHASE: f64 = 0.8;
@@ -25,21 +28,8 @@ fn snapshot_times(explore_end: f64) -> [f64; 4] {
     [0.5 * e, 0.5 * (e + FINAL_PHASE), 0.9, 1.0]
 }
 
-/// Where `reproduce --out TRAJ.csv` puts its figure: `TRAJ.svg` beside it
-/// (`TRAJ.svg.figure.svg` if the output itself ends in `.svg`).
-pub(crate) fn figure_path(out: &std::path::Path) -> std::path::PathBuf {
-    let svg = out.with_extension("svg");
-    if svg == out {
-        let mut name = out.as_os_str().to_owned();
-        name.push(".figure.svg");
-        std::path::PathBuf::from(name)
-    } else {
-        svg
-    }
-}
-
 /// A number with 4 significant digits (integers as they are, no trailing zeros).
-pub(crate) fn sig4(v: f64) -> String {
+fn sig4(v: f64) -> String {
     if !v.is_finite() {
         return v.to_string();
     }
@@ -84,7 +74,7 @@ const WARP_POINTS: usize = 50;
 /// Flattens JSON into labelled rows: nested objects give dotted names, strings
 /// are shown as they are, everything else as compact JSON; `null` alone gives
 /// no row.
-pub(crate) fn rows_of(value: &Value) -> Vec<Row> {
+fn rows_of(value: &Value) -> Vec<Row> {
     let mut out = Vec::new();
     flatten("", value, &mut out);
     out
@@ -124,7 +114,7 @@ fn flatten(prefix: &str, value: &Value, out: &mut Vec<Row>) {
 
 /// The settings of a run as the command line's options (`--horizon finite`,
 /// `--smoother pspline`, ...), values with 4 significant digits.
-pub(crate) fn settings_rows(s: &ValidLearnSettings) -> Vec<Row> {
+fn settings_rows(s: &ValidLearnSettings) -> Vec<Row> {
     let mut rows = vec![
         Row::new("--links", s.links),
         Row::new("--components", s.gmm.components),
@@ -190,8 +180,8 @@ fn mean_snapshot(
     m: &Model,
     t: f64,
     colours: &dyn Fn(usize, usize) -> Vec<f64>,
-) -> Result<ArmSnapshot, CliError> {
-    let mean = m.arm_shape(t).map_err(CliError::other)?;
+) -> Result<ArmSnapshot> {
+    let mean = m.arm_shape(t).map_err(Error::other)?;
     let joints: Vec<LinkJoint> = mean
         .joints
         .iter()
@@ -222,12 +212,12 @@ fn mean_snapshot(
 
 /// Every field of the report's input from a learning run, its recordings and
 /// its summary.
-pub(crate) fn report_input(
+pub fn report_input(
     learned: &Learned,
     rec: &Recordings,
     summary: &Value,
     title: &str,
-) -> Result<ReportInput, CliError> {
+) -> Result<ReportInput> {
     let m = learned.model();
     let ns = m.grid_s().len();
     let std = m.joint_std();
@@ -268,13 +258,13 @@ pub(crate) fn report_input(
     let arm_snapshots = snapshot_times(m.settings().explore_end())
         .iter()
         .map(|&t| mean_snapshot(m, t, &colours))
-        .collect::<Result<Vec<_>, CliError>>()?;
+        .collect::<Result<Vec<_>>>()?;
     // The GMR mean path: the mean shape at every grid time (no frames needed).
     let mean_path = m
         .grid_t()
         .iter()
         .map(|&t| {
-            let mean = m.arm_shape(t).map_err(CliError::other)?;
+            let mean = m.arm_shape(t).map_err(Error::other)?;
             Ok(ArmSnapshot {
                 t: mean.t,
                 points: mean.shape.points,
@@ -282,7 +272,7 @@ pub(crate) fn report_input(
                 frames: Vec::new(),
             })
         })
-        .collect::<Result<Vec<_>, CliError>>()?;
+        .collect::<Result<Vec<_>>>()?;
     // The reproduction at every grid time (a smooth path, not a polyline
     // through the few snapshot times).
     let reproduction = learned
@@ -405,6 +395,26 @@ fn timing_input(learned: &Learned, rec: &Recordings) -> Option<AlignmentInput> {
     })
 }
 
+/// The title of the report `stiffness learn` writes.
+pub const LEARN_TITLE: &str = "Learned stiffness of the arm";
+
+/// The report's files of a learning run, its recordings and its summary:
+/// `report.html` first (self-contained, every figure inline), then each
+/// figure as `figures/<name>.svg`.
+pub fn render(
+    learned: &Learned,
+    rec: &Recordings,
+    summary: &Value,
+    title: &str,
+) -> Result<Vec<(String, Vec<u8>)>> {
+    let input = report_input(learned, rec, summary, title)?;
+    let report =
+        stiffness_report::render(&input).map_err(|e| Error::other(format!("report: {e}")))?;
+    let mut files = vec![("report.html".to_string(), report.html.into_bytes())];
+    files.extend(report.files);
+    Ok(files)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -441,20 +451,6 @@ mod tests {
         let rows = rows_of(&serde_json::json!({"x": 0.01627755404526021, "q": [0.25, 0.123456]}));
         assert_eq!(rows[0].value, "[0.25, 0.1235]");
         assert_eq!(rows[1].value, "0.01628");
-    }
-
-    #[test]
-    fn the_reproduce_figure_sits_beside_its_csv() {
-        use std::path::Path;
-        assert_eq!(
-            figure_path(Path::new("out/traj.csv")),
-            Path::new("out/traj.svg")
-        );
-        assert_eq!(figure_path(Path::new("traj")), Path::new("traj.svg"));
-        assert_eq!(
-            figure_path(Path::new("t.svg")),
-            Path::new("t.svg.figure.svg")
-        );
     }
 
     #[test]

@@ -1,18 +1,22 @@
-//! `learn --drop-markers IDS` and `--drop-demos IDS`: rows of DEMOS.csv left
-//! out before it is read as recordings, so that a marker hidden through a
-//! demo, or a bad demo, need not stop the run.
+//! `learn --drop-markers IDS` and `--drop-demos IDS` (the Python keywords
+//! `drop_markers`, `drop_demos`): rows of DEMOS.csv left out before it is
+//! read as recordings, so that a marker hidden through a demo, or a bad
+//! demo, need not stop the run. Messages name the options as the
+//! [`Naming`] passed says.
 //!
 //! Dropped markers are removed from every sample and the remaining ones
 //! renumbered in order (0.. M-1-k); marker 0, the base, cannot be dropped.
 //! An id that does not occur in the file is an error naming it, as is
 //! dropping every demo or so many markers that fewer than 3 remain.
 
-use crate::CliError;
-use stiffness_io::table::Table;
+use crate::naming::Naming;
+use crate::table::Table;
+use crate::{Error, Result};
 
 /// Parses a comma-separated list of integer ids (`""` is the empty list);
-/// errors name `option` and the offending item.
-pub(super) fn parse_ids(text: &str, option: &str) -> Result<Vec<i64>, CliError> {
+/// errors name the option `key` (`drop_markers`, `drop_demos`) as `naming`
+/// does, and the offending item.
+pub fn parse_ids(text: &str, key: &str, naming: Naming) -> Result<Vec<i64>> {
     let text = text.trim();
     if text.is_empty() {
         return Ok(Vec::new());
@@ -21,8 +25,9 @@ pub(super) fn parse_ids(text: &str, option: &str) -> Result<Vec<i64>, CliError> 
         .split(',')
         .map(|item| {
             item.trim().parse::<i64>().map_err(|_| {
-                CliError::input(format!(
-                    "--{option}: '{}' is not an integer id (expected a comma-separated list, e.g. 3,5)",
+                Error::input(format!(
+                    "{}: '{}' is not an integer id (expected a comma-separated list, e.g. 3,5)",
+                    naming.option(key),
                     item.trim()
                 ))
             })
@@ -34,8 +39,9 @@ pub(super) fn parse_ids(text: &str, option: &str) -> Result<Vec<i64>, CliError> 
 }
 
 /// The table without the rows of `demos` and of `markers` (the rest
-/// renumbered). Unchanged when both lists are empty.
-pub(super) fn drop_rows(table: Table, markers: &[i64], demos: &[i64]) -> Result<Table, CliError> {
+/// renumbered). Unchanged when both lists are empty. Messages name the
+/// options as `naming` does.
+pub fn drop_rows(table: Table, markers: &[i64], demos: &[i64], naming: Naming) -> Result<Table> {
     if markers.is_empty() && demos.is_empty() {
         return Ok(table);
     }
@@ -49,28 +55,32 @@ pub(super) fn drop_rows(table: Table, markers: &[i64], demos: &[i64]) -> Result<
     };
     let (all_demos, all_markers) = (ids(cd), ids(cm));
     for (list, all, option, what) in [
-        (demos, &all_demos, "drop-demos", "demo"),
-        (markers, &all_markers, "drop-markers", "marker"),
+        (demos, &all_demos, "drop_demos", "demo"),
+        (markers, &all_markers, "drop_markers", "marker"),
     ] {
         if let Some(id) = list.iter().find(|&&id| !all.contains(&(id as f64))) {
-            return Err(CliError::input(format!(
-                "--{option} {id}: {src} has no {what} {id}"
+            return Err(Error::input(format!(
+                "{} {id}: {src} has no {what} {id}",
+                naming.option(option)
             )));
         }
     }
     if markers.contains(&0) {
-        return Err(CliError::input(format!(
-            "--drop-markers 0: marker 0 is the base of the arm and cannot be dropped ({src})"
+        return Err(Error::input(format!(
+            "{} 0: marker 0 is the base of the arm and cannot be dropped ({src})",
+            naming.option("drop_markers")
         )));
     }
     if demos.len() >= all_demos.len() {
-        return Err(CliError::input(format!(
-            "--drop-demos drops every demo of {src}"
+        return Err(Error::input(format!(
+            "{} drops every demo of {src}",
+            naming.option("drop_demos")
         )));
     }
     if all_markers.len() - markers.len() < 3 {
-        return Err(CliError::input(format!(
-            "--drop-markers leaves {} of the {} markers of {src}; at least 3 are needed",
+        return Err(Error::input(format!(
+            "{} leaves {} of the {} markers of {src}; at least 3 are needed",
+            naming.option("drop_markers"),
             all_markers.len() - markers.len(),
             all_markers.len()
         )));
@@ -113,15 +123,23 @@ mod tests {
 
     #[test]
     fn ids_parse_and_bad_ones_are_named() {
-        assert_eq!(parse_ids("", "drop-demos").unwrap(), Vec::<i64>::new());
-        assert_eq!(parse_ids("3, 1,3", "drop-demos").unwrap(), vec![1, 3]);
-        let e = parse_ids("1,x", "drop-markers").unwrap_err().to_string();
+        assert_eq!(
+            parse_ids("", "drop_demos", Naming::Cli).unwrap(),
+            Vec::<i64>::new()
+        );
+        assert_eq!(
+            parse_ids("3, 1,3", "drop_demos", Naming::Cli).unwrap(),
+            vec![1, 3]
+        );
+        let e = parse_ids("1,x", "drop_markers", Naming::Cli)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("--drop-markers") && e.contains("'x'"), "{e}");
     }
 
     #[test]
     fn dropped_rows_go_and_markers_are_renumbered() {
-        let t = drop_rows(table(), &[2], &[3]).unwrap();
+        let t = drop_rows(table(), &[2], &[3], Naming::Cli).unwrap();
         assert_eq!(t.rows, 8);
         let markers = t.column(2);
         assert_eq!(markers, vec![0.0, 1.0, 2.0, 3.0, 0.0, 1.0, 2.0, 3.0]);
@@ -140,7 +158,9 @@ mod tests {
             (vec![], vec![1, 2, 3], "every demo"),
             (vec![1, 2, 3], vec![], "at least 3"),
         ] {
-            let e = drop_rows(table(), &m, &d).unwrap_err().to_string();
+            let e = drop_rows(table(), &m, &d, Naming::Python)
+                .unwrap_err()
+                .to_string();
             assert!(e.contains(what), "{e}");
         }
     }
