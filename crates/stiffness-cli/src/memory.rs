@@ -91,8 +91,16 @@ mod tests {
         set_limit(Some(64 << 20)).unwrap();
         let e = check("--links 100000 with 382 samples", 1e12).unwrap_err();
         assert_eq!(e.exit_code(), 2);
-        assert!(e.to_string().ends_with("64.0 MiB set by --max-memory"), "{e}");
-        assert!(set_limit(Some(12)).unwrap_err().to_string().starts_with("--max-memory: "));
+        assert!(
+            e.to_string().ends_with("64.0 MiB set by --max-memory"),
+            "{e}"
+        );
+        assert!(
+            set_limit(Some(12))
+                .unwrap_err()
+                .to_string()
+                .starts_with("--max-memory: ")
+        );
         set_limit(None).unwrap();
         assert!(limit().bytes >= MIN_LIMIT);
     }

@@ -91,6 +91,16 @@ pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
+/// A stiffness-io error: bad input is a `ValueError`, anything else a
+/// `RuntimeError`; the message as the command line prints it.
+pub(crate) fn io_error(e: stiffness_io::Error) -> PyErr {
+    if e.is_input() {
+        PyValueError::new_err(e.message().to_string())
+    } else {
+        PyRuntimeError::new_err(e.message().to_string())
+    }
+}
+
 /// Runs `f`, turning a panic into a `RuntimeError` (a panic is a bug; it
 /// must not cross into Python as anything else).
 pub(crate) fn no_panic<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {

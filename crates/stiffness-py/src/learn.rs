@@ -9,32 +9,35 @@
 //! (stiffness-learn's `LearnSettings::default()`), its ranges
 //! (`stiffness_learn::ranges`) and its words; the checks the command line
 //! makes once the recordings are read (durations, `rest_length` against the
-//! recorded arm, `components = "auto:MIN-MAX"` against the training rows)
-//! follow. Learning runs with the GIL released; a panic is a `RuntimeError`.
+//! recorded arm, `components = "auto:MIN-MAX"` against the training rows,
+//! the memory estimate) follow, through the same functions of stiffness-io
+//! (`learn_check`, `drop`, `source`, `threads`, `memory`) with the keyword
+//! names. Motion-capture files (C3D, wide CSV) are read as the command line
+//! reads them. Learning runs with the GIL released, on `threads` threads
+//! when given; a panic is a `RuntimeError`.
 
 use std::path::PathBuf;
 
+use mocap_import::Units;
 use numpy::PyUntypedArrayMethods;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyList, PyString, PyTuple};
+use serde_json::{Value, json};
+use stiffness_io::memory::Limit;
+use stiffness_io::naming::Naming;
 use stiffness_io::show::show;
+use stiffness_io::source::MocapChoice;
 use stiffness_io::table::Table;
 use stiffness_learn::ranges::{self, Bounds};
 use stiffness_learn::{
     AlignMethod, AlignSettings, BaseFrame, ComponentRange, DEFAULT_COMPONENT_RANGE, GmmSettings,
     GridSettings, Horizon, LearnError, LearnSettings, LqrSettings, NormKind, PSplineSettings,
-    PolynomialSettings, Recordings, SmootherKind, Terminal, ValidLearnSettings,
+    PolynomialSettings, SmootherKind, Terminal, ValidLearnSettings,
 };
 
-use crate::convert::{f64_array, no_panic, slice};
-use crate::model::Model;
-
-/// Shortest and longest demonstration accepted, in seconds (the command
-/// line's: the controller runs on the mean duration).
-const DURATION_RANGE: (f64, f64) = (1e-3, 1e6);
-/// How far `rest_length` may lie from the recorded arm's length (a factor).
-const REST_LENGTH_FACTOR: f64 = 10.0;
+use crate::convert::{f64_array, io_error, no_panic, slice};
+use crate::model::{LearnRun, Model, Source};
 /// `n_init`'s range.
 const N_INIT: Bounds = Bounds::int(1, stiffness_learn::MAX_N_INIT as u64);
 /// `boundary_band`'s range.
@@ -195,6 +198,45 @@ const OPTIONS: &[Opt] = &[
          in metres, the arm's direction, a y direction).",
         None,
     ),
+    opt(
+        "drop_markers",
+        "Markers to leave out: ids as a sequence of ints or a comma-separated str (e.g. one \
+         hidden through a demo); the others are renumbered in order. Marker 0, the base, \
+         stays. None: none.",
+        None,
+    ),
+    opt(
+        "drop_demos",
+        "Demos to leave out: ids as a sequence of ints or a comma-separated str. None: none.",
+        None,
+    ),
+    opt(
+        "markers",
+        "Motion-capture markers to keep, by label, base first (C3D and wide CSV): a sequence \
+         of str or a comma-separated str. None: every labelled marker in the file's order, \
+         with a warning that lists it.",
+        None,
+    ),
+    opt(
+        "units",
+        "Unit of motion-capture coordinates: \"mm\", \"cm\" or \"m\". None: C3D its \
+         POINT:UNITS, wide CSV m.",
+        None,
+    ),
+    opt(
+        "threads",
+        "Worker threads; 1 means strictly single-threaded (the model is the same for any \
+         number). None: rayon's pool (all cores unless RAYON_NUM_THREADS says otherwise). \
+         Range: 1 to 8 x the available cores, at most 1024.",
+        None,
+    ),
+    opt(
+        "max_memory",
+        "Memory limit the run's estimate is checked against before any work: bytes (an int) \
+         or a size with a binary unit (\"512M\", \"4G\"). None: half the machine's memory. \
+         Range: 1M to 1024T.",
+        None,
+    ),
 ];
 
 /// The command line's options that concern its files, not the model: why
@@ -204,22 +246,6 @@ const FILE_OPTIONS: &[(&str, &str)] = &[
     ("quiet", "learn prints nothing"),
     ("no_report", "learn writes no report"),
     ("model_format", "choose it in Model.save / Model.to_bytes"),
-    (
-        "drop_markers",
-        "leave the rows out of the columns before calling learn",
-    ),
-    (
-        "drop_demos",
-        "leave the rows out of the columns before calling learn",
-    ),
-    (
-        "markers",
-        "learn reads DEMOS.csv or columns, not motion-capture files",
-    ),
-    (
-        "units",
-        "learn reads DEMOS.csv or columns, not motion-capture files",
-    ),
     ("demos", "the recordings are the first, positional argument"),
 ];
 
@@ -258,6 +284,11 @@ struct Opts {
     n_init: i128,
     boundary_band: f64,
     base_frame: BaseFrame,
+    drop_markers: Vec<i64>,
+    drop_demos: Vec<i64>,
+    mocap: MocapChoice,
+    threads: Option<i128>,
+    max_memory: Option<u64>,
 }
 
 /// `components`: K, or the range of K the lowest BIC chooses from, with
@@ -309,6 +340,11 @@ impl Default for Opts {
             n_init: d.gmm.n_init as i128,
             boundary_band: d.gmm.boundary_band,
             base_frame: d.base_frame,
+            drop_markers: Vec::new(),
+            drop_demos: Vec::new(),
+            mocap: MocapChoice::default(),
+            threads: None,
+            max_memory: None,
         }
     }
 }
@@ -532,6 +568,24 @@ impl Opts {
                 "n_init" => o.n_init = int_of("n_init", &v)?,
                 "boundary_band" => o.boundary_band = real_of("boundary_band", &v)?,
                 "base_frame" => o.base_frame = base_frame_of(&v)?,
+                "drop_markers" => o.drop_markers = ids_of("drop_markers", &v)?,
+                "drop_demos" => o.drop_demos = ids_of("drop_demos", &v)?,
+                "markers" => o.mocap.markers = if none { None } else { Some(labels_of(&v)?) },
+                "units" => {
+                    o.mocap.units = if none {
+                        None
+                    } else {
+                        Some(named("units", str_of("units", &v)?.parse::<Units>())?)
+                    }
+                }
+                "threads" => {
+                    o.threads = if none {
+                        None
+                    } else {
+                        Some(int_of("threads", &v)?)
+                    }
+                }
+                "max_memory" => o.max_memory = size_of(Some(&v))?,
                 other => {
                     let why = FILE_OPTIONS
                         .iter()
@@ -554,6 +608,8 @@ impl Opts {
 
     /// The command line's `check_learn` + `check_method`, in its order.
     fn check(&self) -> PyResult<Checked> {
+        let threads = self.threads.map(check_threads).transpose()?;
+        let limit = limit_given(self.max_memory)?;
         let seed = check_int("seed", self.seed, SEED)? as u64;
         let links = check_int("links", self.links, ranges::LINKS)?;
         let components = match &self.components {
@@ -646,10 +702,8 @@ impl Opts {
         Ok(Checked {
             settings,
             components_text: self.components.text(),
-            auto_min: match self.components {
-                Components::Auto { min, .. } => Some(min),
-                Components::Fixed(_) => None,
-            },
+            threads,
+            limit,
         })
     }
 }
@@ -658,7 +712,98 @@ impl Opts {
 struct Checked {
     settings: ValidLearnSettings,
     components_text: String,
-    auto_min: Option<usize>,
+    threads: Option<usize>,
+    limit: Limit,
+}
+
+/// `threads`: 1 to stiffness-io's `max_threads()`, the command line's words.
+fn check_threads(n: i128) -> PyResult<usize> {
+    let as_usize = usize::try_from(n).unwrap_or(0);
+    stiffness_io::threads::check_threads(as_usize, Naming::Python).map_err(|e| {
+        // A negative count is named as given.
+        let m = e.message().to_string();
+        PyValueError::new_err(m.replacen(
+            &format!("threads {as_usize} "),
+            &format!("threads {n} "),
+            1,
+        ))
+    })
+}
+
+/// `max_memory`: None, bytes (an int) or a size ("512M", "4G").
+fn size_of(v: Option<&Bound<'_, PyAny>>) -> PyResult<Option<u64>> {
+    let Some(v) = v.filter(|v| !v.is_none()) else {
+        return Ok(None);
+    };
+    if v.is_instance_of::<PyString>() {
+        let text = str_of("max_memory", v)?;
+        return stiffness_io::memory::parse_size(&text)
+            .map(Some)
+            .map_err(|e| PyValueError::new_err(format!("max_memory: {e}")));
+    }
+    let n = int_of("max_memory", v).map_err(|_| {
+        PyTypeError::new_err(format!(
+            "max_memory must be an int (bytes), a str such as \"4G\" or None, got {}",
+            type_name(v)
+        ))
+    })?;
+    // Out of u64 is out of range all the same.
+    Ok(Some(u64::try_from(n).unwrap_or(0)))
+}
+
+/// The memory limit: the one given, or the machine's default.
+fn limit_given(bytes: Option<u64>) -> PyResult<Limit> {
+    match bytes {
+        Some(b) => Limit::given(b, Naming::Python).map_err(io_error),
+        None => Ok(Limit::default_for_machine()),
+    }
+}
+
+/// The memory limit of a `max_memory` keyword (for `Model.reproduce`).
+pub(crate) fn limit_of(v: Option<&Bound<'_, PyAny>>) -> PyResult<Limit> {
+    limit_given(size_of(v)?)
+}
+
+/// `drop_markers`, `drop_demos`: None, a comma-separated str, or a
+/// sequence of ints; sorted, each once (the command line's `parse_ids`).
+fn ids_of(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Vec<i64>> {
+    if v.is_none() {
+        return Ok(Vec::new());
+    }
+    let text = if v.is_instance_of::<PyString>() {
+        str_of(name, v)?
+    } else {
+        let items = v.try_iter().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "{name} must be a sequence of ints, a comma-separated str or None, got {}",
+                type_name(v)
+            ))
+        })?;
+        let mut ids = Vec::new();
+        for item in items {
+            let id = int_of(name, &item?)?;
+            ids.push(id.to_string());
+        }
+        ids.join(",")
+    };
+    stiffness_io::drop::parse_ids(&text, name, Naming::Python).map_err(io_error)
+}
+
+/// `markers`: a comma-separated str or a sequence of str (labels).
+fn labels_of(v: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
+    if v.is_instance_of::<PyString>() {
+        return Ok(str_of("markers", v)?
+            .split(',')
+            .map(str::to_string)
+            .collect());
+    }
+    let items = v.try_iter().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "markers must be a sequence of str, a comma-separated str or None, got {}",
+            type_name(v)
+        ))
+    })?;
+    items.map(|item| str_of("markers", &item?)).collect()
 }
 
 fn learn_error(e: LearnError) -> PyErr {
@@ -669,93 +814,70 @@ fn learn_error(e: LearnError) -> PyErr {
     }
 }
 
-fn io_error(e: stiffness_io::Error) -> PyErr {
-    if e.is_input() {
-        PyValueError::new_err(e.message().to_string())
-    } else {
-        PyRuntimeError::new_err(e.message().to_string())
-    }
+/// Whether `v` is a path: a str or an os.PathLike.
+fn is_path(v: &Bound<'_, PyAny>, pathlike: &Bound<'_, PyAny>) -> PyResult<bool> {
+    Ok(v.is_instance_of::<PyString>() || v.is_instance(pathlike)?)
 }
 
-/// The command line's `check_learn_data` without its memory estimate.
-fn check_data(c: &Checked, rec: &Recordings, src: &str) -> PyResult<()> {
-    let s = &c.settings;
-    if let Some(min) = c.auto_min {
-        let used = s.grid.train_s.min(s.links);
-        let rows = rec
-            .demos
-            .len()
-            .saturating_mul(s.grid.grid_t)
-            .saturating_mul(used);
-        if min > rows {
-            return Err(PyValueError::new_err(format!(
-                "components {}: MIN = {min} exceeds the {rows} training rows of the mixture \
-                 ({} demos x grid_t {} x {used} links)",
-                c.components_text,
-                rec.demos.len(),
-                s.grid.grid_t,
-            )));
-        }
-    }
-    for d in &rec.demos {
-        let (Some(first), Some(last)) = (d.times.first(), d.times.last()) else {
-            continue;
-        };
-        let duration = last - first;
-        if !(DURATION_RANGE.0..=DURATION_RANGE.1).contains(&duration) {
-            return Err(PyValueError::new_err(format!(
-                "{src}: demo {} lasts {} s; learn accepts demonstrations from {} to {} s \
-                 (are the times in seconds?)",
-                d.id,
-                show(duration),
-                show(DURATION_RANGE.0),
-                show(DURATION_RANGE.1)
-            )));
-        }
-    }
-    if let Some(l) = s.rest_length {
-        let recorded = continuum_kinematics::estimate_rest_length(rec)
-            .map_err(|e| PyValueError::new_err(format!("{src}: {e}")))?;
-        let ratio = l / recorded;
-        if !(ratio.is_finite() && (1.0 / REST_LENGTH_FACTOR..=REST_LENGTH_FACTOR).contains(&ratio))
-        {
-            return Err(PyValueError::new_err(format!(
-                "rest_length {} is out of range for {src}: the recorded arm is {recorded} m long \
-                 (median arc length); the rest length must lie within a factor \
-                 {REST_LENGTH_FACTOR} of it",
-                show(l)
-            )));
-        }
-    }
-    Ok(())
-}
-
-/// The recordings as the table DEMOS.csv gives: from a path, or from
-/// columns.
-fn table_of(py: Python<'_>, demos: &Bound<'_, PyAny>) -> PyResult<Table> {
+/// The recordings as the table DEMOS.csv gives, and the warnings of
+/// reading them: from a DEMOS.csv path or motion-capture files (one path,
+/// or a list or tuple of paths; stiffness-io's `read_source`, as `learn
+/// --demos FILES`), or from columns.
+fn table_of(
+    py: Python<'_>,
+    demos: &Bound<'_, PyAny>,
+    mocap: &MocapChoice,
+    limit: &Limit,
+) -> PyResult<(Table, Vec<String>)> {
     let os = py.import("os")?;
     let pathlike = os.getattr("PathLike")?;
-    if demos.is_instance_of::<PyString>() || demos.is_instance(&pathlike)? {
-        let path: PathBuf = demos.extract()?;
-        let table = py.detach(|| {
-            no_panic(|| stiffness_io::table::read_path(&path, u64::MAX).map_err(io_error))
+    let paths: Option<Vec<PathBuf>> = if is_path(demos, &pathlike)? {
+        Some(vec![demos.extract()?])
+    } else if (demos.is_instance_of::<PyList>() || demos.is_instance_of::<PyTuple>())
+        && demos.len()? > 0
+        && demos
+            .try_iter()?
+            .all(|v| v.is_ok_and(|v| is_path(&v, &pathlike).unwrap_or(false)))
+    {
+        Some(demos.extract()?)
+    } else {
+        None
+    };
+    if let Some(paths) = paths {
+        let source = py.detach(|| {
+            no_panic(|| {
+                stiffness_io::source::read_source("demos", &paths, mocap, limit, Naming::Python)
+                    .map_err(io_error)
+            })
         });
-        return table.map_err(|e| {
+        return match source {
+            Ok(s) => Ok((s.table, s.warnings)),
             // A missing file is Python's FileNotFoundError.
-            if !path.exists() {
-                pyo3::exceptions::PyFileNotFoundError::new_err(e.value(py).to_string())
-            } else {
-                e
-            }
-        });
+            Err(e) if paths.iter().any(|p| !p.exists()) => Err(
+                pyo3::exceptions::PyFileNotFoundError::new_err(e.value(py).to_string()),
+            ),
+            Err(e) => Err(e),
+        };
     }
     if demos.is_instance_of::<pyo3::types::PyBytes>() {
         return Err(PyTypeError::new_err(
-            "demos must be a DEMOS.csv path (str or os.PathLike) or columns demo, time, marker, \
-             x, y, z (a dict of arrays, a structured array, a DataFrame), got bytes",
+            "demos must be a DEMOS.csv path (str or os.PathLike), motion-capture files (a path \
+             or a list of paths) or columns demo, time, marker, x, y, z (a dict of arrays, a \
+             structured array, a DataFrame), got bytes",
         ));
     }
-    columns_table(demos)
+    for (key, given) in [
+        ("markers", mocap.markers.is_some()),
+        ("units", mocap.units.is_some()),
+    ] {
+        if given {
+            return Err(PyValueError::new_err(format!(
+                "{key} applies to motion-capture files (C3D, wide CSV); the columns given are \
+                 a DEMOS.csv's, whose markers are numbered from the base and in metres"
+            )));
+        }
+    }
+    Ok((columns_table(demos)?, Vec::new()))
 }
 
 /// The names of `obj`'s columns, for messages: a dict's or DataFrame's
@@ -865,36 +987,66 @@ pub(crate) fn learn(
     demos: &Bound<'_, PyAny>,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Model> {
-    let checked = Opts::from_kwargs(settings)?.check()?;
-    let table = table_of(py, demos)?;
-    let src = table.source.clone();
-    let file =
-        py.detach(|| no_panic(|| stiffness_io::demos::from_table(&table).map_err(io_error)))?;
-    drop(table);
-    let rec = file.recordings;
-    check_data(&checked, &rec, &src)?;
+    let opts = Opts::from_kwargs(settings)?;
+    let checked = opts.check()?;
+    let (table, reader_warnings) = table_of(py, demos, &opts.mocap, &checked.limit)?;
     let s = &checked.settings;
+    let limit = &checked.limit;
+    let (markers, demo_ids) = (&opts.drop_markers, &opts.drop_demos);
+    let (file, src) = py.detach(|| {
+        no_panic(|| {
+            let table = stiffness_io::drop::drop_rows(table, markers, demo_ids, Naming::Python)
+                .map_err(io_error)?;
+            let file = stiffness_io::demos::from_table(&table).map_err(io_error)?;
+            Ok((file, table.source))
+        })
+    })?;
+    let rec = file.recordings;
+    stiffness_io::learn_check::check_learn_data(
+        s,
+        &checked.components_text,
+        &rec,
+        &src,
+        false,
+        limit,
+        Naming::Python,
+    )
+    .map_err(io_error)?;
     let recorded = stiffness_learn::check_recordings(&rec, s).map_err(learn_error)?;
     let mut warnings = Vec::new();
-    for w in file.warnings {
+    for w in reader_warnings.into_iter().chain(file.warnings) {
         add(&mut warnings, w);
     }
     for w in recorded {
         add(&mut warnings, w.to_string());
     }
-    let learned = py.detach(|| {
-        no_panic(|| stiffness_learn::learn(&rec, s, &mut |_| {}).map_err(learn_error))
+    let run = || no_panic(|| stiffness_learn::learn(&rec, s, &mut |_| {}).map_err(learn_error));
+    let learned = py.detach(|| match checked.threads {
+        None => run(),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot start {n} worker threads: {e}")))?
+            .install(run),
     })?;
     for w in &learned.stats().warnings {
         add(&mut warnings, w.to_string());
     }
-    let summary = stiffness_io::summary::learn_summary(&learned, s, &warnings);
+    let mut summary = stiffness_io::summary::learn_summary(&learned, s, &warnings);
+    if let Value::Object(m) = &mut summary {
+        m.insert("dropped_markers".into(), json!(markers));
+        m.insert("dropped_demos".into(), json!(demo_ids));
+    }
     let json = py.import("json")?;
     let text = serde_json::to_string(&summary)
         .map_err(|e| PyRuntimeError::new_err(format!("internal error: summary: {e}")))?;
     let dict = json.call_method1("loads", (text,))?.cast_into::<PyDict>()?;
     Ok(Model {
-        inner: learned.model().clone(),
+        source: Source::Learned(Box::new(LearnRun {
+            learned,
+            recordings: rec,
+            summary,
+        })),
         summary: Some(dict.unbind()),
         warnings,
     })

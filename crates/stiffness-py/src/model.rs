@@ -1,11 +1,13 @@
 //! `stiffness.Model` and `stiffness.load_model`: a learned model
 //! (stiffness-learn) from Python, read from and written to the CLI's model
-//! files.
+//! files; `Model.reproduce` runs the learned controller as `stiffness
+//! reproduce` does (stiffness-io's `reproduce`), `Model.report` writes the
+//! report `stiffness learn` writes (stiffness-io's `report`).
 
 use std::path::PathBuf;
 
 use nalgebra::{Matrix4, Vector4};
-use numpy::ndarray::{Array3, Array4, ArrayD, IxDyn};
+use numpy::ndarray::{Array1, Array3, Array4, ArrayD, IxDyn};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayDyn, PyUntypedArrayMethods, ToPyArray,
 };
@@ -14,7 +16,11 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use stiffness_learn::{Model as Learned, ModelFormat, PhysicalGains};
 
-use crate::convert::{f64_array, no_panic, slice, value_error};
+use stiffness_io::naming::Naming;
+use stiffness_io::reproduce::{self, System};
+
+use crate::convert::{f64_array, io_error, no_panic, slice, value_error};
+use crate::learn::limit_of;
 
 /// A learned stiffness model: the gains of both systems over the (t, s)
 /// grid, the GMR mean and spread of the joint variables, the arm.
@@ -25,9 +31,25 @@ use crate::convert::{f64_array, no_panic, slice, value_error};
 /// m; t is normalised time and s the arm index, both in [0, 1].
 #[pyclass(module = "stiffness", name = "Model", frozen)]
 pub(crate) struct Model {
-    pub(crate) inner: Learned,
+    pub(crate) source: Source,
     pub(crate) summary: Option<Py<PyDict>>,
     pub(crate) warnings: Vec<String>,
+}
+
+/// Where a model comes from: a learning run (with what its report needs),
+/// or a model file.
+pub(crate) enum Source {
+    /// `stiffness.learn`: the run, its recordings and its summary.
+    Learned(Box<LearnRun>),
+    /// `load_model`, `model_from_bytes`.
+    File(Learned),
+}
+
+/// A learning run as the report needs it.
+pub(crate) struct LearnRun {
+    pub(crate) learned: stiffness_learn::Learned,
+    pub(crate) recordings: stiffness_learn::Recordings,
+    pub(crate) summary: serde_json::Value,
 }
 
 type Four<'py> = (
@@ -69,6 +91,17 @@ fn put(out: &mut [f64], m: &Matrix4<f64>) {
     }
 }
 
+fn system_of(name: &str) -> PyResult<System> {
+    System::ALL
+        .into_iter()
+        .find(|s| s.name() == name)
+        .ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "system = {name:?} is invalid: it must be \"time\" or \"arm-index\""
+            ))
+        })
+}
+
 fn format_of(name: &str) -> PyResult<ModelFormat> {
     ModelFormat::ALL
         .into_iter()
@@ -81,8 +114,16 @@ fn format_of(name: &str) -> PyResult<ModelFormat> {
 }
 
 impl Model {
+    /// The learned model.
+    fn inner(&self) -> &Learned {
+        match &self.source {
+            Source::Learned(run) => run.learned.model(),
+            Source::File(m) => m,
+        }
+    }
+
     fn grid4(&self, f: impl Fn(usize, usize) -> Vector4<f64>) -> Array3<f64> {
-        let (nt, ns) = (self.inner.grid_t().len(), self.inner.grid_s().len());
+        let (nt, ns) = (self.inner().grid_t().len(), self.inner().grid_s().len());
         Array3::from_shape_fn((nt, ns, 4), |(i, j, v)| f(i, j)[v])
     }
 }
@@ -94,7 +135,7 @@ impl Model {
     /// (kp_t, kv_t, kp_s, kv_s), each a 4 x 4 array (rows and columns
     /// theta_x, theta_y, theta_z, dL). Bilinear between grid points.
     fn gains_at<'py>(&self, py: Python<'py>, t: f64, s: f64) -> PyResult<Four<'py>> {
-        let g = self.inner.gains_at(t, s).map_err(value_error)?;
+        let g = self.inner().gains_at(t, s).map_err(value_error)?;
         Ok((
             mat4(py, &g.kp_t),
             mat4(py, &g.kv_t),
@@ -127,7 +168,7 @@ impl Model {
         };
         let n: usize = shape.iter().product();
         let at = |v: &[f64], i: usize| if v.len() == 1 { v[0] } else { v[i] };
-        let model = &self.inner;
+        let model = self.inner();
         let bufs = py.detach(|| {
             no_panic(|| {
                 let mut out = [
@@ -163,26 +204,125 @@ impl Model {
     /// The mean joint variables at (t, s) and their time derivative:
     /// (q (4,) in rad and m, dq_dt (4,) in rad/s and m/s).
     fn mean_at<'py>(&self, py: Python<'py>, t: f64, s: f64) -> PyResult<Pair<'py>> {
-        let m = self.inner.mean_at(t, s).map_err(value_error)?;
+        let m = self.inner().mean_at(t, s).map_err(value_error)?;
         Ok((vec4(py, &m.q), vec4(py, &m.dq_dt)))
+    }
+
+    /// Drives the arm with the learned controller, as ``stiffness
+    /// reproduce`` does, and returns its CSV's columns as a dict of 1-D
+    /// arrays, one row per (time, marker): "time" (s, float64), "marker"
+    /// (int64, 0 the base), "x", "y", "z" (m, float64).
+    ///
+    /// ``perturb``: "NAME=VALUE[,NAME=VALUE...][@S0:S1][@t=T]", offsets of
+    /// the joint variables (NAME theta_x, theta_y, theta_z in rad, dl in m)
+    /// of the links with S0 <= s <= S1 (default all) added at normalised
+    /// time T (default 0, the start; the first grid time >= T), e.g.
+    /// "theta_y=0.2@0.5:1@t=0.9"; default "" (none). Angles within +-pi,
+    /// dl within +-0.5 times a link's rest length. ``system``: "time"
+    /// (default; the arm driven over time from its initial shape) or
+    /// "arm-index" (at every grid time the static pose integrated from the
+    /// base; refuses a link range or an onset). ``max_memory``: the memory
+    /// limit (bytes, or a size such as "512M", "4G"; 1M to 1024T; default
+    /// half the machine's memory) the run's estimate is checked against.
+    /// Bad options are a ValueError in the command line's words; runs with
+    /// the GIL released.
+    #[pyo3(signature = (*, perturb="", system="time", max_memory=None))]
+    fn reproduce<'py>(
+        &self,
+        py: Python<'py>,
+        perturb: &str,
+        system: &str,
+        max_memory: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let system = system_of(system)?;
+        let limit = limit_of(max_memory)?;
+        let p = reproduce::parse_perturbation(perturb, system).map_err(io_error)?;
+        let model = self.inner();
+        reproduce::check_perturbation(&p, model, &limit, Naming::Python).map_err(io_error)?;
+        let rows = py.detach(|| {
+            no_panic(|| {
+                reproduce::run(model, &p, system, "the model")
+                    .map(|r| r.rows())
+                    .map_err(io_error)
+            })
+        })?;
+        let col = |c: usize| Array1::from_iter(rows.iter().map(|r| r[c])).into_pyarray(py);
+        let d = PyDict::new(py);
+        d.set_item("time", col(0))?;
+        d.set_item(
+            "marker",
+            Array1::from_iter(rows.iter().map(|r| r[1] as i64)).into_pyarray(py),
+        )?;
+        d.set_item("x", col(2))?;
+        d.set_item("y", col(3))?;
+        d.set_item("z", col(4))?;
+        Ok(d)
+    }
+
+    /// Writes the HTML report ``stiffness learn`` writes (report.html: one
+    /// self-contained page, every figure inline) to ``path``; with
+    /// ``figures=True`` (default False) also each figure as
+    /// ``figures/<name>.svg`` in the folder of ``path``, as ``learn`` does.
+    /// Only for a model from ``stiffness.learn`` (the report needs the
+    /// recordings and the run); a model read from a file is a ValueError.
+    /// The page's summary table is ``Model.summary`` (the command line's
+    /// also lists its ``model_file``). Renders with the GIL released.
+    #[pyo3(signature = (path, *, figures=false))]
+    fn report(&self, py: Python<'_>, path: PathBuf, figures: bool) -> PyResult<()> {
+        let Source::Learned(run) = &self.source else {
+            return Err(PyValueError::new_err(
+                "report needs the learning run: this model was read from a file, which holds \
+                 no recordings (stiffness.learn returns a model that can report; stiffness \
+                 learn writes report.html beside model.cbor)",
+            ));
+        };
+        let files = py.detach(|| {
+            no_panic(|| {
+                stiffness_io::report::render(
+                    &run.learned,
+                    &run.recordings,
+                    &run.summary,
+                    stiffness_io::report::LEARN_TITLE,
+                )
+                .map_err(io_error)
+            })
+        })?;
+        let folder = path.parent().map(PathBuf::from).unwrap_or_default();
+        let os_error = |e: stiffness_io::Error| PyOSError::new_err(e.message().to_string());
+        py.detach(|| {
+            for (name, bytes) in &files {
+                if name == "report.html" {
+                    stiffness_io::output::write_atomic(&path, bytes).map_err(os_error)?;
+                } else if figures {
+                    let file = folder.join(name);
+                    if let Some(dir) = file.parent() {
+                        std::fs::create_dir_all(dir).map_err(|e| {
+                            PyOSError::new_err(format!("cannot create {}: {e}", dir.display()))
+                        })?;
+                    }
+                    stiffness_io::output::write_atomic(&file, bytes).map_err(os_error)?;
+                }
+            }
+            Ok(())
+        })
     }
 
     /// Normalised times of the grid, shape (nt,).
     #[getter]
     fn grid_t<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.inner.grid_t().to_pyarray(py)
+        self.inner().grid_t().to_pyarray(py)
     }
 
     /// Arm indices of the grid, shape (ns,).
     #[getter]
     fn grid_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.inner.grid_s().to_pyarray(py)
+        self.inner().grid_s().to_pyarray(py)
     }
 
     /// GMR mean of the joint variables on the grid, shape (nt, ns, 4), rad and m.
     #[getter]
     fn mean<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        let mean = self.inner.mean();
+        let mean = self.inner().mean();
         self.grid4(|i, j| *mean.at(i, j)).into_pyarray(py)
     }
 
@@ -190,7 +330,7 @@ impl Model {
     /// (nt, ns, 4), rad and m.
     #[getter]
     fn std<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        let sd = self.inner.joint_std();
+        let sd = self.inner().joint_std();
         self.grid4(|i, j| *sd.at(i, j)).into_pyarray(py)
     }
 
@@ -198,7 +338,7 @@ impl Model {
     /// writes them: a dict with "t" (nt,), "s" (ns,) and "kp_t", "kv_t",
     /// "kp_s", "kv_s", each (nt, ns, 4, 4) in physical units.
     fn gains_grid<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let (nt, ns) = (self.inner.grid_t().len(), self.inner.grid_s().len());
+        let (nt, ns) = (self.inner().grid_t().len(), self.inner().grid_s().len());
         let mut maps = [
             Array4::<f64>::zeros((nt, ns, 4, 4)),
             Array4::<f64>::zeros((nt, ns, 4, 4)),
@@ -207,7 +347,7 @@ impl Model {
         ];
         for i in 0..nt {
             for j in 0..ns {
-                let g = self.inner.gains_at_grid(i, j).ok_or_else(|| {
+                let g = self.inner().gains_at_grid(i, j).ok_or_else(|| {
                     PyValueError::new_err(format!("the model has no gains at ({i}, {j})"))
                 })?;
                 for (map, m) in maps.iter_mut().zip([g.kp_t, g.kv_t, g.kp_s, g.kv_s]) {
@@ -233,37 +373,37 @@ impl Model {
     /// Number of links of the arm.
     #[getter]
     fn links(&self) -> usize {
-        self.inner.links()
+        self.inner().links()
     }
 
     /// Rest length of one link (m).
     #[getter]
     fn rest_length(&self) -> f64 {
-        self.inner.rest_length()
+        self.inner().rest_length()
     }
 
     /// Duration of the task (s).
     #[getter]
     fn duration_s(&self) -> f64 {
-        self.inner.duration_s()
+        self.inner().duration_s()
     }
 
     /// Number of demonstrations learned from.
     #[getter]
     fn demos(&self) -> usize {
-        self.inner.demos()
+        self.inner().demos()
     }
 
     /// Number of markers per sample.
     #[getter]
     fn markers(&self) -> usize {
-        self.inner.markers()
+        self.inner().markers()
     }
 
     /// Number of GMM components used.
     #[getter]
     fn components(&self) -> usize {
-        self.inner.gmm().n_components()
+        self.inner().gmm().n_components()
     }
 
     /// The summary: for a model from ``learn``, the dict summary.json holds;
@@ -275,14 +415,14 @@ impl Model {
             return s.bind(py).copy();
         }
         let d = PyDict::new(py);
-        d.set_item("links", self.inner.links())?;
-        d.set_item("rest_length", self.inner.rest_length())?;
-        d.set_item("markers", self.inner.markers())?;
-        d.set_item("demos", self.inner.demos())?;
-        d.set_item("duration_s", self.inner.duration_s())?;
-        d.set_item("grid_t", self.inner.grid_t().len())?;
-        d.set_item("grid_s", self.inner.grid_s().len())?;
-        d.set_item("components", self.inner.gmm().n_components())?;
+        d.set_item("links", self.inner().links())?;
+        d.set_item("rest_length", self.inner().rest_length())?;
+        d.set_item("markers", self.inner().markers())?;
+        d.set_item("demos", self.inner().demos())?;
+        d.set_item("duration_s", self.inner().duration_s())?;
+        d.set_item("grid_t", self.inner().grid_t().len())?;
+        d.set_item("grid_s", self.inner().grid_s().len())?;
+        d.set_item("components", self.inner().gmm().n_components())?;
         Ok(d)
     }
 
@@ -298,7 +438,7 @@ impl Model {
     #[pyo3(signature = (path, format="cbor"))]
     fn save(&self, py: Python<'_>, path: PathBuf, format: &str) -> PyResult<()> {
         let f = format_of(format)?;
-        let bytes = self.inner.to_bytes(f).map_err(value_error)?;
+        let bytes = self.inner().to_bytes(f).map_err(value_error)?;
         py.detach(|| std::fs::write(&path, bytes))
             .map_err(|e| PyOSError::new_err(format!("cannot write {}: {e}", path.display())))
     }
@@ -306,18 +446,20 @@ impl Model {
     /// The model file's bytes in format "cbor" (default) or "json".
     #[pyo3(signature = (format="cbor"))]
     fn to_bytes(&self, format: &str) -> PyResult<Vec<u8>> {
-        self.inner.to_bytes(format_of(format)?).map_err(value_error)
+        self.inner()
+            .to_bytes(format_of(format)?)
+            .map_err(value_error)
     }
 
     fn __repr__(&self) -> String {
         format!(
             "<stiffness.Model: {} links, grid {} x {}, {} components, {} demos, {:.3} s>",
-            self.inner.links(),
-            self.inner.grid_t().len(),
-            self.inner.grid_s().len(),
-            self.inner.gmm().n_components(),
-            self.inner.demos(),
-            self.inner.duration_s()
+            self.inner().links(),
+            self.inner().grid_t().len(),
+            self.inner().grid_s().len(),
+            self.inner().gmm().n_components(),
+            self.inner().demos(),
+            self.inner().duration_s()
         )
     }
 }
@@ -349,7 +491,7 @@ pub(crate) fn model_from_bytes(py: Python<'_>, data: &[u8], source: &str) -> PyR
         })
     })?;
     Ok(Model {
-        inner,
+        source: Source::File(inner),
         summary: None,
         warnings: Vec::new(),
     })

@@ -75,6 +75,18 @@ class Model:
     def gains_grid(self) -> dict[str, F64]: ...
     def save(self, path: Union[str, "PathLike[str]"], format: str = "cbor") -> None: ...
     def to_bytes(self, format: str = "cbor") -> bytes: ...
+    # perturb "NAME=VALUE[,...][@S0:S1][@t=T]" (angles within +-pi, dl
+    # within +-0.5 link rest lengths); system "time" or "arm-index";
+    # max_memory bytes or a size ("4G"), 1M to 1024T, None: half the
+    # machine's memory. Returns the CSV's columns time, marker (int64), x, y, z.
+    def reproduce(
+        self,
+        *,
+        perturb: str = "",
+        system: str = "time",
+        max_memory: Union[int, str, None] = None,
+    ) -> dict[str, npt.NDArray[Any]]: ...
+    def report(self, path: Union[str, "PathLike[str]"], *, figures: bool = False) -> None: ...
     @property
     def grid_t(self) -> F64: ...
     @property
@@ -105,7 +117,7 @@ def load_model(path: Union[str, "PathLike[str]"]) -> Model: ...
 # Defaults and ranges: help(stiffness.learn) (the command line's
 # `stiffness learn --help`, the same values).
 def learn(
-    demos: Union[str, "PathLike[str]", Any],
+    demos: Union[str, "PathLike[str]", Sequence[Union[str, "PathLike[str]"]], Any],
     /,
     *,
     seed: int = ...,
@@ -131,4 +143,10 @@ def learn(
     n_init: int = ...,
     boundary_band: float = ...,
     base_frame: Union[str, Sequence[float]] = ...,
+    drop_markers: Union[Sequence[int], str, None] = None,
+    drop_demos: Union[Sequence[int], str, None] = None,
+    markers: Union[Sequence[str], str, None] = None,
+    units: Optional[str] = None,
+    threads: Optional[int] = None,
+    max_memory: Union[int, str, None] = None,
 ) -> Model: ...

@@ -14,6 +14,12 @@ _TYPES = {
     "rest_length": "float or None",
     "explore_end": "float or None",
     "base_frame": "str or sequence of 9 floats",
+    "drop_markers": "sequence of int, str or None",
+    "drop_demos": "sequence of int, str or None",
+    "markers": "sequence of str, str or None",
+    "units": "str or None",
+    "threads": "int or None",
+    "max_memory": "int, str or None",
 }
 
 _HEAD = """Learns the stiffness of the arm from demonstrations, as ``stiffness learn``
@@ -27,13 +33,16 @@ wrong type a ``TypeError``; a value out of range, bad recordings or bad
 settings a ``ValueError`` in the command line's words (naming the file and
 line for recordings); a failure of the method a ``RuntimeError``. The work
 runs with the GIL released (other Python threads run meanwhile; Ctrl-C is
-seen when it returns).
+seen when it returns). The recordings and the memory estimate are checked
+as the command line checks them, before any work.
 
 Parameters
 ----------
-demos : str, os.PathLike or columns
+demos : str, os.PathLike, a list of them, or columns
     Recorded markers: a DEMOS.csv path (columns demo, time, marker, x, y,
-    z; docs/inputs.md), or those six columns as a dict of 1-D arrays, a
+    z; docs/inputs.md), one or more motion-capture files (C3D, wide CSV;
+    a path or a list of paths, one demonstration per file, as ``learn
+    --demos FILES``), or the six columns as a dict of 1-D arrays, a
     NumPy structured array, a pandas DataFrame or anything else with
     ``demos["demo"]``. Columns are checked exactly as DEMOS.csv is; in
     messages they are ``demos`` and row ``i`` is ``line i + 2`` (the line
