@@ -39,7 +39,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .next()
         .ok_or("usage: timing MODEL|LINKS [REPEATS] [SUBSTEPS]")?;
     let repeats: usize = args.next().map_or(Ok(5), |s| s.parse())?;
-    let substeps: usize = args.next().map_or(Ok(4), |s| s.parse())?;
+    let substeps: usize = args
+        .next()
+        .map_or(Ok(ScenarioOptions::default().substeps), |s| s.parse())?;
     let model = model_of(&path)?;
     let options = ScenarioOptions {
         substeps,
@@ -53,11 +55,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         sample_every: 10,
     };
     let mut times = Vec::with_capacity(repeats);
+    let mut last = None;
     for _ in 0..repeats {
         let start = Instant::now();
         let trace = simulate(&controller, &run, &Disturbances::default())?;
         times.push(start.elapsed().as_secs_f64());
-        std::hint::black_box(trace);
+        last = Some(std::hint::black_box(trace));
+    }
+    if let Some(trace) = last {
+        let worst = trace
+            .step_tip
+            .iter()
+            .zip(&trace.step_reference_tip)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        match &trace.diverged {
+            Some(d) => println!("diverged at t = {:.3} s ({})", d.t_s, d.reason),
+            None => println!("ran to the end; worst tip error {worst:.4} m"),
+        }
     }
     times.sort_by(f64::total_cmp);
     println!(

@@ -159,6 +159,17 @@ pub fn euler_rate_matrix(a: f64, b: f64) -> Matrix3<f64> {
     Matrix3::new(1.0, 0.0, sb, 0.0, ca, -sa * cb, 0.0, sa, ca * cb)
 }
 
+/// The time derivative of [`euler_rate_matrix`] at rates `rates`:
+/// `dE/da a' + dE/db b'`.
+pub fn euler_rate_derivative(a: f64, b: f64, rates: &Vector3<f64>) -> Matrix3<f64> {
+    let (sa, ca) = a.sin_cos();
+    let (sb, cb) = b.sin_cos();
+    let (da, db) = (rates[0], rates[1]);
+    let de_da = Matrix3::new(0.0, 0.0, 0.0, 0.0, -sa, -ca * cb, 0.0, ca, -sa * cb);
+    let de_db = Matrix3::new(0.0, 0.0, cb, 0.0, 0.0, sa * sb, 0.0, 0.0, -ca * sb);
+    de_da * da + de_db * db
+}
+
 fn to_vector(v: &Vector3<f64>) -> Vector {
     Vector::new(v.x, v.y, v.z)
 }
@@ -188,6 +199,9 @@ pub struct ArmSim {
     obstacle: Option<ColliderHandle>,
     time: f64,
     push: Vector3<f64>,
+    /// Cancel the engine's velocity-product and gravity forces every step
+    /// ([`ArmSim::set_compensation`]).
+    compensate: bool,
 }
 
 impl std::fmt::Debug for ArmSim {
@@ -311,6 +325,7 @@ impl ArmSim {
             obstacle: None,
             time: 0.0,
             push: Vector3::zeros(),
+            compensate: false,
         };
         // Settle the root: rapier roots a new multibody on a free joint and
         // turns it into a fixed one (removing its 6 degrees of freedom and
@@ -458,20 +473,26 @@ impl ArmSim {
     }
 
     /// Adds `delta` (per link, a change of (theta', dL') in rad/s and m/s) to
-    /// the joint rates, at the current angles: the controller's command over
-    /// one step (an acceleration `delta / dt` in the joint variables).
+    /// the joint rates, at the current angles `q` and rates `dq`: the
+    /// controller's command over one step (an acceleration `delta / dt` in
+    /// the joint variables). The angular velocity of a ball joint changes by
+    /// `E(theta) delta + dt E'(theta, theta') theta'` (`theta'` the new
+    /// rates), so that the Euler-angle rates, not the angular velocity, are
+    /// what the command accelerates: `w' = E theta'' + E' theta'`.
     ///
     /// # Errors
     /// A wrong number of links (a bug).
     pub fn add_joint_velocity(
         &mut self,
         q: &[Vector4<f64>],
+        dq: &[Vector4<f64>],
         delta: &[Vector4<f64>],
     ) -> Result<(), SimError> {
         let n = self.spec.links;
-        if q.len() != n || delta.len() != n {
+        if q.len() != n || dq.len() != n || delta.len() != n {
             return Err(SimError::Internal("wrong number of links".into()));
         }
+        let dt = self.spec.dt;
         let offsets = &self.offsets;
         let (mb, _) = self
             .world
@@ -486,7 +507,9 @@ impl ArmSim {
             }
             if k < n {
                 let ang = if k == 0 { o } else { o + 1 };
-                let w = euler_rate_matrix(q[k][0], q[k][1]) * delta[k].xyz();
+                let rates = dq[k].xyz() + delta[k].xyz();
+                let w = euler_rate_matrix(q[k][0], q[k][1]) * delta[k].xyz()
+                    + euler_rate_derivative(q[k][0], q[k][1], &rates) * rates * dt;
                 for a in 0..3 {
                     v[ang + a] += w[a];
                 }
@@ -549,6 +572,91 @@ impl ArmSim {
         Ok(())
     }
 
+    /// Turns the computed-torque compensation on or off (off when built): with
+    /// it, every step applies to every link the wrench that cancels the
+    /// engine's own velocity-product forces (Coriolis, centrifugal,
+    /// gyroscopic) and gravity at the state the step starts from
+    /// ([`ArmSim::bias_wrenches`]), so that a change of the joint velocities
+    /// is the only motion besides the pushes, the contacts and the axial
+    /// springs.
+    pub fn set_compensation(&mut self, on: bool) {
+        self.compensate = on;
+    }
+
+    /// Per body (links, then the tip body), the world force at its centre of
+    /// mass and the world torque that cancel, at the current positions and
+    /// generalized velocities, the velocity-product forces and gravity the
+    /// engine puts into the multibody's free acceleration.
+    ///
+    /// rapier forms, per body `i`, the bias acceleration of its centre of
+    /// mass and of its rotation with zero joint accelerations (recursively
+    /// from the clamped base: `alpha_i = alpha_p + w_p x w_j`,
+    /// `a_i = a_p + 2 w_p x v_j + w_p x (w_p x s02) + alpha_p x s02 +
+    /// w_i x (w_i x s23) + alpha_i x s23`, with `w_j`, `v_j` the joint's own
+    /// angular and linear velocity, `s02` from the parent's centre of mass to
+    /// the joint, `s23` from the joint to the body's centre of mass) and
+    /// subtracts `m a_i` and `w_i x I w_i + I alpha_i` from the body's applied
+    /// force and torque before solving for the generalized accelerations.
+    /// Applying exactly these (plus `-m g`) as external forces leaves the
+    /// applied forces alone in that solve: a computed-torque controller's
+    /// `h(q, q') + g(q)`, computed from the engine's own state, exact at the
+    /// start of the step (and over the step with one substep).
+    ///
+    /// # Errors
+    /// A missing body or link (a bug).
+    pub fn bias_wrenches(&self) -> Result<Vec<(Vector, Vector)>, SimError> {
+        let n = self.spec.links;
+        let (mb, _) = self.multibody_link(0)?;
+        let v = mb.generalized_velocity();
+        let gravity = self.world.gravity;
+        let mut out = Vec::with_capacity(n + 1);
+        // Parent's state: angular velocity, linear and angular bias
+        // acceleration, centre of mass, linear velocity (the clamped base:
+        // at rest).
+        let mut parent_w = Vector::ZERO;
+        let mut parent_v = Vector::ZERO;
+        let mut parent_acc = Vector::ZERO;
+        let mut parent_alpha = Vector::ZERO;
+        let mut parent_com = to_vector(&self.spec.base.translation.vector);
+        for k in 0..=n {
+            let (_, link) = self.multibody_link(k)?;
+            let rb = self
+                .world
+                .bodies
+                .get(self.bodies[k])
+                .ok_or_else(|| SimError::Internal(format!("no body {k}")))?;
+            let jac = mb.body_jacobian(link);
+            let vel = jac * v;
+            let lin = Vector::new(vel[0], vel[1], vel[2]);
+            let w = Vector::new(vel[3], vel[4], vel[5]);
+            let com = rb.center_of_mass();
+            let joint = rb.position().translation;
+            let s02 = joint - parent_com;
+            let s23 = com - joint;
+            let wj = w - parent_w;
+            let vj = lin - parent_v - parent_w.cross(com - parent_com) - wj.cross(s23);
+            let alpha = parent_alpha + parent_w.cross(wj);
+            let acc = parent_acc
+                + 2.0 * parent_w.cross(vj)
+                + parent_w.cross(parent_w.cross(s02))
+                + parent_alpha.cross(s02)
+                + w.cross(w.cross(s23))
+                + alpha.cross(s23);
+            let mprops = rb.mass_properties();
+            let mass = mprops.effective_mass();
+            let inertia = mprops.effective_angular_inertia();
+            let force = mass * (acc - gravity);
+            let torque = w.cross(inertia * w) + inertia * alpha;
+            out.push((force, torque));
+            parent_w = w;
+            parent_v = lin;
+            parent_acc = acc;
+            parent_alpha = alpha;
+            parent_com = com;
+        }
+        Ok(out)
+    }
+
     /// Advances the engine by one time step.
     ///
     /// # Errors
@@ -558,10 +666,22 @@ impl ArmSim {
             .bodies
             .last()
             .ok_or_else(|| SimError::Internal("no tip body".into()))?;
-        if let Some(rb) = self.world.bodies.get_mut(tip) {
-            rb.reset_forces(false);
-            if self.push != Vector3::zeros() {
-                rb.add_force(to_vector(&self.push), true);
+        let wrenches = if self.compensate {
+            self.bias_wrenches()?
+        } else {
+            Vec::new()
+        };
+        for (k, h) in self.bodies.iter().enumerate() {
+            if let Some(rb) = self.world.bodies.get_mut(*h) {
+                rb.reset_forces(false);
+                rb.reset_torques(false);
+                if let Some((f, t)) = wrenches.get(k) {
+                    rb.add_force(*f, true);
+                    rb.add_torque(*t, true);
+                }
+                if *h == tip && self.push != Vector3::zeros() {
+                    rb.add_force(to_vector(&self.push), true);
+                }
             }
         }
         self.world.step();

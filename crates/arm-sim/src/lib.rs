@@ -55,8 +55,10 @@ mod error;
 mod scenario;
 mod simulate;
 
-pub use arm::{ArmSim, ArmSpec, euler_rate_matrix};
+pub use arm::{ArmSim, ArmSpec, euler_rate_derivative, euler_rate_matrix};
 pub use controller::{ConstantReference, ControllerKind, LinkTarget, ModelController, Reference};
 pub use error::SimError;
 pub use scenario::{ControllerResult, FINAL_PHASE, Scenario, ScenarioOptions, run_controller};
-pub use simulate::{Disturbances, Obstacle, Push, RunSettings, Sample, Trace, command, simulate};
+pub use simulate::{
+    Disturbances, Divergence, Obstacle, Push, RunSettings, Sample, Trace, command, simulate,
+};

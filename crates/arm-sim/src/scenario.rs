@@ -20,8 +20,8 @@ use nalgebra::{Point3, Vector3};
 use stiffness_learn::Model;
 
 use crate::{
-    ArmSpec, ControllerKind, Disturbances, ModelController, Obstacle, Push, Reference, RunSettings,
-    SimError, Trace, simulate,
+    ArmSpec, ControllerKind, Disturbances, Divergence, ModelController, Obstacle, Push, Reference,
+    RunSettings, SimError, Trace, simulate,
 };
 
 /// The scenario's free choices, each documented with its default.
@@ -39,7 +39,8 @@ pub struct ScenarioOptions {
     pub youngs_modulus: f64,
     /// Time step, seconds (default 0.001).
     pub dt: f64,
-    /// Engine substeps per step (default 4, rapier's default).
+    /// Engine substeps per step (default 1: the controller commands once per
+    /// step; rapier's own default is 4, about 3.4 times slower).
     pub substeps: usize,
     /// Normalised times of the pushes (default 0.3 and 0.9).
     pub push_times: Vec<f64>,
@@ -65,7 +66,7 @@ impl Default for ScenarioOptions {
             gravity: 0.0,
             youngs_modulus: 3e5,
             dt: 0.001,
-            substeps: 4,
+            substeps: 1,
             push_times: vec![0.3, 0.9],
             push_force_n: None,
             obstacle_time: Some(0.3),
@@ -326,13 +327,40 @@ pub struct ControllerResult {
     pub peak_actuation: f64,
 }
 
+impl ControllerResult {
+    /// The runs that stopped early, by name (`undisturbed`, `pushes`,
+    /// `obstacle`), in that order; the measures above cover what each run
+    /// simulated before.
+    pub fn divergences(&self) -> Vec<(&'static str, &Divergence)> {
+        [
+            ("undisturbed", Some(&self.undisturbed)),
+            ("pushes", Some(&self.pushed)),
+            ("obstacle", self.obstacle.as_ref()),
+        ]
+        .into_iter()
+        .filter_map(|(name, t)| t.and_then(|t| t.diverged.as_ref()).map(|d| (name, d)))
+        .collect()
+    }
+
+    /// The earliest time any of the three runs diverged, seconds (`None`: all
+    /// ran to the end).
+    pub fn diverged_at_s(&self) -> Option<f64> {
+        self.divergences()
+            .iter()
+            .map(|(_, d)| d.t_s)
+            .reduce(f64::min)
+    }
+}
+
 /// Start of the final phase, normalised time.
 pub const FINAL_PHASE: f64 = 0.8;
 
-/// Runs the scenario for one controller.
+/// Runs the scenario for one controller. A run that diverges stops there
+/// ([`ControllerResult::divergences`]); the measures cover what was
+/// simulated (a push whose window was not reached has deviation 0).
 ///
 /// # Errors
-/// Whatever a run meets ([`simulate`]).
+/// A bad setting or the model refusing a query ([`simulate`]).
 pub fn run_controller(
     model: &Model,
     kind: ControllerKind,

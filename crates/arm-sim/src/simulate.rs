@@ -101,7 +101,26 @@ pub struct Trace {
     /// Largest commanded angular acceleration of any link's three rotations
     /// over the run, rad/s^2 (the norm of the command's rotation part).
     pub peak_actuation: f64,
+    /// Where the run stopped early because the simulation diverged (`None`:
+    /// it ran to the end). Everything above covers the steps before it, all
+    /// finite.
+    pub diverged: Option<Divergence>,
 }
+
+/// A run that stopped early: the engine's or the controller's state became
+/// non-finite or ran away.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Divergence {
+    /// Simulation time of the first bad step, seconds.
+    pub t_s: f64,
+    /// What was found.
+    pub reason: String,
+}
+
+/// A tip farther from the base than this many rest lengths is a diverging
+/// integration, not a motion of the controlled arm (the elongations are
+/// millimetres).
+const RUNAWAY_REST_LENGTHS: f64 = 10.0;
 
 /// The reference shape's joint variables at `time_s`, and the chain's tip.
 fn reference_shape(
@@ -138,9 +157,13 @@ pub fn command(
 /// Runs the arm from the reference's shape at t = 0 (at rest relative to it:
 /// the reference's rates) under `disturbances` until `settings.end_s`.
 ///
+/// A run whose engine or controller state becomes non-finite or runs away
+/// (the tip beyond 10 rest lengths), meets the Euler singularity or a
+/// singular controller step, stops there and says so in
+/// [`Trace::diverged`]; the trace holds the finite steps before.
+///
 /// # Errors
-/// A bad setting, the reference refusing a query, a singular step or
-/// bend, a diverging engine.
+/// A bad setting, the reference refusing a query.
 pub fn simulate(
     reference: &dyn Reference,
     settings: &RunSettings,
@@ -180,6 +203,7 @@ pub fn simulate(
         dq0.push(t.dq);
     }
     let mut sim = ArmSim::new(spec, &q0, &dq0)?;
+    sim.set_compensation(true);
     if let Some(o) = disturbances.obstacle {
         sim.add_obstacle(o.centre, o.radius)?;
     }
@@ -195,6 +219,7 @@ pub fn simulate(
         step_contact_n: Vec::with_capacity(steps + 1),
         samples: Vec::with_capacity(steps / settings.sample_every + 2),
         peak_actuation: 0.0,
+        diverged: None,
     };
     let push_at = |t: f64| {
         disturbances
@@ -226,38 +251,80 @@ pub fn simulate(
             Ok(())
         };
     record(&sim, &mut trace, 0, 0.0)?;
+    let mut points = Vec::with_capacity(n + 1);
     for step in 1..=steps {
         let t = sim.time();
-        sim.read_state(&mut q, &mut dq)?;
-        for k in 0..n {
-            let target = reference.target(t, k)?;
-            let d =
-                command(&target, &q[k], &dq[k], dt).ok_or(SimError::SingularStep { link: k, t })?;
-            trace.peak_actuation = trace.peak_actuation.max(d.xyz().norm() / dt);
-            delta[k] = d;
-            rest[k] = target.q[3];
+        // A failure of the engine's or the controller's numbers ends the run
+        // here and is reported with it; the trace keeps the steps before.
+        let stepped = (|| -> Result<f64, SimError> {
+            sim.read_state(&mut q, &mut dq)?;
+            if !q.iter().chain(&dq).all(|v| v.iter().all(|x| x.is_finite())) {
+                return Err(SimError::Diverged {
+                    t,
+                    what: "a joint variable or rate is not finite",
+                });
+            }
+            let mut peak = 0.0_f64;
+            for k in 0..n {
+                let target = reference.target(t, k)?;
+                let d = command(&target, &q[k], &dq[k], dt)
+                    .ok_or(SimError::SingularStep { link: k, t })?;
+                if !d.iter().all(|x| x.is_finite()) {
+                    return Err(SimError::Diverged {
+                        t,
+                        what: "the commanded acceleration is not finite",
+                    });
+                }
+                peak = peak.max(d.xyz().norm() / dt);
+                delta[k] = d;
+                rest[k] = target.q[3];
+            }
+            sim.add_joint_velocity(&q, &dq, &delta)?;
+            sim.set_axial_rest(&rest)?;
+            sim.set_tip_force(push_at(t));
+            sim.step()?;
+            sim.points(&mut points);
+            if !points.iter().all(|p| p.iter().all(|x| x.is_finite())) {
+                return Err(SimError::Diverged {
+                    t: sim.time(),
+                    what: "a link position is not finite",
+                });
+            }
+            if (sim.tip().coords - spec.base.translation.vector).norm()
+                > RUNAWAY_REST_LENGTHS * spec.rest_length
+            {
+                return Err(SimError::Diverged {
+                    t: sim.time(),
+                    what: "the tip is farther than 10 rest lengths from the base",
+                });
+            }
+            if !sim.contact_force().is_finite() {
+                return Err(SimError::Diverged {
+                    t: sim.time(),
+                    what: "the contact force is not finite",
+                });
+            }
+            Ok(peak)
+        })();
+        match stepped {
+            Ok(peak) => {
+                trace.peak_actuation = trace.peak_actuation.max(peak);
+                record(&sim, &mut trace, step, push_at(t).norm())?;
+            }
+            Err(
+                e @ (SimError::Diverged { .. }
+                | SimError::Singular { .. }
+                | SimError::SingularStep { .. }
+                | SimError::Kinematics(_)),
+            ) => {
+                trace.diverged = Some(Divergence {
+                    t_s: t,
+                    reason: e.to_string(),
+                });
+                break;
+            }
+            Err(e) => return Err(e),
         }
-        sim.add_joint_velocity(&q, &delta)?;
-        sim.set_axial_rest(&rest)?;
-        let push = push_at(t);
-        sim.set_tip_force(push);
-        sim.step()?;
-        // A tip farther from the base than 1000 rest lengths is a diverging
-        // integration, not a motion of the controlled arm: refuse it rather
-        // than write such numbers.
-        if (sim.tip().coords - spec.base.translation.vector).norm() > 1000.0 * spec.rest_length {
-            return Err(SimError::Diverged {
-                t: sim.time(),
-                what: "the tip is farther than 1000 rest lengths from the base",
-            });
-        }
-        record(&sim, &mut trace, step, push.norm())?;
-    }
-    if !trace.peak_actuation.is_finite() {
-        return Err(SimError::Diverged {
-            t: sim.time(),
-            what: "the commanded acceleration is not finite",
-        });
     }
     Ok(trace)
 }

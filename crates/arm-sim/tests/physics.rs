@@ -251,3 +251,39 @@ proptest! {
         prop_assert!((d * 0.001).norm() <= q.norm() + 1e-12);
     }
 }
+
+#[test]
+fn a_run_that_runs_away_stops_there_and_says_so() {
+    // A push of 1e4 N on a 0.4 kg arm with axial springs of a soft material
+    // stretches the links far beyond 10 rest lengths: the run stops at the
+    // first such step, reports it, and keeps the finite steps before.
+    let n = 4;
+    let q = bent(n, 0.1);
+    let r = reference(&q, 100.0, 20.0);
+    let arm = ArmSpec {
+        youngs_modulus: 3e5,
+        ..spec(n, 0.0)
+    };
+    let run = RunSettings {
+        arm,
+        end_s: 1.0,
+        sample_every: 10,
+    };
+    let d = Disturbances {
+        pushes: vec![Push {
+            start_s: 0.1,
+            duration_s: 0.5,
+            force: Vector3::new(1e4, 0.0, 0.0),
+        }],
+        obstacle: None,
+    };
+    let t = simulate(&r, &run, &d).expect("a diverging run is not an error");
+    let stop = t.diverged.as_ref().expect("the run diverged");
+    assert!(stop.t_s >= 0.1 && stop.t_s < 1.0, "{stop:?}");
+    assert!(!stop.reason.is_empty());
+    assert!(t.step_t.len() < 1001, "the run went on to the end");
+    assert_eq!(t.step_t.len(), t.step_tip.len());
+    assert!(
+        t.step_tip.iter().all(|p| p.iter().all(|x| x.is_finite())) && t.peak_actuation.is_finite()
+    );
+}
