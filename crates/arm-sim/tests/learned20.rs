@@ -22,19 +22,15 @@ fn a_20_link_learned_model_tracks_its_mean_without_diverging() {
         .model()
         .clone();
     assert_eq!(model.links(), 20);
-    // One engine substep keeps the test short; the default scenario otherwise.
-    let options = ScenarioOptions {
-        substeps: 1,
-        ..ScenarioOptions::default()
-    };
-    let scenario = Scenario::from_model(&model, &options).expect("scenario");
+    let scenario = Scenario::from_model(&model, &ScenarioOptions::default()).expect("scenario");
     let controller = ModelController::new(&model, ControllerKind::Learned).expect("controller");
     let run = RunSettings {
         arm: scenario.arm.clone(),
         end_s: scenario.task_s,
         sample_every: 100,
     };
-    let trace = simulate(&controller, &run, &Disturbances::default()).expect("does not diverge");
+    let trace = simulate(&controller, &run, &Disturbances::default()).expect("runs");
+    assert!(trace.diverged.is_none(), "{:?}", trace.diverged);
     let l0 = model.rest_length();
     let err: Vec<(f64, f64)> = trace
         .step_t

@@ -152,3 +152,92 @@ fn a_run_writes_the_folder_and_repeats_byte_for_byte() {
     );
     assert!(header.ends_with("p5_x,p5_y,p5_z"), "{header}");
 }
+
+/// Every controller's contract keys are finite numbers, and `diverged_at_s`
+/// is null or a time within the run.
+fn check_controllers(summary: &serde_json::Value) {
+    let end = summary["end_s"].as_f64().unwrap();
+    for name in ["learned", "soft", "stiff", "mean"] {
+        let c = &summary["controllers"][name];
+        for key in ["final_tip_rms_m", "contact_peak_force_n", "peak_actuation"] {
+            assert!(
+                c[key].as_f64().is_some_and(f64::is_finite),
+                "{name}.{key}: {summary}"
+            );
+        }
+        let pushes = c["push_peak_deviation_m"].as_array().unwrap();
+        assert_eq!(pushes.len(), 2, "{name}");
+        assert!(
+            pushes
+                .iter()
+                .all(|p| p.as_f64().is_some_and(f64::is_finite))
+        );
+        let d = &c["diverged_at_s"];
+        assert!(
+            d.as_str() == Some("none") || d.as_f64().is_some_and(|t| (0.0..=end).contains(&t)),
+            "{name}.diverged_at_s: {d}"
+        );
+    }
+}
+
+#[test]
+fn all_four_controllers_run_with_the_default_scenario() {
+    let dir = scratch("all");
+    learn(&dir);
+    // The default scenario on a 5-link model, at a coarser step to stay fast.
+    let a = ok(&run(
+        &[
+            "simulate",
+            "--model",
+            "learned/model.cbor",
+            "--out",
+            "all",
+            "--dt",
+            "0.004",
+            "--sample-every",
+            "50",
+        ],
+        &dir,
+    ));
+    check_controllers(&a);
+    for name in ["learned", "soft", "stiff", "mean"] {
+        assert!(dir.join(format!("all/sim_{name}.csv")).exists(), "{name}");
+    }
+}
+
+#[test]
+fn a_diverging_controller_is_reported_and_the_others_kept() {
+    let dir = scratch("diverge");
+    learn(&dir);
+    // A push of 1e4 N on the 0.4 kg arm stretches its soft links beyond ten
+    // rest lengths: every run with the pushes stops there, which the summary
+    // reports per controller; the command still writes everything, exit 0.
+    let out = run(
+        &[
+            "simulate",
+            "--model",
+            "learned/model.cbor",
+            "--out",
+            "far",
+            "--dt",
+            "0.004",
+            "--sample-every",
+            "50",
+            "--push-force",
+            "10000",
+        ],
+        &dir,
+    );
+    let a = ok(&out);
+    check_controllers(&a);
+    for name in ["learned", "soft", "stiff", "mean"] {
+        let d = a["controllers"][name]["diverged_at_s"].as_f64();
+        assert!(d.is_some(), "{name} did not diverge: {a}");
+    }
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning:") && err.contains("diverged"),
+        "{err}"
+    );
+    assert!(dir.join("far/closed_loop.html").exists());
+}

@@ -93,7 +93,7 @@ pub struct SimulateArgs {
     pub dt: f64,
     /// Engine substeps per step (the multibody's dynamics are integrated at
     /// dt / substeps; the controller commands once per step). Range: 1 to 64.
-    #[arg(long, default_value_t = 4, value_name = "N")]
+    #[arg(long, default_value_t = 1, value_name = "N")]
     pub substeps: usize,
     /// Gravity along the world's -z, m/s^2 (0: none). Range: 0 to 100.
     #[arg(
@@ -257,23 +257,36 @@ fn controller_csv(result: &ControllerResult, links: usize) -> Result<String, Cli
     Ok(format_csv(&name, &header, rows.iter().map(Vec::as_slice))?)
 }
 
-/// The page's data of one controller.
+/// The page's data of one controller: its runs' samples up to the shortest
+/// run (a run that diverged stopped early; the CSV and the summary keep every
+/// sample).
 fn page_controller(result: &ControllerResult) -> ClosedLoopController {
     let dist = |a: &nalgebra::Point3<f64>, b: &nalgebra::Point3<f64>| (a - b).norm();
     let u = &result.undisturbed;
     let p = &result.pushed;
+    let n = [
+        Some(u.samples.len()),
+        Some(p.samples.len()),
+        result.obstacle.as_ref().map(|o| o.samples.len()),
+    ]
+    .into_iter()
+    .flatten()
+    .min()
+    .unwrap_or(0);
     ClosedLoopController {
         name: result.kind.name().to_string(),
-        time_s: u.samples.iter().map(|s| s.t).collect(),
+        time_s: u.samples.iter().take(n).map(|s| s.t).collect(),
         tracking_error_m: u
             .samples
             .iter()
+            .take(n)
             .map(|s| s.points.last().map_or(0.0, |t| dist(t, &s.reference_tip)))
             .collect(),
         push_deviation_m: p
             .samples
             .iter()
             .zip(&u.samples)
+            .take(n)
             .map(|(a, b)| match (a.points.last(), b.points.last()) {
                 (Some(x), Some(y)) => dist(x, y),
                 _ => 0.0,
@@ -282,7 +295,7 @@ fn page_controller(result: &ControllerResult) -> ClosedLoopController {
         contact_force_n: result
             .obstacle
             .as_ref()
-            .map(|o| o.samples.iter().map(|s| s.contact_n).collect())
+            .map(|o| o.samples.iter().take(n).map(|s| s.contact_n).collect())
             .unwrap_or_default(),
         final_tip_rms_m: result.final_tip_rms_m,
         push_peak_deviation_m: result.push_peak_deviation_m.clone(),
@@ -336,7 +349,22 @@ fn finish(
         })
         .collect();
     let mut controllers = serde_json::Map::new();
+    let mut warnings = Vec::new();
     for r in results {
+        let diverged: Vec<Value> = r
+            .divergences()
+            .iter()
+            .map(|(run, d)| json!({"run": run, "t_s": d.t_s, "reason": d.reason}))
+            .collect();
+        for (run, d) in r.divergences() {
+            warnings.push(format!(
+                "the {} controller's {run} run diverged at t = {:.3} s and stopped there ({}); its measures cover the {:.3} s before",
+                r.kind.name(),
+                d.t_s,
+                d.reason,
+                d.t_s
+            ));
+        }
         controllers.insert(
             r.kind.name().to_string(),
             json!({
@@ -344,8 +372,15 @@ fn finish(
                 "push_peak_deviation_m": r.push_peak_deviation_m,
                 "contact_peak_force_n": r.contact_peak_force_n,
                 "peak_actuation": r.peak_actuation,
+                // A number, or "none" (a JSON null reads as a NaN in this
+                // project's outputs, so it is never written).
+                "diverged_at_s": r.diverged_at_s().map_or_else(|| json!("none"), |t| json!(t)),
+                "diverged": diverged,
             }),
         );
+    }
+    for w in &warnings {
+        eprintln!("warning: {w}");
     }
     let obstacle = scenario.obstacle.map_or(Value::Null, |o| {
         json!({
@@ -369,6 +404,7 @@ fn finish(
         "mass_kg": scenario.arm.total_mass(),
         "radius_m": scenario.arm.radius,
         "peak_actuation_unit": "rad/s^2",
+        "warnings": warnings,
     });
     if obstacle.is_null() {
         summary["obstacle"] = json!("none");
