@@ -17,7 +17,7 @@
 //! - The checks and steps every front end (the command line, the Python
 //!   package) applies the same way, with its own option names
 //!   ([`naming`]): [`memory`] (the estimates and the memory limit),
-//!   [`threads`], [`source`] (DEMOS.csv or motion-capture files), [`drop`]
+//!   [`threads`], [`source`] (DEMOS.csv or motion-capture files), [`mod@drop`]
 //!   (rows left out), [`learn_check`] (the recordings against the
 //!   settings), [`reproduce`] (the controller driving the arm) and
 //!   [`report`] (the HTML report of a learning run).

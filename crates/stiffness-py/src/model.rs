@@ -42,7 +42,7 @@ pub(crate) enum Source {
     /// `stiffness.learn`: the run, its recordings and its summary.
     Learned(Box<LearnRun>),
     /// `load_model`, `model_from_bytes`.
-    File(Learned),
+    File(Box<Learned>),
 }
 
 /// A learning run as the report needs it.
@@ -491,7 +491,7 @@ pub(crate) fn model_from_bytes(py: Python<'_>, data: &[u8], source: &str) -> PyR
         })
     })?;
     Ok(Model {
-        source: Source::File(inner),
+        source: Source::File(Box::new(inner)),
         summary: None,
         warnings: Vec::new(),
     })
