@@ -87,6 +87,10 @@ pub enum Command {
     /// Drive the learned arm on a physics engine with the learned and three
     /// constant-stiffness controllers, under pushes and an obstacle.
     Simulate(cmd::simulate::SimulateArgs),
+    /// Two `learn` output folders side by side: a page of their stiffness
+    /// maps, curves, summaries and settings, and a summary.json of the
+    /// differences.
+    Compare(cmd::compare::CompareArgs),
 }
 
 /// `stiffness gmm ...`.
@@ -143,6 +147,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Reproduce(a) => cmd::learn::reproduce(&a),
         Command::Gains(a) => cmd::gains::run(&a),
         Command::Simulate(a) => cmd::simulate::run(&a),
+        Command::Compare(a) => cmd::compare::run(&a),
     }
 }
 
@@ -185,16 +190,21 @@ pub fn main_entry() -> ExitCode {
     }
 }
 
-/// A clap usage error as one `error:` line: its first line, with clap's
+/// A clap usage error as one `error:` line: its first line, the indented
+/// lines right under it (e.g. the missing arguments' names), then clap's
 /// `tip:` lines appended (the usage and "For more information" lines are
 /// what `--help` shows).
 fn one_line(rendered: &str) -> String {
-    let mut lines = rendered.lines();
+    let mut lines = rendered.lines().peekable();
     let mut line = lines
         .next()
         .unwrap_or("error: bad arguments")
         .trim_end()
         .to_string();
+    while let Some(detail) = lines.next_if(|l| l.starts_with(' ') && !l.trim().is_empty()) {
+        line.push(' ');
+        line.push_str(detail.trim());
+    }
     for tip in lines.filter_map(|l| l.trim().strip_prefix("tip:")) {
         line.push_str("; tip:");
         line.push_str(tip);
@@ -223,6 +233,7 @@ mod one_line_tests {
             vec!["stiffness", "learn", "--frob"],
             vec!["stiffness", "gains", "--model", "m.cbor"],
             vec!["stiffness", "nonsense"],
+            vec!["stiffness", "compare", "a"],
         ] {
             let e = Cli::try_parse_from(&args).unwrap_err();
             let line = one_line(&e.to_string());
@@ -231,5 +242,8 @@ mod one_line_tests {
         }
         let e = Cli::try_parse_from(["stiffness", "learn", "--frob"]).unwrap_err();
         assert!(one_line(&e.to_string()).contains("--frob"));
+        let e = Cli::try_parse_from(["stiffness", "compare", "a", "--out", "o"]).unwrap_err();
+        let line = one_line(&e.to_string());
+        assert!(line.contains("<RUN_B>") && !line.contains('\n'), "{line}");
     }
 }

@@ -11,6 +11,8 @@
 //! - [`model`]: learned stiffness model files (`model.cbor`, `model.json`),
 //!   told apart by content, and `stiffness.csv`.
 //! - [`gains`]: the gains export, NPY arrays and `gains.csv`.
+//! - [`learn_run`]: a `learn` output folder read back (summary, model and
+//!   `stiffness.csv`, checked against its manifest and each other).
 //! - [`output`]: atomic single files, CSV formatting, the finite-number
 //!   guard of JSON values; [`outdir`]: output folders written whole with a
 //!   manifest; [`cleanup`]: what an interrupted run removes.
@@ -47,6 +49,7 @@ pub mod demos;
 mod error;
 pub mod gains;
 pub mod gmm;
+pub mod learn_run;
 pub mod model;
 pub mod outdir;
 pub mod output;

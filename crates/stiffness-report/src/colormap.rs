@@ -1,4 +1,6 @@
-//! A perceptual colour map (viridis-like) and the mapping of values to colours.
+//! The colour maps (a perceptual viridis-like map for values, a diverging
+//! blue-white-red map for signed differences) and the mapping of values to
+//! colours.
 
 use plotters::style::RGBColor;
 
@@ -19,23 +21,59 @@ const VIRIDIS: [[u8; 3]; 11] = [
     [0xfd, 0xe7, 0x25],
 ];
 
+/// Seven samples of a diverging map (blue below zero, white at zero, red
+/// above; close to the "coolwarm" family with a white centre), interpolated
+/// linearly in between. Lightness is highest at the centre and falls
+/// symmetrically, so a zero difference reads as blank paper.
+const DIVERGING: [[u8; 3]; 7] = [
+    [0x2c, 0x4b, 0xa0],
+    [0x5b, 0x88, 0xc8],
+    [0xa9, 0xc8, 0xe6],
+    [0xff, 0xff, 0xff],
+    [0xf3, 0xb1, 0x9a],
+    [0xd6, 0x60, 0x4d],
+    [0xa2, 0x1b, 0x2b],
+];
+
 /// Number of distinct colour levels used for heat maps and colour bars.
 pub(crate) const LEVELS: usize = 256;
 
-/// The viridis colour at `x` in [0, 1] (clamped; NaN maps to 0).
-pub(crate) fn viridis(x: f64) -> RGBColor {
+/// The colour at `x` in [0, 1] of the map sampled evenly by `samples`
+/// (clamped; NaN maps to 0).
+fn sample(samples: &[[u8; 3]], x: f64) -> RGBColor {
     let x = if x.is_finite() {
         x.clamp(0.0, 1.0)
     } else {
         0.0
     };
-    let pos = x * (VIRIDIS.len() - 1) as f64;
-    let i = (pos.floor() as usize).min(VIRIDIS.len() - 2);
+    let pos = x * (samples.len() - 1) as f64;
+    let i = (pos.floor() as usize).min(samples.len() - 2);
     let f = pos - i as f64;
-    let a = VIRIDIS[i];
-    let b = VIRIDIS[i + 1];
+    let a = samples[i];
+    let b = samples[i + 1];
     let mix = |k: usize| (f64::from(a[k]) + f * (f64::from(b[k]) - f64::from(a[k]))).round() as u8;
     RGBColor(mix(0), mix(1), mix(2))
+}
+
+/// The viridis colour at `x` in [0, 1] (clamped; NaN maps to 0).
+pub(crate) fn viridis(x: f64) -> RGBColor {
+    sample(&VIRIDIS, x)
+}
+
+/// The diverging colour at `x` in [0, 1]: blue at 0, white at 0.5, red at 1
+/// (clamped; NaN maps to 0).
+pub(crate) fn diverging(x: f64) -> RGBColor {
+    sample(&DIVERGING, x)
+}
+
+/// Which colour map a [`ColorScale`] paints with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub(crate) enum Palette {
+    /// Viridis: low dark blue, high yellow.
+    #[default]
+    Viridis,
+    /// Blue-white-red, for signed values centred on zero.
+    Diverging,
 }
 
 /// A value range mapped onto the colour map, linearly or logarithmically.
@@ -47,6 +85,8 @@ pub(crate) struct ColorScale {
     pub hi: f64,
     /// Map log10 of the value (only when `lo > 0`).
     pub log: bool,
+    /// The colour map.
+    pub palette: Palette,
 }
 
 impl ColorScale {
@@ -55,7 +95,26 @@ impl ColorScale {
     pub(crate) fn linear<'a>(values: impl IntoIterator<Item = &'a f64>) -> Self {
         let (lo, hi) = finite_range(values).unwrap_or((0.0, 1.0));
         let (lo, hi) = widen(lo, hi);
-        Self { lo, hi, log: false }
+        Self {
+            lo,
+            hi,
+            log: false,
+            palette: Palette::Viridis,
+        }
+    }
+
+    /// A diverging scale symmetric about zero, reaching the largest finite
+    /// magnitude of `values` (zero everywhere, or no finite value, gives
+    /// [-1, 1]): zero is white, negative values blue, positive ones red.
+    pub(crate) fn diverging<'a>(values: impl IntoIterator<Item = &'a f64>) -> Self {
+        let m = finite_range(values).map_or(0.0, |(lo, hi)| lo.abs().max(hi.abs()));
+        let m = if m > 0.0 { m } else { 1.0 };
+        Self {
+            lo: -m,
+            hi: m,
+            log: false,
+            palette: Palette::Diverging,
+        }
     }
 
     /// A logarithmic scale when every finite value is > 0 and they span more than
@@ -65,7 +124,12 @@ impl ColorScale {
         min_ratio: f64,
     ) -> Self {
         match finite_range(values.clone()) {
-            Some((lo, hi)) if lo > 0.0 && hi / lo > min_ratio => Self { lo, hi, log: true },
+            Some((lo, hi)) if lo > 0.0 && hi / lo > min_ratio => Self {
+                lo,
+                hi,
+                log: true,
+                palette: Palette::Viridis,
+            },
             _ => Self::linear(values),
         }
     }
@@ -90,13 +154,17 @@ impl ColorScale {
     }
 
     /// Colour of a quantised level.
-    pub(crate) fn level_color(level: usize) -> RGBColor {
-        viridis(level as f64 / (LEVELS - 1) as f64)
+    pub(crate) fn level_color(&self, level: usize) -> RGBColor {
+        let x = level as f64 / (LEVELS - 1) as f64;
+        match self.palette {
+            Palette::Viridis => viridis(x),
+            Palette::Diverging => diverging(x),
+        }
     }
 
     /// Colour of `v`.
     pub(crate) fn color(&self, v: f64) -> RGBColor {
-        Self::level_color(self.level(v))
+        self.level_color(self.level(v))
     }
 }
 
@@ -168,6 +236,25 @@ mod tests {
         assert_eq!((s.lo, s.hi), (0.0, 1.0));
         let s = ColorScale::linear(&[-f64::MAX, f64::MAX]);
         assert!((s.hi - s.lo).is_finite());
+    }
+
+    #[test]
+    fn diverging_scale_is_symmetric_and_white_at_zero() {
+        let s = ColorScale::diverging(&[-0.5, 2.0, f64::NAN]);
+        assert_eq!((s.lo, s.hi, s.log), (-2.0, 2.0, false));
+        assert_eq!(diverging(0.5), RGBColor(0xff, 0xff, 0xff));
+        let white = s.color(0.0);
+        assert!(white.0 > 250 && white.1 > 250 && white.2 > 250, "{white:?}");
+        let (neg, pos) = (s.color(-2.0), s.color(2.0));
+        assert!(neg.2 > neg.0 && pos.0 > pos.2, "{neg:?} {pos:?}");
+        // Lightness falls away from the centre on both sides.
+        for k in 0..50 {
+            let (a, b) = (f64::from(k) / 100.0, f64::from(k + 1) / 100.0);
+            assert!(lightness(diverging(a)) <= lightness(diverging(b)) + 1e-9);
+            assert!(lightness(diverging(1.0 - a)) <= lightness(diverging(1.0 - b)) + 1e-9);
+        }
+        let zero = ColorScale::diverging(&[0.0, 0.0]);
+        assert_eq!((zero.lo, zero.hi), (-1.0, 1.0));
     }
 
     #[test]

@@ -61,7 +61,8 @@ fn table(out: &mut String, caption: &str, rows: &[Row]) {
     let _ = writeln!(out, "</tbody>\n</table>");
 }
 
-const STYLE: &str = "body{font-family:'DejaVu Sans',Verdana,sans-serif;max-width:1200px;margin:2em auto;\
+/// The page style, shared by every page of the crate.
+pub(crate) const STYLE: &str = "body{font-family:'DejaVu Sans',Verdana,sans-serif;max-width:1200px;margin:2em auto;\
 padding:0 1em;color:#222;line-height:1.45}\
 h1{font-size:1.6em}h2{margin-top:2em;border-bottom:1px solid #ccc;padding-bottom:.2em}\
 figure{margin:1em 0}figure svg{max-width:100%;height:auto;display:block}\

@@ -42,7 +42,9 @@
 //!     tables, and the caller's warnings in a box at the top.
 //!
 //! [`render_trajectory`] draws the figure of one `stiffness reproduce` run;
-//! [`render_closed_loop`] the page of one `stiffness simulate` run ([`closed_loop`]).
+//! [`render_closed_loop`] the page of one `stiffness simulate` run ([`closed_loop`]);
+//! [`render_compare`] the page of `stiffness compare`, two learning runs side by
+//! side ([`compare`]).
 //!
 //! Heat maps use a perceptual (viridis) colour map; stiffness maps that span more
 //! than a factor of 100 switch to a logarithmic colour scale.
@@ -75,6 +77,7 @@
 
 pub mod closed_loop;
 mod colormap;
+pub mod compare;
 mod error;
 mod example;
 mod figures;
@@ -85,6 +88,7 @@ mod trajectory;
 mod validate;
 
 pub use closed_loop::render_closed_loop;
+pub use compare::render_compare;
 pub use error::ReportError;
 pub use input::{
     AlignmentInput, ArmSnapshot, Component, Controller, DemoMarkers, DemoTiming, Ellipse2,

@@ -346,7 +346,7 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
             let corner = |i: usize, j: usize| Some((*x_edges.get(i)?, *y_edges.get(j)?));
             Some(Rectangle::new(
                 [corner(b.i0, b.j0)?, corner(b.i1, b.j1)?],
-                ColorScale::level_color(b.level).filled(),
+                scale.level_color(b.level).filled(),
             ))
         });
     chart.draw_series(rects)?;
@@ -379,7 +379,7 @@ pub(crate) fn draw_colorbar<DB: DrawingBackend>(
         let y0 = u0 + step * l as f64;
         Rectangle::new(
             [(0.0, y0), (1.0, y0 + step)],
-            ColorScale::level_color(l).filled(),
+            scale.level_color(l).filled(),
         )
     }))?;
     chart

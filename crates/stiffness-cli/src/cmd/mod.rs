@@ -1,5 +1,6 @@
 //! One module per command (docs/cli.md), and the shared readers and checks.
 
+pub mod compare;
 pub mod components;
 pub mod files;
 pub mod gains;

@@ -6,7 +6,6 @@ use ts_grid::Grid;
 use plotters::prelude::*;
 
 use crate::colormap::ColorScale;
-use crate::input::ReportInput;
 use crate::plot::{
     Area, CAPTION, Drawn, FONT, LABEL, TICK, Xy, cell_edges, draw_colorbar, draw_heatmap, ticks,
 };
@@ -34,18 +33,19 @@ pub(crate) struct HeatSpec<'s> {
     pub seconds: Option<f64>,
 }
 
-/// Draw a heat map of `spec.values` over (t, s) with its colour bar in `area`, then
-/// let `extra` draw on top of it in (t, s) coordinates.
+/// Draw a heat map of `spec.values` over the grid `(grid_t, grid_s)` with its
+/// colour bar in `area`, then let `extra` draw on top of it in (t, s)
+/// coordinates.
 pub(crate) fn heatmap_panel(
     area: &Area<'_>,
-    input: &ReportInput,
+    (grid_t, grid_s): (&[f64], &[f64]),
     spec: &HeatSpec<'_>,
     extra: impl FnOnce(&mut ChartContext<'_, SVGBackend<'_>, Xy>) -> Drawn,
 ) -> Drawn {
     let (w, _) = area.dim_in_pixel();
     let (map_area, bar_area) = area.split_horizontally(w.saturating_sub(BAR_WIDTH));
-    let te = cell_edges(&input.grid_t);
-    let se = cell_edges(&input.grid_s);
+    let te = cell_edges(grid_t);
+    let se = cell_edges(grid_s);
     let (t0, t1) = (
         te.first().copied().unwrap_or(0.0),
         te.last().copied().unwrap_or(1.0),

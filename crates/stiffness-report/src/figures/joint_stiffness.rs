@@ -3,13 +3,11 @@
 
 use plotters::prelude::*;
 
+use super::curves::{Curve, CurvesPanel, curves_panel};
 use super::proximal::{SPLIT, half_mean_of};
-use super::stiffness::{boundary_note, explore_line};
+use super::stiffness::boundary_note;
 use crate::input::ReportInput;
-use crate::plot::{
-    Area, CAPTION as CAPTION_PX, Drawn, FONT, LABEL, TICK, draw_legend, keep_near, padded_range,
-    palette, svg_figure, ticks,
-};
+use crate::plot::{Area, CAPTION as CAPTION_PX, Drawn, palette, svg_figure};
 
 /// Text under the figure.
 pub(crate) fn caption(input: &ReportInput) -> String {
@@ -90,51 +88,27 @@ fn panel(
     lines: &[(String, Vec<f64>)],
     legend: bool,
 ) -> Drawn {
-    let (t0, t1) = padded_range(&input.grid_t, 0.0);
-    let (y0, y1) = padded_range(lines.iter().flat_map(|(_, v)| v), 0.06);
-    let y0 = if y0 < 0.0 {
-        y0.max(-0.02 * (y1 - y0))
-    } else {
-        y0
-    };
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, (FONT, CAPTION_PX - 2))
-        .margin(10)
-        .x_label_area_size(38)
-        .y_label_area_size(70)
-        .build_cartesian_2d(t0..t1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .light_line_style(RGBColor(238, 238, 238))
-        .bold_line_style(RGBColor(220, 220, 220))
-        .x_desc("t (normalised task time)")
-        .y_desc(ylabel)
-        .label_style((FONT, TICK))
-        .axis_desc_style((FONT, LABEL))
-        .x_label_formatter(&ticks((t0, t1), 10))
-        .y_label_formatter(&ticks((y0, y1), 10))
-        .draw()?;
-    explore_line(&mut chart, input, RGBColor(90, 90, 90))?;
-    let (xb, yb) = ((t0, t1), (y0, y1));
-    for (k, (name, values)) in lines.iter().enumerate() {
-        let color = palette(k);
-        let pts: Vec<(f64, f64)> = input
-            .grid_t
-            .iter()
-            .copied()
-            .zip(values.iter().copied())
-            .filter(|(_, v)| v.is_finite())
-            .map(|p| keep_near(p, xb, yb))
-            .collect();
-        let series = chart.draw_series(LineSeries::new(pts, color.stroke_width(2)))?;
-        if legend {
-            series.label(name.as_str()).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
-            });
-        }
-    }
-    if legend && !lines.is_empty() {
-        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
-    }
-    Ok(())
+    let curves = lines
+        .iter()
+        .enumerate()
+        .map(|(k, (name, values))| Curve {
+            label: legend.then(|| name.clone()),
+            values,
+            color: palette(k),
+            dashed: false,
+        })
+        .collect();
+    curves_panel(
+        area,
+        &CurvesPanel {
+            title,
+            title_size: CAPTION_PX - 2,
+            y_desc: ylabel,
+            grid_t: &input.grid_t,
+            explore_ends: input.explore_end.into_iter().collect(),
+            curves,
+            keys: Vec::new(),
+            legend: legend.then_some(SeriesLabelPosition::UpperLeft),
+        },
+    )
 }

@@ -137,7 +137,7 @@ pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
                 bar_label: &bar,
                 seconds: None,
             };
-            heatmap_panel(area, input, &spec, |chart| {
+            heatmap_panel(area, (&input.grid_t, &input.grid_s), &spec, |chart| {
                 let (xb, yb) = chart_box(chart);
                 for c in &shown {
                     let pts = ellipse_points(c.mean, c.cov, 96);

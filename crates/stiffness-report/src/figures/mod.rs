@@ -4,6 +4,7 @@
 pub(crate) mod alignment;
 pub(crate) mod arm3d;
 pub(crate) mod arms;
+pub(crate) mod curves;
 pub(crate) mod demos;
 pub(crate) mod gmm_joints;
 pub(crate) mod heat;

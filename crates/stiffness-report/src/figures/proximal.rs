@@ -114,7 +114,7 @@ pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
             .axis_desc_style((FONT, LABEL))
             .x_label_formatter(&ticks((t0 * d, t1 * d), 10))
             .draw()?;
-        explore_line(&mut chart, input, RGBColor(90, 90, 90))?;
+        explore_line(&mut chart, input.explore_end, RGBColor(90, 90, 90))?;
         let lines = [
             ("proximal (s < 0.5)", &proximal, palette(0)),
             ("distal (s ≥ 0.5)", &distal, palette(3)),

@@ -126,8 +126,8 @@ pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
                 bar_label: "variability the norm follows",
                 seconds: Some(input.duration_s),
             };
-            heatmap_panel(area, input, &spec, |chart| {
-                explore_line(chart, input, WHITE)
+            heatmap_panel(area, (&input.grid_t, &input.grid_s), &spec, |chart| {
+                explore_line(chart, input.explore_end, WHITE)
             })?;
         }
         for ((title, grid, bar), area) in maps.into_iter().zip(next) {
@@ -138,8 +138,8 @@ pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
                 bar_label: bar,
                 seconds: Some(input.duration_s),
             };
-            heatmap_panel(area, input, &spec, |chart| {
-                explore_line(chart, input, WHITE)
+            heatmap_panel(area, (&input.grid_t, &input.grid_s), &spec, |chart| {
+                explore_line(chart, input.explore_end, WHITE)
             })?;
         }
         Ok(())
@@ -150,10 +150,10 @@ pub(crate) fn draw(input: &ReportInput) -> Drawn<String> {
 /// inside the chart.
 pub(crate) fn explore_line(
     chart: &mut ChartContext<'_, SVGBackend<'_>, crate::plot::Xy>,
-    input: &ReportInput,
+    explore_end: Option<f64>,
     color: RGBColor,
 ) -> Drawn {
-    let Some(e) = input.explore_end.filter(|e| e.is_finite()) else {
+    let Some(e) = explore_end.filter(|e| e.is_finite()) else {
         return Ok(());
     };
     let xr = chart.x_range();
