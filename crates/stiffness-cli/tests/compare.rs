@@ -118,7 +118,10 @@ fn compare(a: &str, b: &str, out: &Path) -> Value {
     ] {
         let svg = std::fs::read_to_string(out.join(format!("figures/{name}.svg"))).unwrap();
         assert!(svg.contains("<svg") && !svg.contains("NaN"), "{name}");
-        assert!(html.contains(&format!("id=\"{name}\"")), "{name} on the page");
+        assert!(
+            html.contains(&format!("id=\"{name}\"")),
+            "{name} on the page"
+        );
     }
     summary
 }
@@ -135,15 +138,25 @@ fn a_run_against_itself_differs_nowhere() {
     assert_eq!(s["summary_differs"], serde_json::json!([]));
     assert_eq!(s["settings_differ"], serde_json::json!({}));
     assert_eq!(s["grid"]["resampled"], serde_json::json!([]));
-    assert_eq!((s["grid"]["nt"].as_u64(), s["grid"]["ns"].as_u64()), (Some(24), Some(5)));
+    assert_eq!(
+        (s["grid"]["nt"].as_u64(), s["grid"]["ns"].as_u64()),
+        (Some(24), Some(5))
+    );
     let numeric = s["summary"].as_object().unwrap();
     assert!(numeric.len() > 20, "{numeric:?}");
     assert!(numeric.values().all(|v| v["difference"] == 0.0));
     assert!(numeric.contains_key("fit_rmse") && numeric.contains_key("kp_t_contrast_distal"));
     let w = s["warnings"].as_array().unwrap();
-    assert!(w.iter().any(|w| w.as_str().unwrap().contains("same folder")), "{w:?}");
+    assert!(
+        w.iter()
+            .any(|w| w.as_str().unwrap().contains("same folder")),
+        "{w:?}"
+    );
     let html = std::fs::read_to_string(out.join("compare.html")).unwrap();
-    assert!(html.contains("0 settings and 0 summary values differ"), "the page says so");
+    assert!(
+        html.contains("0 settings and 0 summary values differ"),
+        "the page says so"
+    );
     assert!(!html.contains("class=\"differs\""));
 }
 
@@ -156,7 +169,11 @@ fn alignment_and_components_show_as_differences() {
         serde_json::json!({"a": "none", "b": "landmarks"}),
         "{settings:?}"
     );
-    assert_eq!(settings.len(), 1, "only the alignment differs: {settings:?}");
+    assert_eq!(
+        settings.len(),
+        1,
+        "only the alignment differs: {settings:?}"
+    );
     assert!(s["kp_t_norm"]["max_abs_difference"].as_f64().unwrap() > 0.0);
     let differs: Vec<&str> = s["summary_differs"]
         .as_array()
@@ -165,7 +182,10 @@ fn alignment_and_components_show_as_differences() {
         .map(|v| v.as_str().unwrap())
         .collect();
     assert!(differs.contains(&"kp_t_contrast_distal"), "{differs:?}");
-    assert!(!differs.iter().any(|k| k.ends_with("_seconds")), "timings are not differences");
+    assert!(
+        !differs.iter().any(|k| k.ends_with("_seconds")),
+        "timings are not differences"
+    );
     let d = &s["summary"]["fit_rmse"];
     let (a, b) = (d["a"].as_f64().unwrap(), d["b"].as_f64().unwrap());
     assert_eq!(d["difference"].as_f64().unwrap(), b - a);
@@ -173,7 +193,11 @@ fn alignment_and_components_show_as_differences() {
     let out = scratch("k").join("cmp");
     let s = compare("a", "k4", &out);
     assert_eq!(s["summary"]["components"]["difference"], -2.0);
-    assert!(s["settings_differ"]["gmm.components"].is_object(), "{}", s["settings_differ"]);
+    assert!(
+        s["settings_differ"]["gmm.components"].is_object(),
+        "{}",
+        s["settings_differ"]
+    );
     let html = std::fs::read_to_string(out.join("compare.html")).unwrap();
     assert!(html.contains("<tr class=\"differs\"><td>components</td><td>6</td><td>4</td>"));
 }
@@ -188,7 +212,8 @@ fn different_link_counts_are_resampled_onto_the_denser_grid() {
     assert_eq!(s["grid"]["resampled"], serde_json::json!(["a"]));
     let w = s["warnings"].as_array().unwrap();
     assert!(
-        w.iter().any(|w| w.as_str().unwrap().contains("resampled bilinearly")),
+        w.iter()
+            .any(|w| w.as_str().unwrap().contains("resampled bilinearly")),
         "{w:?}"
     );
     assert!(s["kp_t_norm"]["max_abs_difference"].as_f64().unwrap() > 0.0);
@@ -227,7 +252,10 @@ fn bad_runs_are_one_error_line_and_nothing_is_written() {
         ("damaged_model", "damaged_model/model.cbor"),
         ("bad_json", "bad_json/summary.json: not valid JSON"),
         ("no_csv", "no stiffness.csv"),
-        ("edited_csv", "edited_csv/stiffness.csv: does not match the folder's manifest"),
+        (
+            "edited_csv",
+            "edited_csv/stiffness.csv: does not match the folder's manifest",
+        ),
     ] {
         let err = refused(&run(&["compare", &a, b, "--out", "cmp"], &dir));
         assert!(err.contains(needle), "{b}: {err}");
@@ -243,7 +271,10 @@ fn bad_runs_are_one_error_line_and_nothing_is_written() {
     let err = refused(&run(&["compare", &a, &a, "--out", &a], &dir));
     assert!(err.contains("--out") && err.contains("run folder"), "{err}");
     let other = copy("other");
-    let err = refused(&run(&["compare", &a, &a, "--out", other.to_str().unwrap()], &dir));
+    let err = refused(&run(
+        &["compare", &a, &a, "--out", other.to_str().unwrap()],
+        &dir,
+    ));
     assert!(err.contains("holds a learn run"), "{err}");
     let err = refused(&run(&["compare", &a], &dir));
     assert!(err.contains("RUN_B"), "{err}");
@@ -278,12 +309,88 @@ fn every_summary_key_is_documented() {
         .iter()
         .filter(|k| !section.contains(&format!("`{k}`")))
         .collect();
-    assert!(missing.is_empty(), "not in docs/outputs.md's compare section: {missing:?}");
+    assert!(
+        missing.is_empty(),
+        "not in docs/outputs.md's compare section: {missing:?}"
+    );
     for entry in s["manifest"].as_array().unwrap() {
         let file = entry["file"].as_str().unwrap();
         let shown = file
             .strip_prefix("figures/")
             .map_or(file.to_string(), |f| f.trim_end_matches(".svg").to_string());
-        assert!(section.contains(&format!("`{shown}`")), "{file} not documented");
+        assert!(
+            section.contains(&format!("`{shown}`")),
+            "{file} not documented"
+        );
     }
+}
+
+/// Run A with one value of `kp_t_norm` in stiffness.csv raised by `bump`, at
+/// grid point (`i`, `j`) (rows are t-major); the manifest entry of the edited
+/// file is dropped (an unlisted file is read unchecked). Returns that
+/// point's (t, s) and the number of grid points.
+fn bumped_copy(to: &Path, (i, j): (usize, usize), bump: f64) -> ((f64, f64), usize) {
+    let a = runs().join("a");
+    std::fs::create_dir_all(to).unwrap();
+    std::fs::copy(a.join("model.cbor"), to.join("model.cbor")).unwrap();
+    let mut summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
+    summary["manifest"]
+        .as_array_mut()
+        .unwrap()
+        .retain(|e| e["file"] != "stiffness.csv");
+    std::fs::write(to.join("summary.json"), summary.to_string()).unwrap();
+    let text = std::fs::read_to_string(a.join("stiffness.csv")).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (ct, cs, ck) = (col("t"), col("s"), col("kp_t_norm"));
+    let first_t = lines[1].split(',').nth(ct).unwrap().to_string();
+    let ns = lines[1..]
+        .iter()
+        .filter(|l| l.split(',').nth(ct) == Some(first_t.as_str()))
+        .count();
+    let points = lines.len() - 1;
+    let row = 1 + i * ns + j;
+    let mut cells: Vec<String> = lines[row].split(',').map(str::to_string).collect();
+    let at = (cells[ct].parse().unwrap(), cells[cs].parse().unwrap());
+    let v: f64 = cells[ck].parse().unwrap();
+    cells[ck] = format!("{}", v + bump);
+    lines[row] = cells.join(",");
+    std::fs::write(to.join("stiffness.csv"), lines.join("\n") + "\n").unwrap();
+    (at, points)
+}
+
+#[test]
+fn one_changed_value_is_found_where_it_was_changed() {
+    let dir = scratch("bump");
+    let bump = 37.5;
+    let ((t, s), points) = bumped_copy(&dir.join("b"), (17, 3), bump);
+    let n = points as f64;
+    let a = runs().join("a");
+    let out = dir.join("cmp");
+    let summary = ok(&run(
+        &[
+            "compare",
+            a.to_str().unwrap(),
+            "b",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+        &dir,
+    ));
+    let d = &summary["kp_t_norm"];
+    let max = d["max_abs_difference"].as_f64().unwrap();
+    assert!((max - bump).abs() < 1e-9 * bump, "{d}");
+    let mean = d["mean_abs_difference"].as_f64().unwrap();
+    assert!((mean - bump / n).abs() < 1e-9 * bump, "{d}");
+    assert_eq!(d["max_at"]["t"].as_f64().unwrap(), t);
+    assert_eq!(d["max_at"]["s"].as_f64().unwrap(), s);
+    let (ma, mb) = (d["mean_a"].as_f64().unwrap(), d["mean_b"].as_f64().unwrap());
+    assert!((mb - ma - bump / n).abs() < 1e-9 * bump, "{d}");
+    // Only that map changed; the summaries and settings are the same.
+    assert_eq!(summary["kp_s_norm"]["max_abs_difference"], 0.0);
+    assert_eq!(summary["summary_differs"], serde_json::json!([]));
+    assert_eq!(summary["settings_differ"], serde_json::json!({}));
 }

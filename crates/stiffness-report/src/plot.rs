@@ -377,10 +377,7 @@ pub(crate) fn draw_colorbar<DB: DrawingBackend>(
     let step = (u1 - u0) / LEVELS as f64;
     chart.draw_series((0..LEVELS).map(|l| {
         let y0 = u0 + step * l as f64;
-        Rectangle::new(
-            [(0.0, y0), (1.0, y0 + step)],
-            scale.level_color(l).filled(),
-        )
+        Rectangle::new([(0.0, y0), (1.0, y0 + step)], scale.level_color(l).filled())
     }))?;
     chart
         .configure_mesh()

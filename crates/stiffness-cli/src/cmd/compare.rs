@@ -14,8 +14,8 @@ use serde_json::{Map, Value, json};
 use stiffness_io::learn_run::{LearnRun, RunLimits, read_run};
 use stiffness_learn::JOINT_NAMES;
 use stiffness_report::compare::{
-    AxisSource, Cell, CommonGrid, CompareInput, CompareRow, CompareRun, Comparison,
-    MapDifference, common_grid, render_compare,
+    AxisSource, Cell, CommonGrid, CompareInput, CompareRow, CompareRun, Comparison, MapDifference,
+    common_grid, render_compare,
 };
 
 use crate::CliError;
@@ -93,7 +93,9 @@ fn check_out(out: &Path, runs: [&Path; 2]) -> Result<(), CliError> {
 /// One value of a flattened summary.
 fn leaf(v: &Value) -> Cell {
     match v {
-        Value::Number(n) => n.as_f64().map_or_else(|| Cell::Text(n.to_string()), Cell::Number),
+        Value::Number(n) => n
+            .as_f64()
+            .map_or_else(|| Cell::Text(n.to_string()), Cell::Number),
         Value::String(s) => Cell::Text(s.clone()),
         Value::Array(items) => Cell::Text(
             items
@@ -267,12 +269,7 @@ fn cell_json(c: &Cell) -> Value {
 }
 
 /// summary.json of the comparison (docs/outputs.md).
-fn summary_json(
-    args: &CompareArgs,
-    input: &CompareInput,
-    c: &Comparison,
-    seconds: f64,
-) -> Value {
+fn summary_json(args: &CompareArgs, input: &CompareInput, c: &Comparison, seconds: f64) -> Value {
     let resampled: Vec<&str> = [("a", c.grid.resamples_a()), ("b", c.grid.resamples_b())]
         .into_iter()
         .filter_map(|(n, r)| r.then_some(n))
@@ -347,7 +344,10 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         kp_s_unit: KP_S_UNIT.into(),
         a: compare_run(&a)?,
         b: compare_run(&b)?,
-        summary: rows(&Value::Object(a.summary.clone()), &Value::Object(b.summary.clone())),
+        summary: rows(
+            &Value::Object(a.summary.clone()),
+            &Value::Object(b.summary.clone()),
+        ),
         settings: rows(&settings_json(&a)?, &settings_json(&b)?),
         warnings: comparison_warnings(&a, &b),
     };
@@ -375,7 +375,12 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         )),
         e => CliError::other(format!("compare page: {e}")),
     })?;
-    let mut summary = summary_json(args, &input, &page.comparison, clock.elapsed().as_secs_f64());
+    let mut summary = summary_json(
+        args,
+        &input,
+        &page.comparison,
+        clock.elapsed().as_secs_f64(),
+    );
     let mut dir = OutDir::begin(&args.out, &COMPARE)?;
     for w in input.warnings.iter().chain(dir.foreign_warning().as_ref()) {
         eprintln!("warning: {w}");
@@ -406,7 +411,16 @@ mod tests {
         let names: Vec<&str> = r.iter().map(|r| r.name.as_str()).collect();
         assert_eq!(
             names,
-            ["x", "o.k", "o.n", "l[0].i", "l[1].i", "w", "learn_seconds", "y"]
+            [
+                "x",
+                "o.k",
+                "o.n",
+                "l[0].i",
+                "l[1].i",
+                "w",
+                "learn_seconds",
+                "y"
+            ]
         );
         assert_eq!(r[0].difference(), Some(1.0));
         assert!(!r[1].differs() && r[2].differs() && matches!(r[2].b, Cell::Missing));

@@ -200,7 +200,10 @@ fn proximal_figure(m: &Maps<'_>) -> Drawn<String> {
         let cells = root.split_evenly((1, 2));
         for (k, (area, (title, y_desc, a, b))) in cells.iter().zip(&systems).enumerate() {
             let mut curves = Vec::new();
-            for (h, half) in ["proximal (s < 0.5)", "distal (s ≥ 0.5)"].iter().enumerate() {
+            for (h, half) in ["proximal (s < 0.5)", "distal (s ≥ 0.5)"]
+                .iter()
+                .enumerate()
+            {
                 let color = palette(if h == 0 { 0 } else { 3 });
                 for (run, dashed) in [(a, false), (b, true)] {
                     if let Some(values) = &run[h] {
@@ -220,7 +223,7 @@ fn proximal_figure(m: &Maps<'_>) -> Drawn<String> {
                     title_size: CAPTION,
                     y_desc,
                     grid_t: &m.grid.t,
-                            explore_ends: explore_ends(m),
+                    explore_ends: explore_ends(m),
                     curves,
                     keys: if k == 0 { run_keys() } else { Vec::new() },
                     legend: (k == 0).then_some(SeriesLabelPosition::UpperLeft),
@@ -248,8 +251,18 @@ fn joints_figure(m: &Maps<'_>) -> Drawn<String> {
     let names = &m.input.joint_names;
     let unit_s = format!("diagonal of Kp ({})", m.input.kp_s_unit);
     let rows = [
-        ("time-directed", &m.a.kp_t_diag, &m.b.kp_t_diag, "diagonal of Kp (1/s²)"),
-        ("arm-index-directed", &m.a.kp_s_diag, &m.b.kp_s_diag, unit_s.as_str()),
+        (
+            "time-directed",
+            &m.a.kp_t_diag,
+            &m.b.kp_t_diag,
+            "diagonal of Kp (1/s²)",
+        ),
+        (
+            "arm-index-directed",
+            &m.a.kp_s_diag,
+            &m.b.kp_s_diag,
+            unit_s.as_str(),
+        ),
     ];
     let halves: [(&str, fn(f64) -> bool); 2] = [
         ("proximal (s < 0.5)", |x| x < SPLIT),
@@ -292,7 +305,7 @@ fn joints_figure(m: &Maps<'_>) -> Drawn<String> {
                         title_size: CAPTION - 2,
                         y_desc,
                         grid_t: &m.grid.t,
-                                    explore_ends: explore_ends(m),
+                        explore_ends: explore_ends(m),
                         curves,
                         keys: if first { run_keys() } else { Vec::new() },
                         legend: first.then_some(SeriesLabelPosition::UpperLeft),

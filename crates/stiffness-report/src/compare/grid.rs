@@ -272,7 +272,10 @@ mod tests {
         let e = common_grid((&axis(5), &axis(4)), (&axis(5), &short))
             .unwrap_err()
             .to_string();
-        assert!(e.contains("grid_s") && e.contains("cannot be compared"), "{e}");
+        assert!(
+            e.contains("grid_s") && e.contains("cannot be compared"),
+            "{e}"
+        );
         let e = common_grid((&[0.0, 0.0], &axis(4)), (&axis(5), &axis(4))).unwrap_err();
         assert!(e.to_string().contains("a.grid_t[1]"), "{e}");
     }
@@ -323,7 +326,10 @@ mod tests {
         let mut b = a.clone();
         *b.get_mut(2, 1).unwrap() += 4.0;
         let (_, s) = difference(&grid, &a, &b);
-        assert_eq!((s.max_abs, s.mean_abs, s.max_at), (4.0, 4.0 / 6.0, [1.0, 1.0]));
+        assert_eq!(
+            (s.max_abs, s.mean_abs, s.max_at),
+            (4.0, 4.0 / 6.0, [1.0, 1.0])
+        );
         assert_eq!(s.mean_b - s.mean_a, 4.0 / 6.0);
     }
 }

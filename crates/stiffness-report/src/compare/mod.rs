@@ -195,7 +195,11 @@ fn check_run(side: &str, run: &CompareRun, joints: usize) -> Result<(), ReportEr
                 format!("{} grids for {joints} joint variables", diag.len()),
             ));
         }
-        maps.extend(diag.iter().enumerate().map(|(k, g)| (format!("{name}[{k}]"), g)));
+        maps.extend(
+            diag.iter()
+                .enumerate()
+                .map(|(k, g)| (format!("{name}[{k}]"), g)),
+        );
     }
     for (name, map) in maps {
         if map.shape() != shape {
@@ -374,7 +378,10 @@ mod tests {
         let page = render_compare(&input).unwrap();
         let c = &page.comparison;
         assert_eq!((c.grid.t.len(), c.grid.s.len()), (31, 9));
-        assert_eq!((c.grid.t_from, c.grid.s_from), (AxisSource::B, AxisSource::B));
+        assert_eq!(
+            (c.grid.t_from, c.grid.s_from),
+            (AxisSource::B, AxisSource::B)
+        );
         // B doubled kp_t_norm: the mean difference is about the mean of A.
         assert!((c.kp_t_norm.mean_b - 2.0 * c.kp_t_norm.mean_a).abs() < 0.1 * c.kp_t_norm.mean_a);
         assert!(c.kp_t_norm.max_abs > 0.0 && c.kp_s_norm.max_abs < 0.2);

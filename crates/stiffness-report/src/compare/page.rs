@@ -170,7 +170,7 @@ fn numbers_row(out: &mut String, name: &str, d: &MapDifference) {
     let _ = writeln!(
         out,
         "<tr><td>{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td>\
-         <td class=\"num\">{}</td><td>t = {}, s = {}</td><td class=\"num\">{}</td>\
+         <td class=\"num\">{}</td><td class=\"num\">{}</td><td>t = {}, s = {}</td>\
          <td class=\"num\">{}</td></tr>",
         escape(name),
         sig4(d.mean_a),
@@ -296,6 +296,37 @@ mod tests {
         assert_eq!(difference_text(&row), "");
         let row = CompareRow::new("x", Cell::Text("a".into()), Cell::Missing);
         assert_eq!(difference_text(&row), "differs");
+    }
+
+    #[test]
+    fn the_numbers_row_puts_each_value_under_its_heading() {
+        let d = MapDifference {
+            max_abs: 3.5,
+            mean_abs: 0.25,
+            max_at: [0.75, 0.5],
+            mean_a: 2.0,
+            mean_b: 2.5,
+        };
+        let mut out = String::new();
+        numbers_row(&mut out, "kp", &d);
+        let cells: Vec<&str> = out
+            .split("<td")
+            .skip(1)
+            .map(|c| c.split('>').nth(1).unwrap_or("").trim_end_matches("</td"))
+            .collect();
+        assert_eq!(
+            cells,
+            [
+                "kp",
+                "2",
+                "2.5",
+                "0.25",
+                "3.5",
+                "t = 0.75, s = 0.5",
+                "+25.0 %"
+            ],
+            "{out}"
+        );
     }
 
     #[test]

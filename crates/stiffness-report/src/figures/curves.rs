@@ -103,39 +103,36 @@ pub(crate) fn curves_panel(area: &Area<'_>, spec: &CurvesPanel<'_>) -> Drawn {
         };
         if let Some(label) = &c.label {
             labelled = true;
-            let (color, dashed) = (c.color, c.dashed);
-            series
-                .label(label.as_str())
-                .legend(move |p| legend_line(p, color, dashed));
+            legend_entry(series.label(label.as_str()), c.color, c.dashed);
         }
     }
     for k in &spec.keys {
         labelled = true;
-        let (color, dashed) = (k.color, k.dashed);
-        chart
+        let series = chart
             .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
-            .label(k.label.as_str())
-            .legend(move |p| legend_line(p, color, dashed));
+            .label(k.label.as_str());
+        legend_entry(series, k.color, k.dashed);
     }
-    if let Some(position) = spec.legend.filter(|_| labelled) {
+    if let Some(position) = spec.legend.clone().filter(|_| labelled) {
         draw_legend(&mut chart, position)?;
     }
     Ok(())
 }
 
-/// The legend's sample of a solid or dashed line starting at `(x, y)`.
-fn legend_line<'e, DB: DrawingBackend + 'e>(
-    (x, y): (i32, i32),
+/// The legend's sample of a solid or dashed line for `series`.
+fn legend_entry<'a, DB: DrawingBackend + 'a>(
+    series: &mut plotters::chart::SeriesAnno<'a, DB>,
     color: RGBColor,
     dashed: bool,
-) -> DynElement<'e, DB, (i32, i32)> {
+) {
     let style = color.stroke_width(3);
     if dashed {
-        (EmptyElement::at((x, y))
-            + PathElement::new(vec![(0, 0), (7, 0)], style)
-            + PathElement::new(vec![(11, 0), (20, 0)], style))
-        .into_dyn()
+        series.legend(move |(x, y)| {
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), (7, 0)], style)
+                + PathElement::new(vec![(11, 0), (20, 0)], style)
+        });
     } else {
-        PathElement::new(vec![(x, y), (x + 20, y)], style).into_dyn()
+        series.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
     }
 }
