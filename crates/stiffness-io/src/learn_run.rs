@@ -56,10 +56,12 @@ impl LearnRun {
     /// grid; an error naming the file when there is no such column.
     pub fn map(&self, name: &str) -> Result<Grid<f64>, Error> {
         let j = self.stiffness.column_index(name)?;
-        let (nt, ns) = (self.model.model.grid_t().len(), self.model.model.grid_s().len());
-        Grid::new(nt, ns, self.stiffness.column(j)).map_err(|e| {
-            Error::input(format!("{}: column '{name}': {e}", self.stiffness.source))
-        })
+        let (nt, ns) = (
+            self.model.model.grid_t().len(),
+            self.model.model.grid_s().len(),
+        );
+        Grid::new(nt, ns, self.stiffness.column(j))
+            .map_err(|e| Error::input(format!("{}: column '{name}': {e}", self.stiffness.source)))
     }
 }
 
