@@ -330,6 +330,6 @@ mod tests {
             (s.max_abs, s.mean_abs, s.max_at),
             (4.0, 4.0 / 6.0, [1.0, 1.0])
         );
-        assert_eq!(s.mean_b - s.mean_a, 4.0 / 6.0);
+        assert!((s.mean_b - s.mean_a - 4.0 / 6.0).abs() < 1e-12);
     }
 }
