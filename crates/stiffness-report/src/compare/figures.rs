@@ -246,6 +246,9 @@ above hide.",
     )
 }
 
+/// One half of the arm: its caption and which s it keeps.
+type Half = (&'static str, fn(f64) -> bool);
+
 fn joints_figure(m: &Maps<'_>) -> Drawn<String> {
     let s = &m.grid.s;
     let names = &m.input.joint_names;
@@ -264,7 +267,7 @@ fn joints_figure(m: &Maps<'_>) -> Drawn<String> {
             unit_s.as_str(),
         ),
     ];
-    let halves: [(&str, fn(f64) -> bool); 2] = [
+    let halves: [Half; 2] = [
         ("proximal (s < 0.5)", |x| x < SPLIT),
         ("distal (s ≥ 0.5)", |x| x >= SPLIT),
     ];

@@ -58,7 +58,7 @@ fn cell(c: &Cell) -> String {
 /// The difference column: `b - a` and, when a is not 0, relative to |a|.
 fn difference_text(row: &CompareRow) -> String {
     match (row.difference(), &row.a) {
-        (Some(d), _) if d == 0.0 => "0".into(),
+        (Some(0.0), _) => "0".into(),
         (Some(d), Cell::Number(a)) if *a != 0.0 => {
             let rel = 100.0 * d / a.abs();
             if rel.is_finite() {
