@@ -64,10 +64,22 @@ fn runs() -> &'static Path {
         let demos = root().join("fixtures/arm/planar/DEMOS.csv");
         let demos = demos.to_str().unwrap();
         for (name, extra) in [
-            ("a", vec!["--align", "none"]),
-            ("landmarks", vec!["--align", "landmarks"]),
-            ("k4", vec!["--align", "none", "--components", "4"]),
-            ("links7", vec!["--align", "none", "--links", "7"]),
+            (
+                "a",
+                ["--align", "none", "--components", "6", "--links", "5"],
+            ),
+            (
+                "landmarks",
+                ["--align", "landmarks", "--components", "6", "--links", "5"],
+            ),
+            (
+                "k4",
+                ["--align", "none", "--components", "4", "--links", "5"],
+            ),
+            (
+                "links7",
+                ["--align", "none", "--components", "6", "--links", "7"],
+            ),
         ] {
             let mut args = vec![
                 "learn",
@@ -75,12 +87,8 @@ fn runs() -> &'static Path {
                 demos,
                 "--out",
                 name,
-                "--links",
-                "5",
                 "--grid-t",
                 "24",
-                "--components",
-                "6",
                 "--no-report",
                 "--quiet",
             ];
@@ -109,7 +117,9 @@ fn compare(a: &str, b: &str, out: &Path) -> Value {
     assert_eq!(on_disk, summary, "summary.json is what was printed");
     let html = std::fs::read_to_string(out.join("compare.html")).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>") && !html.contains("NaN"));
-    assert!(!html.contains("<script") && !html.contains("http://") && !html.contains("https://"));
+    // Nothing loaded from the network (the SVG namespace is a name, not a load).
+    let bare = html.replace("xmlns=\"http://www.w3.org/2000/svg\"", "");
+    assert!(!bare.contains("<script") && !bare.contains("http://") && !bare.contains("https://"));
     for name in [
         "kp_t_norm_difference",
         "kp_s_norm_difference",
