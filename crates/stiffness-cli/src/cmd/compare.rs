@@ -409,23 +409,24 @@ mod tests {
                        "learn_seconds": 4});
         let r = rows(&a, &b);
         let names: Vec<&str> = r.iter().map(|r| r.name.as_str()).collect();
+        // serde_json's maps are sorted by key.
         assert_eq!(
             names,
             [
-                "x",
-                "o.k",
-                "o.n",
                 "l[0].i",
                 "l[1].i",
-                "w",
                 "learn_seconds",
+                "o.k",
+                "o.n",
+                "w",
+                "x",
                 "y"
             ]
         );
-        assert_eq!(r[0].difference(), Some(1.0));
-        assert!(!r[1].differs() && r[2].differs() && matches!(r[2].b, Cell::Missing));
+        assert_eq!(r[6].difference(), Some(1.0));
+        assert!(!r[3].differs() && r[4].differs() && matches!(r[4].b, Cell::Missing));
         assert_eq!(r[5].a, Cell::Text("one; two".into()));
-        assert!(r[6].timing && !r[0].timing);
+        assert!(r[2].timing && !r[6].timing);
         assert!(matches!(r[7].a, Cell::Missing));
     }
 }
