@@ -12,7 +12,7 @@ use stiffness_learn::{
 };
 use stiffness_report::{
     AlignmentInput, ArmSnapshot, Component, Controller, DemoMarkers, DemoTiming, Ellipse2,
-    JointVariable, ReportInput, Row, SelectionInput,
+    JointVariable, ReportInput, Row, SelectionInput, sig4,
 };
 
 use crate::{Error, Result};
@@ -26,27 +26,6 @@ const FINAL_PHASE: f64 = 0.8;
 fn snapshot_times(explore_end: f64) -> [f64; 4] {
     let e = explore_end.clamp(0.0, FINAL_PHASE);
     [0.5 * e, 0.5 * (e + FINAL_PHASE), 0.9, 1.0]
-}
-
-/// A number with 4 significant digits (integers as they are, no trailing zeros).
-fn sig4(v: f64) -> String {
-    if !v.is_finite() {
-        return v.to_string();
-    }
-    if v.fract() == 0.0 && v.abs() < 1e15 {
-        return format!("{v:.0}");
-    }
-    let a = v.abs();
-    if !(1e-4..1e6).contains(&a) {
-        return format!("{v:.3e}");
-    }
-    let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
-    let s = format!("{v:.decimals$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
 }
 
 /// Text with every number in it (a whitespace-separated token that parses as a

@@ -83,6 +83,7 @@ mod example;
 mod figures;
 mod html;
 mod input;
+mod number;
 mod plot;
 mod trajectory;
 mod validate;
@@ -94,6 +95,7 @@ pub use input::{
     AlignmentInput, ArmSnapshot, Component, Controller, DemoMarkers, DemoTiming, Ellipse2,
     JointVariable, ReportInput, Row, SelectionInput,
 };
+pub use number::sig4;
 pub use trajectory::{TrajectoryInput, render_trajectory, trajectory_caption};
 pub use ts_grid::Grid;
 pub use validate::{MAX_AXIS_MAGNITUDE, MAX_DURATION_S, MAX_GRID_CELLS, MAX_JOINTS};

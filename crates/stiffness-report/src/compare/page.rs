@@ -13,29 +13,12 @@ const COMPARE_STYLE: &str = "tr.differs td{background:#fff1c2}tr.timing td{color
 tr.missing td{background:#e8effc}td.num{text-align:right}code{font-size:.95em}\
 .legend span{display:inline-block;padding:0 .5em;margin-right:.6em;border:1px solid #ccc}";
 
-/// A number with 4 significant digits (integers as they are, no trailing
-/// zeros; scientific notation for very small or large magnitudes).
+/// [`crate::sig4`], with a zero of either sign printed as `0`.
 pub(crate) fn sig4(v: f64) -> String {
-    if !v.is_finite() {
-        return v.to_string();
-    }
     if v == 0.0 {
         return "0".into();
     }
-    if v.fract() == 0.0 && v.abs() < 1e15 {
-        return format!("{v:.0}");
-    }
-    let a = v.abs();
-    if !(1e-4..1e6).contains(&a) {
-        return format!("{v:.3e}");
-    }
-    let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
-    let s = format!("{v:.decimals$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
+    crate::sig4(v)
 }
 
 /// A signed difference: `+x` or `-x`, `0` for none.
